@@ -1,0 +1,86 @@
+use rayon::prelude::*;
+
+use crate::obstacle::{MomentPolys, Obstacle};
+use crate::poly::Poly;
+use crate::uncertainty::Distribution;
+
+/// The two contour constraints of one obstacle at one Δ, as polynomials in
+/// `(x1, x2, t)` that must both be non-negative (seed eq. (8) / (10)):
+/// `g1 = −E[P]` and `g2 = E[P]² − (1−Δ) E[P²]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RiskContour {
+    pub moments: MomentPolys,
+    pub delta: f64,
+    pub g1: Poly,
+    pub g2: Poly,
+}
+
+impl RiskContour {
+    pub fn new(moments: MomentPolys, delta: f64) -> Self {
+        let g1 = moments.mean.scale(-1.0);
+        let g2 = moments.mean.mul(&moments.mean).sub(&moments.second.scale(1.0 - delta));
+        Self { moments, delta, g1, g2 }
+    }
+
+    /// The contour of an obstacle at its own Δ.
+    pub fn of(obstacle: &Obstacle, dists: &[Distribution]) -> Self {
+        Self::new(MomentPolys::of(obstacle, dists), obstacle.delta)
+    }
+
+    /// The same moments at another Δ.
+    pub fn at_delta(&self, delta: f64) -> Self {
+        Self::new(self.moments.clone(), delta)
+    }
+
+    /// The two constraints, `[g1, g2]`.
+    pub fn constraints(&self) -> [&Poly; 2] {
+        [&self.g1, &self.g2]
+    }
+
+    /// Whether `x` at time `t` is in the inner approximation of the Δ-contour.
+    pub fn contains(&self, x: [f64; 2], t: f64) -> bool {
+        let v = pad(self.g1.nvars(), x, t);
+        self.g1.eval(&v) >= 0.0 && self.g2.eval(&v) >= 0.0
+    }
+
+    /// The Cantelli bound `Var/(Var + E²)` on `Prob(x ∈ obstacle at t)`, or 1
+    /// where `E[P] ≥ 0`.
+    pub fn cantelli_bound(&self, x: [f64; 2], t: f64) -> f64 {
+        let v = pad(self.g1.nvars(), x, t);
+        cantelli(self.moments.mean.eval(&v), self.moments.second.eval(&v))
+    }
+
+    /// Cantelli bounds at many points and times in parallel
+    /// (`xs`, `ys`, `ts` of equal length).
+    pub fn cantelli_grid(&self, xs: &[f64], ys: &[f64], ts: &[f64]) -> Vec<f64> {
+        (0..xs.len())
+            .into_par_iter()
+            .map(|i| self.cantelli_bound([xs[i], ys[i]], ts[i]))
+            .collect()
+    }
+}
+
+/// `Var/(Var + E²)` from `E[P]` and `E[P²]`; 1 when `E[P] ≥ 0`.
+#[inline]
+pub fn cantelli(mean: f64, second: f64) -> f64 {
+    if mean >= 0.0 {
+        return 1.0;
+    }
+    let var = (second - mean * mean).max(0.0);
+    let den = var + mean * mean;
+    if den <= 0.0 {
+        0.0
+    } else {
+        var / den
+    }
+}
+
+fn pad(nvars: usize, x: [f64; 2], t: f64) -> Vec<f64> {
+    let mut v = vec![0.0; nvars];
+    v[0] = x[0];
+    v[1] = x[1];
+    if nvars > 2 {
+        v[2] = t;
+    }
+    v
+}

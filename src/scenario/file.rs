@@ -1,0 +1,164 @@
+//! The raw TOML schema of a scenario file, as written by the user.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::Quantity;
+use crate::uncertainty::Distribution;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub horizon: HorizonFile,
+    pub ego: EgoFile,
+    pub planner: PlannerFile,
+    #[serde(default)]
+    pub limits: LimitsFile,
+    #[serde(default)]
+    pub road: Option<RoadFile>,
+    /// Declared uncertain parameters, by name, in file order.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, Distribution>,
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<ObstacleFile>,
+    #[serde(default, rename = "vehicle")]
+    pub vehicles: Vec<VehicleFile>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HorizonFile {
+    /// Start time [s].
+    pub t0: f64,
+    /// Final time [s].
+    pub tf: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EgoFile {
+    /// Start position `[x1, x2]` [m].
+    pub start: [f64; 2],
+    /// Goal point `[x1, x2]` at `tf` [m]; or use `goal_lane` and `goal_x1`.
+    #[serde(default)]
+    pub goal: Option<[f64; 2]>,
+    /// Goal lane index (highway scenarios), reached at `tf`.
+    #[serde(default)]
+    pub goal_lane: Option<i64>,
+    /// Longitudinal window `[min, max]` for the goal at `tf` [m].
+    #[serde(default)]
+    pub goal_x1: Option<[f64; 2]>,
+    /// Ego footprint length [m] (highway scenarios; 0 = point robot).
+    #[serde(default)]
+    pub length: f64,
+    /// Ego footprint width [m].
+    #[serde(default)]
+    pub width: f64,
+    /// Initial speed along x1 [m/s] (used by the simulator and, with
+    /// `limits.velocity_change_max`, by the first piece).
+    #[serde(default)]
+    pub speed: Option<f64>,
+    /// Heading bound [rad] under which the vehicle obstacles contain the
+    /// footprint collision set; enforced by the planner. Default 0.15 rad
+    /// when the ego has a footprint.
+    #[serde(default)]
+    pub heading_max: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerFile {
+    /// Risk bound Δ in (0, 1).
+    pub delta: f64,
+    /// Number of linear pieces s ≥ 1 (seed eq. (6)).
+    pub segments: i64,
+    /// "per_obstacle" (each obstacle gets Δ, as in the seed) or "total"
+    /// (Δ is split evenly so the union bound gives Δ over all obstacles).
+    #[serde(default = "default_allocation")]
+    pub allocation: String,
+}
+
+fn default_allocation() -> String {
+    "per_obstacle".to_string()
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsFile {
+    /// Bound on the speed `|ẋ|` of every piece [m/s].
+    pub speed_max: Option<f64>,
+    /// Bounds on the longitudinal speed `ẋ1` [m/s].
+    pub x1_speed_min: Option<f64>,
+    pub x1_speed_max: Option<f64>,
+    /// Bound on the lateral speed `|ẋ2|` [m/s].
+    pub lateral_speed_max: Option<f64>,
+    /// Bound on the velocity change between consecutive pieces, per axis [m/s].
+    pub velocity_change_max: Option<f64>,
+    /// Environment bounds `[min, max]` on x1 and x2 [m].
+    pub x1: Option<[f64; 2]>,
+    pub x2: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadFile {
+    /// Number of lanes; lane k is centred at `x2 = lane_width · k`.
+    pub lanes: i64,
+    /// Lane width [m]; highway-env uses 4 m.
+    #[serde(default = "default_lane_width")]
+    pub lane_width: f64,
+    /// Longitudinal length of the road [m].
+    #[serde(default = "default_road_length")]
+    pub length: f64,
+}
+
+fn default_lane_width() -> f64 {
+    4.0
+}
+
+fn default_road_length() -> f64 {
+    1000.0
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleFile {
+    pub name: String,
+    /// `P(x1, x2, t, η)`: the obstacle is `{x : P ≥ 0}` (seed eq. (2), (3)).
+    pub expr: String,
+    /// Per-obstacle risk bound (overrides `planner.delta`).
+    #[serde(default)]
+    pub delta: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleFile {
+    pub name: String,
+    /// Lane index (0-based).
+    pub lane: i64,
+    /// Initial longitudinal position of the centre [m].
+    pub x1: f64,
+    /// Uncertain longitudinal offset added to `x1` [m].
+    #[serde(default)]
+    pub offset: Option<Quantity>,
+    /// Speed along x1 [m/s].
+    pub speed: Quantity,
+    /// Length [m].
+    pub length: Quantity,
+    /// Width [m].
+    pub width: Quantity,
+    /// "ellipse" (default) or "circle" (the seed's director circle).
+    #[serde(default = "default_shape")]
+    pub shape: String,
+    #[serde(default)]
+    pub delta: Option<f64>,
+}
+
+fn default_shape() -> String {
+    "ellipse".to_string()
+}

@@ -1,0 +1,16 @@
+//! Scenario files: one TOML file per scenario (see the README for an
+//! annotated example). [`Scenario::load`] parses, validates (reporting every
+//! problem it finds at once) and compiles a file into uncertain polynomial
+//! obstacles.
+
+mod error;
+mod file;
+mod load;
+mod quantity;
+mod vehicle;
+
+pub use error::*;
+pub use file::*;
+pub use load::*;
+pub use quantity::*;
+pub use vehicle::*;

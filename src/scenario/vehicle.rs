@@ -1,0 +1,111 @@
+//! `[[vehicle]]` obstacles: a surrounding vehicle on a straight road,
+//! compiled into a polynomial obstacle `{x : P(x, t, η) ≥ 0}` that contains
+//! every ego position at which the two footprints overlap.
+//!
+//! Geometry (SI units, x1 longitudinal, x2 lateral, lane k centred at
+//! `x2 = lane_width · k`): the vehicle is an axis-aligned `L × W` rectangle
+//! centred at `c(t) = (x1 + offset + speed · t, lane_width · lane)`. The ego
+//! is an `L_e × W_e` rectangle centred at the planned point `x(t)` with a
+//! heading `|θ| ≤ θ_max`, so it lies in the axis-aligned box of extents
+//! `E1 = L_e cos θ_max + W_e sin θ_max` and `E2 = L_e sin θ_max + W_e cos θ_max`
+//! (valid for `θ_max ≤ atan(W_e / L_e)`, where both extents grow with θ).
+//! The footprints overlap only if `|x1 − c1| < a` and `|x2 − c2| < b` with
+//! `a = (L + E1)/2`, `b = (W + E2)/2` (Minkowski sum of the boxes). Two
+//! shapes contain that box:
+//! - `circle`: the seed's director circle of the box (§3, Figure 1),
+//!   `P = a² + b² − (x1 − c1)² − (x2 − c2)²`;
+//! - `ellipse`: the ellipse with semi-axes `√2 a, √2 b` through the box
+//!   corners, multiplied by `a² b²` to stay polynomial in η,
+//!   `P = 2 a² b² − b² (x1 − c1)² − a² (x2 − c2)²`.
+//!
+//! For a 5 m × 2 m pair the circle has radius ≈ 5.4 m and covers the
+//! neighbouring lanes; the ellipse reaches ±2.8 m laterally.
+
+use super::Quantity;
+use crate::poly::{Poly, T, X1, X2};
+
+/// The obstacle's shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VehicleShape {
+    Circle,
+    Ellipse,
+}
+
+/// A vehicle obstacle with its parameters resolved to variable indices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleModel {
+    pub lane: i64,
+    pub lane_width: f64,
+    pub x1: f64,
+    pub offset: Quantity,
+    pub speed: Quantity,
+    pub length: Quantity,
+    pub width: Quantity,
+    pub shape: VehicleShape,
+    /// Variable indices of the uncertain offset, speed, length and width.
+    pub offset_var: Option<usize>,
+    pub speed_var: Option<usize>,
+    pub length_var: Option<usize>,
+    pub width_var: Option<usize>,
+    /// Ego footprint extents `(E1, E2)` after the heading enlargement.
+    pub ego_extent: (f64, f64),
+}
+
+/// Ego footprint extents for a heading bound (see the module doc).
+pub fn ego_extent(length: f64, width: f64, heading_max: f64) -> (f64, f64) {
+    let (s, c) = heading_max.sin_cos();
+    (length * c + width * s, length * s + width * c)
+}
+
+fn quantity_poly(nvars: usize, q: &Quantity, var: Option<usize>) -> Poly {
+    match (q, var) {
+        (_, Some(v)) => Poly::var(nvars, v),
+        (Quantity::Fixed(x), None) => Poly::constant(nvars, *x),
+        (Quantity::Uncertain(d), None) => Poly::constant(nvars, d.mean()),
+    }
+}
+
+impl VehicleModel {
+    /// The obstacle polynomial `P(x1, x2, t, η)` over `nvars` variables.
+    pub fn polynomial(&self, nvars: usize) -> Poly {
+        let k = |c: f64| Poly::constant(nvars, c);
+        let offset = quantity_poly(nvars, &self.offset, self.offset_var);
+        let speed = quantity_poly(nvars, &self.speed, self.speed_var);
+        let length = quantity_poly(nvars, &self.length, self.length_var);
+        let width = quantity_poly(nvars, &self.width, self.width_var);
+        let c1 = k(self.x1).add(&offset).add(&speed.mul(&Poly::var(nvars, T)));
+        let c2 = k(self.lane_width * self.lane as f64);
+        let a = length.add(&k(self.ego_extent.0)).scale(0.5);
+        let b = width.add(&k(self.ego_extent.1)).scale(0.5);
+        let d1 = Poly::var(nvars, X1).sub(&c1).pow(2);
+        let d2 = Poly::var(nvars, X2).sub(&c2).pow(2);
+        let a2 = a.pow(2);
+        let b2 = b.pow(2);
+        match self.shape {
+            VehicleShape::Circle => a2.add(&b2).sub(&d1).sub(&d2),
+            VehicleShape::Ellipse => a2.mul(&b2).scale(2.0).sub(&b2.mul(&d1)).sub(&a2.mul(&d2)),
+        }
+    }
+
+    /// Centre of the vehicle at time `t` for a sampled parameter vector
+    /// `vars` (all variables, parameters from index 3).
+    pub fn centre(&self, vars: &[f64], t: f64) -> (f64, f64) {
+        let val = |q: &Quantity, v: Option<usize>| v.map(|i| vars[i]).unwrap_or(q.mean());
+        let off = match (self.offset_var, &self.offset) {
+            (Some(i), _) => vars[i],
+            (None, q) => q.mean(),
+        };
+        (self.x1 + off + val(&self.speed, self.speed_var) * t, self.lane_width * self.lane as f64)
+    }
+
+    /// Length and width for a sampled parameter vector.
+    pub fn size(&self, vars: &[f64]) -> (f64, f64) {
+        let val = |q: &Quantity, v: Option<usize>| v.map(|i| vars[i]).unwrap_or(q.mean());
+        (val(&self.length, self.length_var), val(&self.width, self.width_var))
+    }
+
+    /// Speed for a sampled parameter vector.
+    pub fn speed_of(&self, vars: &[f64]) -> f64 {
+        self.speed_var.map(|i| vars[i]).unwrap_or(self.speed.mean())
+    }
+}

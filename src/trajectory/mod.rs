@@ -1,0 +1,5 @@
+//! Piecewise-linear continuous-time trajectories (seed eq. (6)).
+
+mod piecewise;
+
+pub use piecewise::*;

@@ -1,0 +1,96 @@
+use crate::poly::{Poly, UPoly};
+
+/// A piecewise-linear trajectory `x_i(t) = a_i + b_i t` on `t ∈ [t_{i−1}, t_i]`
+/// (seed eq. (6)), continuous at the knots, stored by its waypoints
+/// `w_0 … w_s` at the knot times `t_0 … t_s`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    pub times: Vec<f64>,
+    pub waypoints: Vec<[f64; 2]>,
+}
+
+impl Trajectory {
+    /// Equal pieces on `[t0, tf]` through `waypoints` (s + 1 of them).
+    pub fn uniform(t0: f64, tf: f64, waypoints: Vec<[f64; 2]>) -> Self {
+        let s = waypoints.len() - 1;
+        let times = (0..=s).map(|i| t0 + (tf - t0) * i as f64 / s as f64).collect();
+        Self { times, waypoints }
+    }
+
+    /// Number of pieces s.
+    pub fn pieces(&self) -> usize {
+        self.waypoints.len() - 1
+    }
+
+    /// Position at time `t` (clamped to the horizon).
+    pub fn position(&self, t: f64) -> [f64; 2] {
+        let s = self.pieces();
+        let t = t.clamp(self.times[0], self.times[s]);
+        let i = self.times.partition_point(|&ti| ti <= t).clamp(1, s) - 1;
+        let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
+        let h = self.times[i + 1] - self.times[i];
+        let tau = if h > 0.0 { (t - self.times[i]) / h } else { 0.0 };
+        [a[0] + tau * (b[0] - a[0]), a[1] + tau * (b[1] - a[1])]
+    }
+
+    /// Velocity `b_i` of piece `i`.
+    pub fn velocity(&self, i: usize) -> [f64; 2] {
+        let h = self.times[i + 1] - self.times[i];
+        let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
+        [(b[0] - a[0]) / h, (b[1] - a[1]) / h]
+    }
+
+    /// Path length `∫ ‖ẋ‖ dt` (seed eq. (5a)).
+    pub fn length(&self) -> f64 {
+        self.waypoints
+            .windows(2)
+            .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
+            .sum()
+    }
+
+    /// Piece `i` in local time `τ ∈ [0, 1]`: the substitutions
+    /// `x1 = a1 + (b1 − a1) τ`, `x2 = …`, `t = t_{i−1} + h τ` as polynomials in τ.
+    pub fn piece_local(&self, i: usize) -> [UPoly; 3] {
+        let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
+        let (t0, t1) = (self.times[i], self.times[i + 1]);
+        [
+            UPoly::new(vec![a[0], b[0] - a[0]]),
+            UPoly::new(vec![a[1], b[1] - a[1]]),
+            UPoly::new(vec![t0, t1 - t0]),
+        ]
+    }
+
+    /// `g(x(τ), t(τ))` on piece `i` in local time τ ∈ [0, 1], for a polynomial
+    /// `g` in `(x1, x2, t)` whose other variables do not occur.
+    pub fn compose_piece(&self, g: &Poly, i: usize) -> UPoly {
+        compose_upoly(g, &self.piece_local(i))
+    }
+}
+
+/// Substitutes univariate polynomials for `x1, x2, t` in `g` (other
+/// variables must not occur), giving a univariate polynomial.
+pub fn compose_upoly(g: &Poly, subs: &[UPoly; 3]) -> UPoly {
+    let mut pows: [Vec<UPoly>; 3] = [
+        vec![UPoly::new(vec![1.0])],
+        vec![UPoly::new(vec![1.0])],
+        vec![UPoly::new(vec![1.0])],
+    ];
+    let mut out = UPoly::new(vec![0.0]);
+    for (e, c) in g.terms() {
+        let mut term = UPoly::new(vec![c]);
+        for v in 0..3 {
+            let k = e[v] as usize;
+            if k == 0 {
+                continue;
+            }
+            while pows[v].len() <= k {
+                let next = pows[v].last().unwrap().mul(&subs[v]);
+                pows[v].push(next);
+            }
+            term = term.mul(&pows[v][k]);
+        }
+        debug_assert!(e[3..].iter().all(|&k| k == 0), "compose_upoly: parameters must be eliminated first");
+        out = out.add(&term);
+    }
+    out
+}
