@@ -22,8 +22,18 @@
 //! The data flow, one module per stage:
 //! [`scenario`] → [`uncertainty`] and [`obstacle`] (moments) → [`contour`] → planner → Monte Carlo.
 
+// Index loops follow the maths (coefficient k, axis a, piece i); negated
+// comparisons like `!(x > 0.0)` deliberately reject NaN as well.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::neg_cmp_op_on_partial_ord,
+    clippy::module_inception
+)]
+
 pub mod contour;
+pub mod montecarlo;
 pub mod obstacle;
+pub mod planner;
 pub mod poly;
 pub mod scenario;
 pub mod trajectory;

@@ -18,8 +18,16 @@ pub struct RiskContour {
 impl RiskContour {
     pub fn new(moments: MomentPolys, delta: f64) -> Self {
         let g1 = moments.mean.scale(-1.0);
-        let g2 = moments.mean.mul(&moments.mean).sub(&moments.second.scale(1.0 - delta));
-        Self { moments, delta, g1, g2 }
+        let g2 = moments
+            .mean
+            .mul(&moments.mean)
+            .sub(&moments.second.scale(1.0 - delta));
+        Self {
+            moments,
+            delta,
+            g1,
+            g2,
+        }
     }
 
     /// The contour of an obstacle at its own Δ.
@@ -83,4 +91,33 @@ fn pad(nvars: usize, x: [f64; 2], t: f64) -> Vec<f64> {
         v[2] = t;
     }
     v
+}
+
+/// The maximiser of `E[P](·, t)` over x, found by Newton's method on the
+/// gradient from the origin (exact in one step when `E[P]` is quadratic in x,
+/// as for every director-circle or ellipse obstacle). Used to draw the
+/// expected obstacle path.
+pub fn expected_centre(mean: &Poly, t: f64) -> [f64; 2] {
+    let n = mean.nvars();
+    let g = mean.fix(crate::poly::T, t);
+    let (d1, d2) = (g.derivative(0), g.derivative(1));
+    let (h11, h12, h22) = (d1.derivative(0), d1.derivative(1), d2.derivative(1));
+    let mut x = [0.0, 0.0];
+    for _ in 0..50 {
+        let mut v = vec![0.0; n];
+        v[0] = x[0];
+        v[1] = x[1];
+        let (g1, g2) = (d1.eval(&v), d2.eval(&v));
+        let (a, b, c) = (h11.eval(&v), h12.eval(&v), h22.eval(&v));
+        let det = a * c - b * b;
+        if det.abs() < 1e-300 {
+            break;
+        }
+        let step = [(c * g1 - b * g2) / det, (a * g2 - b * g1) / det];
+        x = [x[0] - step[0], x[1] - step[1]];
+        if step[0].abs() + step[1].abs() < 1e-13 * (1.0 + x[0].abs() + x[1].abs()) {
+            break;
+        }
+    }
+    x
 }

@@ -18,7 +18,10 @@ impl MomentPolys {
         let p = &obstacle.poly;
         let p2 = p.mul(p);
         let moments = moment_table(p2.nvars(), dists, &p2);
-        Self { mean: p.expectation(&moments), second: p2.expectation(&moments) }
+        Self {
+            mean: p.expectation(&moments),
+            second: p2.expectation(&moments),
+        }
     }
 
     /// `Var[P] = E[P²] − E[P]²`.

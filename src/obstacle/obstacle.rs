@@ -27,9 +27,19 @@ impl Obstacle {
         !self.poly.uses(T)
     }
 
+    /// The vehicle model, for `[[vehicle]]` obstacles.
+    pub fn vehicle(&self) -> Option<&VehicleModel> {
+        match &self.source {
+            ObstacleSource::Vehicle(v) => Some(v),
+            ObstacleSource::Expr(_) => None,
+        }
+    }
+
     /// Indices of the parameters that occur in `P`.
     pub fn params_used(&self) -> Vec<usize> {
-        (crate::poly::FIRST_PARAM..self.poly.nvars()).filter(|&v| self.poly.uses(v)).collect()
+        (crate::poly::FIRST_PARAM..self.poly.nvars())
+            .filter(|&v| self.poly.uses(v))
+            .collect()
     }
 
     /// Whether `x` is inside the obstacle at time `t` for parameters `eta`

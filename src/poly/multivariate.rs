@@ -15,7 +15,10 @@ pub struct Poly {
 impl Poly {
     /// The zero polynomial.
     pub fn zero(nvars: usize) -> Self {
-        Self { nvars, terms: BTreeMap::new() }
+        Self {
+            nvars,
+            terms: BTreeMap::new(),
+        }
     }
 
     /// A constant.
@@ -84,7 +87,11 @@ impl Poly {
 
     /// Highest power of variable `var`.
     pub fn degree_in(&self, var: usize) -> usize {
-        self.terms.keys().map(|e| e[var] as usize).max().unwrap_or(0)
+        self.terms
+            .keys()
+            .map(|e| e[var] as usize)
+            .max()
+            .unwrap_or(0)
     }
 
     /// Whether variable `var` occurs.
@@ -101,7 +108,10 @@ impl Poly {
     }
 
     pub fn add(&self, other: &Self) -> Self {
-        assert_eq!(self.nvars, other.nvars, "polynomials over different variables");
+        assert_eq!(
+            self.nvars, other.nvars,
+            "polynomials over different variables"
+        );
         let mut out = self.clone();
         for (e, c) in &other.terms {
             out.add_term(e.clone(), *c);
@@ -114,7 +124,10 @@ impl Poly {
     }
 
     pub fn mul(&self, other: &Self) -> Self {
-        assert_eq!(self.nvars, other.nvars, "polynomials over different variables");
+        assert_eq!(
+            self.nvars, other.nvars,
+            "polynomials over different variables"
+        );
         let mut out = Self::zero(self.nvars);
         for (ea, ca) in &self.terms {
             for (eb, cb) in &other.terms {
@@ -147,9 +160,10 @@ impl Poly {
         self.terms
             .iter()
             .map(|(e, c)| {
-                e.iter()
-                    .zip(x)
-                    .fold(*c, |acc, (&k, &xi)| if k == 0 { acc } else { acc * xi.powi(k as i32) })
+                e.iter().zip(x).fold(
+                    *c,
+                    |acc, (&k, &xi)| if k == 0 { acc } else { acc * xi.powi(k as i32) },
+                )
             })
             .sum()
     }

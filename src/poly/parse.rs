@@ -34,13 +34,22 @@ pub fn parse_expr(
     known: &[&str],
 ) -> Result<Poly, ExprError> {
     let toks = tokenize(src)?;
-    let mut p = Parser { toks, pos: 0, nvars, lookup, known };
+    let mut p = Parser {
+        toks,
+        pos: 0,
+        nvars,
+        lookup,
+        known,
+    };
     let out = p.expr()?;
     match p.peek() {
         (Tok::End, _) => Ok(out),
         (t, col) => Err(ExprError {
             column: col,
-            message: format!("expected an operator (+ - * ^) or the end, found {}", describe(&t)),
+            message: format!(
+                "expected an operator (+ - * ^) or the end, found {}",
+                describe(&t)
+            ),
         }),
     }
 }

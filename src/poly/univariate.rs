@@ -34,7 +34,14 @@ impl UPoly {
         if self.c.len() <= 1 {
             return UPoly::new(vec![0.0]);
         }
-        UPoly::new(self.c.iter().enumerate().skip(1).map(|(k, &ci)| ci * k as f64).collect())
+        UPoly::new(
+            self.c
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(k, &ci)| ci * k as f64)
+                .collect(),
+        )
     }
 
     pub fn add(&self, o: &UPoly) -> UPoly {
@@ -79,7 +86,11 @@ impl UPoly {
         }
         if d == 1 {
             let r = -self.c[0] / self.c[1];
-            return if r >= a && r <= b { vec![r] } else { Vec::new() };
+            return if r >= a && r <= b {
+                vec![r]
+            } else {
+                Vec::new()
+            };
         }
         let crit = self.derivative().roots_in(a, b);
         let mut pts = Vec::with_capacity(crit.len() + 2);
@@ -171,7 +182,11 @@ impl UPoly {
         if d == 0 {
             return None;
         }
-        let mut pts: Vec<f64> = if d >= 2 { self.derivative().roots_in(a, b) } else { Vec::new() };
+        let mut pts: Vec<f64> = if d >= 2 {
+            self.derivative().roots_in(a, b)
+        } else {
+            Vec::new()
+        };
         pts.retain(|&x| x > a && x < b);
         pts.push(b);
         let mut l = a;

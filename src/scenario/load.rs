@@ -1,6 +1,8 @@
 use std::path::{Path, PathBuf};
 
-use super::{ego_extent, Quantity, ScenarioError, ScenarioFile, VehicleFile, VehicleModel, VehicleShape};
+use super::{
+    ego_extent, Quantity, ScenarioError, ScenarioFile, VehicleFile, VehicleModel, VehicleShape,
+};
 use crate::obstacle::{Obstacle, ObstacleSource};
 use crate::poly::{parse_expr, FIRST_PARAM};
 use crate::uncertainty::Distribution;
@@ -18,7 +20,12 @@ pub enum Goal {
     /// `x(tf) = point` (the seed's examples).
     Point([f64; 2]),
     /// `x2(tf) = x2` (a lane centre) and `x1(tf) ∈ [x1_min, x1_max]`.
-    Lane { lane: i64, x2: f64, x1_min: f64, x1_max: f64 },
+    Lane {
+        lane: i64,
+        x2: f64,
+        x1_min: f64,
+        x1_max: f64,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -104,15 +111,19 @@ fn valid_ident(s: &str) -> bool {
 }
 
 fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+    })
 }
 
 impl Scenario {
     /// Reads, validates and compiles a scenario file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref().to_path_buf();
-        let text = std::fs::read_to_string(&path)
-            .map_err(|source| ScenarioError::Io { path: path.clone(), source })?;
+        let text = std::fs::read_to_string(&path).map_err(|source| ScenarioError::Io {
+            path: path.clone(),
+            source,
+        })?;
         Self::from_toml_str(&text, &path)
     }
 
@@ -127,7 +138,11 @@ impl Scenario {
 
     /// Variable names: `x1, x2, t`, then the parameters.
     pub fn var_names(&self) -> Vec<String> {
-        RESERVED.iter().map(|s| s.to_string()).chain(self.params.iter().map(|p| p.name.clone())).collect()
+        RESERVED
+            .iter()
+            .map(|s| s.to_string())
+            .chain(self.params.iter().map(|p| p.name.clone()))
+            .collect()
     }
 
     pub fn nvars(&self) -> usize {
@@ -143,7 +158,9 @@ impl Scenario {
     pub fn goal_point(&self) -> [f64; 2] {
         match self.ego.goal {
             Goal::Point(p) => p,
-            Goal::Lane { x2, x1_min, x1_max, .. } => [0.5 * (x1_min + x1_max), x2],
+            Goal::Lane {
+                x2, x1_min, x1_max, ..
+            } => [0.5 * (x1_min + x1_max), x2],
         }
     }
 
@@ -172,7 +189,9 @@ impl Scenario {
         if !(1..=MAX_SEGMENTS).contains(&segments) {
             return Err(ScenarioError::Invalid {
                 path: self.path.clone(),
-                problems: vec![format!("segments = {segments}: expected 1 to {MAX_SEGMENTS}")],
+                problems: vec![format!(
+                    "segments = {segments}: expected 1 to {MAX_SEGMENTS}"
+                )],
             });
         }
         let mut s = self.clone();
@@ -189,7 +208,12 @@ fn describe_toml_error(e: &toml::de::Error, text: &str) -> String {
     match e.span() {
         Some(span) => {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            let col = span.start - text[..span.start.min(text.len())].rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+            let col = span.start
+                - text[..span.start.min(text.len())]
+                    .rfind('\n')
+                    .map(|i| i + 1)
+                    .unwrap_or(0)
+                + 1;
             format!("line {line}, column {col}: {msg}")
         }
         None => msg,
@@ -209,20 +233,29 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
     }
     let (t0, tf) = (f.horizon.t0, f.horizon.tf);
     if !(t0.is_finite() && tf.is_finite()) || t0 >= tf {
-        bad!(format!("horizon: expected t0 < tf (finite), got t0 = {t0}, tf = {tf}"));
+        bad!(format!(
+            "horizon: expected t0 < tf (finite), got t0 = {t0}, tf = {tf}"
+        ));
     }
     let delta = f.planner.delta;
     if !(delta > 0.0 && delta < 1.0) {
-        bad!(format!("planner.delta = {delta}: the risk bound must be in (0, 1)"));
+        bad!(format!(
+            "planner.delta = {delta}: the risk bound must be in (0, 1)"
+        ));
     }
     if f.planner.segments < 1 || f.planner.segments as usize > MAX_SEGMENTS {
-        bad!(format!("planner.segments = {}: expected 1 to {MAX_SEGMENTS} pieces", f.planner.segments));
+        bad!(format!(
+            "planner.segments = {}: expected 1 to {MAX_SEGMENTS} pieces",
+            f.planner.segments
+        ));
     }
     let allocation = match f.planner.allocation.as_str() {
         "per_obstacle" => Allocation::PerObstacle,
         "total" => Allocation::Total,
         other => {
-            bad!(format!("planner.allocation = \"{other}\": expected \"per_obstacle\" or \"total\""));
+            bad!(format!(
+                "planner.allocation = \"{other}\": expected \"per_obstacle\" or \"total\""
+            ));
             Allocation::PerObstacle
         }
     };
@@ -230,26 +263,51 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
     // Road.
     let road = f.road.as_ref().map(|r| {
         if r.lanes < 1 {
-            bad!(format!("road.lanes = {}: expected at least 1 lane", r.lanes));
+            bad!(format!(
+                "road.lanes = {}: expected at least 1 lane",
+                r.lanes
+            ));
         }
         if !(r.lane_width > 0.0) {
-            bad!(format!("road.lane_width = {}: expected a positive width in metres", r.lane_width));
+            bad!(format!(
+                "road.lane_width = {}: expected a positive width in metres",
+                r.lane_width
+            ));
         }
         if !(r.length > 0.0) {
-            bad!(format!("road.length = {}: expected a positive length in metres", r.length));
+            bad!(format!(
+                "road.length = {}: expected a positive length in metres",
+                r.length
+            ));
         }
-        Road { lanes: r.lanes.max(1) as usize, lane_width: r.lane_width, length: r.length }
+        Road {
+            lanes: r.lanes.max(1) as usize,
+            lane_width: r.lane_width,
+            length: r.length,
+        }
     });
-    let lane_ok = |lane: i64| road.as_ref().is_some_and(|r| lane >= 0 && (lane as usize) < r.lanes);
-    let lane_range = road.as_ref().map(|r| format!("0 to {}", r.lanes - 1)).unwrap_or_default();
+    let lane_ok = |lane: i64| {
+        road.as_ref()
+            .is_some_and(|r| lane >= 0 && (lane as usize) < r.lanes)
+    };
+    let lane_range = road
+        .as_ref()
+        .map(|r| format!("0 to {}", r.lanes - 1))
+        .unwrap_or_default();
 
     // Ego and goal.
     let e = &f.ego;
     if !(e.start[0].is_finite() && e.start[1].is_finite()) {
-        bad!(format!("ego.start = {:?}: expected two finite numbers", e.start));
+        bad!(format!(
+            "ego.start = {:?}: expected two finite numbers",
+            e.start
+        ));
     }
     if e.length < 0.0 || e.width < 0.0 {
-        bad!(format!("ego.length/width = {}/{}: expected non-negative sizes in metres", e.length, e.width));
+        bad!(format!(
+            "ego.length/width = {}/{}: expected non-negative sizes in metres",
+            e.length, e.width
+        ));
     }
     let goal = match (e.goal, e.goal_lane, e.goal_x1) {
         (Some(g), None, None) => Goal::Point(g),
@@ -257,16 +315,27 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
             if road.is_none() {
                 bad!("ego.goal_lane: a goal lane needs a [road] table".into());
             } else if !lane_ok(lane) {
-                bad!(format!("ego.goal_lane = {lane}: the road has lanes {lane_range}"));
+                bad!(format!(
+                    "ego.goal_lane = {lane}: the road has lanes {lane_range}"
+                ));
             }
             if !(w[0] < w[1]) {
-                bad!(format!("ego.goal_x1 = {w:?}: expected [min, max] with min < max"));
+                bad!(format!(
+                    "ego.goal_x1 = {w:?}: expected [min, max] with min < max"
+                ));
             }
             let lw = road.as_ref().map(|r| r.lane_width).unwrap_or(4.0);
-            Goal::Lane { lane, x2: lw * lane as f64, x1_min: w[0], x1_max: w[1] }
+            Goal::Lane {
+                lane,
+                x2: lw * lane as f64,
+                x1_min: w[0],
+                x1_max: w[1],
+            }
         }
         (None, Some(_), None) => {
-            bad!("ego.goal_x1: a goal lane needs a longitudinal window goal_x1 = [min, max]".into());
+            bad!(
+                "ego.goal_x1: a goal lane needs a longitudinal window goal_x1 = [min, max]".into()
+            );
             Goal::Point(e.start)
         }
         (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
@@ -281,7 +350,11 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
     let has_footprint = e.length > 0.0 || e.width > 0.0;
     let heading_max = match e.heading_max {
         Some(h) => {
-            let limit = if e.length > 0.0 { (e.width / e.length).atan() } else { std::f64::consts::FRAC_PI_2 };
+            let limit = if e.length > 0.0 {
+                (e.width / e.length).atan()
+            } else {
+                std::f64::consts::FRAC_PI_2
+            };
             if !(h > 0.0 && h <= limit) {
                 bad!(format!(
                     "ego.heading_max = {h}: expected 0 < heading_max <= atan(width/length) = {limit:.4} rad"
@@ -289,10 +362,21 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
             }
             Some(h)
         }
-        None if has_footprint => Some(0.15f64.min(if e.length > 0.0 { (e.width / e.length).atan() } else { 0.15 })),
+        None if has_footprint => Some(0.15f64.min(if e.length > 0.0 {
+            (e.width / e.length).atan()
+        } else {
+            0.15
+        })),
         None => None,
     };
-    let ego = Ego { start: e.start, goal, length: e.length, width: e.width, speed: e.speed, heading_max };
+    let ego = Ego {
+        start: e.start,
+        goal,
+        length: e.length,
+        width: e.width,
+        speed: e.speed,
+        heading_max,
+    };
 
     // Limits.
     let l = &f.limits;
@@ -310,13 +394,17 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
     }
     if let (Some(a), Some(b)) = (l.x1_speed_min, l.x1_speed_max) {
         if a > b {
-            bad!(format!("limits: x1_speed_min = {a} is above x1_speed_max = {b}"));
+            bad!(format!(
+                "limits: x1_speed_min = {a} is above x1_speed_max = {b}"
+            ));
         }
     }
     for (name, v) in [("x1", l.x1), ("x2", l.x2)] {
         if let Some([a, b]) = v {
             if !(a < b) {
-                bad!(format!("limits.{name} = [{a}, {b}]: expected [min, max] with min < max"));
+                bad!(format!(
+                    "limits.{name} = [{a}, {b}]: expected [min, max] with min < max"
+                ));
             }
         }
     }
@@ -341,7 +429,10 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         for p in dist.problems() {
             bad!(format!("parameters.{name}: {p}"));
         }
-        params.push(Param { name: name.clone(), dist: *dist });
+        params.push(Param {
+            name: name.clone(),
+            dist: *dist,
+        });
     }
 
     // Vehicles add their uncertain quantities as parameters.
@@ -352,17 +443,26 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         if road.is_none() {
             bad!(format!("{at}: vehicles need a [road] table (lanes)"));
         } else if !lane_ok(v.lane) {
-            bad!(format!("{at}.lane = {}: the road has lanes {lane_range}", v.lane));
+            bad!(format!(
+                "{at}.lane = {}: the road has lanes {lane_range}",
+                v.lane
+            ));
         }
         let shape = match v.shape.as_str() {
             "ellipse" => VehicleShape::Ellipse,
             "circle" => VehicleShape::Circle,
             other => {
-                bad!(format!("{at}.shape = \"{other}\": expected \"ellipse\" or \"circle\""));
+                bad!(format!(
+                    "{at}.shape = \"{other}\": expected \"ellipse\" or \"circle\""
+                ));
                 VehicleShape::Ellipse
             }
         };
-        let mut add = |field: &str, q: &Quantity, positive: bool, problems: &mut Vec<String>| -> Option<usize> {
+        let mut add = |field: &str,
+                       q: &Quantity,
+                       positive: bool,
+                       problems: &mut Vec<String>|
+         -> Option<usize> {
             match q {
                 Quantity::Fixed(x) => {
                     if !x.is_finite() || (positive && *x <= 0.0) {
@@ -378,21 +478,36 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
                         problems.push(format!("{at}.{field}: {p}"));
                     }
                     if positive && d.mean() <= 0.0 {
-                        problems.push(format!("{at}.{field}: the mean {} must be positive", d.mean()));
+                        problems.push(format!(
+                            "{at}.{field}: the mean {} must be positive",
+                            d.mean()
+                        ));
                     }
-                    params.push(Param { name: format!("{}_{field}", v.name), dist: *d });
+                    params.push(Param {
+                        name: format!("{}_{field}", v.name),
+                        dist: *d,
+                    });
                     Some(FIRST_PARAM + params.len() - 1)
                 }
             }
         };
-        let VehicleFile { offset, speed, length, width, .. } = v;
+        let VehicleFile {
+            offset,
+            speed,
+            length,
+            width,
+            ..
+        } = v;
         let offset = offset.unwrap_or(Quantity::Fixed(0.0));
         let offset_var = add("offset", &offset, false, &mut problems);
         let speed_var = add("speed", speed, false, &mut problems);
         let length_var = add("length", length, true, &mut problems);
         let width_var = add("width", width, true, &mut problems);
         if !v.x1.is_finite() {
-            problems.push(format!("{at}.x1 = {}: expected a finite position in metres", v.x1));
+            problems.push(format!(
+                "{at}.x1 = {}: expected a finite position in metres",
+                v.x1
+            ));
         }
         let model = VehicleModel {
             lane: v.lane,
@@ -419,13 +534,18 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         if n.trim().is_empty() {
             problems.push(format!("obstacle/vehicle #{i}: name must not be empty"));
         } else if names[..i].contains(n) {
-            problems.push(format!("name '{n}' is used by two obstacles or vehicles; names must be unique"));
+            problems.push(format!(
+                "name '{n}' is used by two obstacles or vehicles; names must be unique"
+            ));
         }
     }
 
     let nvars = FIRST_PARAM + params.len();
-    let var_names: Vec<String> =
-        RESERVED.iter().map(|s| s.to_string()).chain(params.iter().map(|p| p.name.clone())).collect();
+    let var_names: Vec<String> = RESERVED
+        .iter()
+        .map(|s| s.to_string())
+        .chain(params.iter().map(|p| p.name.clone()))
+        .collect();
     let var_refs: Vec<&str> = var_names.iter().map(|s| s.as_str()).collect();
     let lookup = |s: &str| var_refs.iter().position(|v| *v == s);
     let n_obs = (f.obstacles.len() + f.vehicles.len()).max(1) as f64;
@@ -440,7 +560,9 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         let at = format!("obstacle[{i}] '{}'", o.name);
         if let Some(d) = o.delta {
             if !(d > 0.0 && d < 1.0) {
-                problems.push(format!("{at}.delta = {d}: the risk bound must be in (0, 1)"));
+                problems.push(format!(
+                    "{at}.delta = {d}: the risk bound must be in (0, 1)"
+                ));
             }
         }
         match parse_expr(&o.expr, nvars, &lookup, &var_refs) {
@@ -455,13 +577,19 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
                     source: ObstacleSource::Expr(o.expr.clone()),
                 })
             }
-            Err(err) => problems.push(format!("{at}.expr, {err}\n      {}\n      {}^", o.expr, " ".repeat(err.column.saturating_sub(1)))),
+            Err(err) => problems.push(format!(
+                "{at}.expr, {err}\n      {}\n      {}^",
+                o.expr,
+                " ".repeat(err.column.saturating_sub(1))
+            )),
         }
     }
     for (name, model, own) in vehicle_models {
         if let Some(d) = own {
             if !(d > 0.0 && d < 1.0) {
-                problems.push(format!("vehicle '{name}'.delta = {d}: the risk bound must be in (0, 1)"));
+                problems.push(format!(
+                    "vehicle '{name}'.delta = {d}: the risk bound must be in (0, 1)"
+                ));
             }
         }
         obstacles.push(Obstacle {
@@ -473,7 +601,10 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
     }
 
     if !problems.is_empty() {
-        return Err(ScenarioError::Invalid { path: path.to_path_buf(), problems });
+        return Err(ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            problems,
+        });
     }
     Ok(Scenario {
         path: path.to_path_buf(),
@@ -482,7 +613,11 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         t0,
         tf,
         ego,
-        planner: PlannerSettings { delta, segments: f.planner.segments as usize, allocation },
+        planner: PlannerSettings {
+            delta,
+            segments: f.planner.segments as usize,
+            allocation,
+        },
         limits,
         road,
         params,

@@ -50,7 +50,9 @@ impl From<Quantity> for toml::Value {
     fn from(q: Quantity) -> toml::Value {
         match q {
             Quantity::Fixed(v) => toml::Value::Float(v),
-            Quantity::Uncertain(d) => toml::Value::try_from(d).unwrap_or(toml::Value::Float(d.mean())),
+            Quantity::Uncertain(d) => {
+                toml::Value::try_from(d).unwrap_or(toml::Value::Float(d.mean()))
+            }
         }
     }
 }

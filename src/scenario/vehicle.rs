@@ -73,7 +73,9 @@ impl VehicleModel {
         let speed = quantity_poly(nvars, &self.speed, self.speed_var);
         let length = quantity_poly(nvars, &self.length, self.length_var);
         let width = quantity_poly(nvars, &self.width, self.width_var);
-        let c1 = k(self.x1).add(&offset).add(&speed.mul(&Poly::var(nvars, T)));
+        let c1 = k(self.x1)
+            .add(&offset)
+            .add(&speed.mul(&Poly::var(nvars, T)));
         let c2 = k(self.lane_width * self.lane as f64);
         let a = length.add(&k(self.ego_extent.0)).scale(0.5);
         let b = width.add(&k(self.ego_extent.1)).scale(0.5);
@@ -95,13 +97,19 @@ impl VehicleModel {
             (Some(i), _) => vars[i],
             (None, q) => q.mean(),
         };
-        (self.x1 + off + val(&self.speed, self.speed_var) * t, self.lane_width * self.lane as f64)
+        (
+            self.x1 + off + val(&self.speed, self.speed_var) * t,
+            self.lane_width * self.lane as f64,
+        )
     }
 
     /// Length and width for a sampled parameter vector.
     pub fn size(&self, vars: &[f64]) -> (f64, f64) {
         let val = |q: &Quantity, v: Option<usize>| v.map(|i| vars[i]).unwrap_or(q.mean());
-        (val(&self.length, self.length_var), val(&self.width, self.width_var))
+        (
+            val(&self.length, self.length_var),
+            val(&self.width, self.width_var),
+        )
     }
 
     /// Speed for a sampled parameter vector.

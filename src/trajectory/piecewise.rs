@@ -13,7 +13,9 @@ impl Trajectory {
     /// Equal pieces on `[t0, tf]` through `waypoints` (s + 1 of them).
     pub fn uniform(t0: f64, tf: f64, waypoints: Vec<[f64; 2]>) -> Self {
         let s = waypoints.len() - 1;
-        let times = (0..=s).map(|i| t0 + (tf - t0) * i as f64 / s as f64).collect();
+        let times = (0..=s)
+            .map(|i| t0 + (tf - t0) * i as f64 / s as f64)
+            .collect();
         Self { times, waypoints }
     }
 
@@ -29,7 +31,11 @@ impl Trajectory {
         let i = self.times.partition_point(|&ti| ti <= t).clamp(1, s) - 1;
         let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
         let h = self.times[i + 1] - self.times[i];
-        let tau = if h > 0.0 { (t - self.times[i]) / h } else { 0.0 };
+        let tau = if h > 0.0 {
+            (t - self.times[i]) / h
+        } else {
+            0.0
+        };
         [a[0] + tau * (b[0] - a[0]), a[1] + tau * (b[1] - a[1])]
     }
 
@@ -89,7 +95,10 @@ pub fn compose_upoly(g: &Poly, subs: &[UPoly; 3]) -> UPoly {
             }
             term = term.mul(&pows[v][k]);
         }
-        debug_assert!(e[3..].iter().all(|&k| k == 0), "compose_upoly: parameters must be eliminated first");
+        debug_assert!(
+            e[3..].iter().all(|&k| k == 0),
+            "compose_upoly: parameters must be eliminated first"
+        );
         out = out.add(&term);
     }
     out

@@ -38,7 +38,9 @@ impl Distribution {
                 finite(low, "low", &mut out);
                 finite(high, "high", &mut out);
                 if low >= high {
-                    out.push(format!("uniform needs low < high, got low = {low}, high = {high}"));
+                    out.push(format!(
+                        "uniform needs low < high, got low = {low}, high = {high}"
+                    ));
                 }
             }
             Distribution::Normal { mean, std } => {

@@ -27,7 +27,9 @@ impl CounterSampler {
 
     /// The generator of sample `k`.
     pub fn rng(&self, k: u64) -> SmallRng {
-        SmallRng::seed_from_u64(mix64(mix64(self.seed) ^ k.wrapping_mul(0xD6E8_FEB8_6659_FD93)))
+        SmallRng::seed_from_u64(mix64(
+            mix64(self.seed) ^ k.wrapping_mul(0xD6E8_FEB8_6659_FD93),
+        ))
     }
 
     /// Fills `out` with sample `k` of the parameters, drawn in their declared order.

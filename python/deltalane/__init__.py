@@ -1,0 +1,29 @@
+"""deltalane: risk-bounded lane-change planning and validation.
+
+The Rust core (``deltalane._core``) holds the scenario compiler, the exact
+moments, the risk contours and the SOS planner; this package is the Python
+front: the CLI, the figures and the highway-env harness.
+"""
+
+from deltalane._core import (
+    DeltalaneError,
+    Plan,
+    Scenario,
+    ScenarioError,
+    __version__,
+    load_scenario,
+    scenario_from_str,
+)
+from deltalane.planning import plan, planners
+
+__all__ = [
+    "Plan",
+    "plan",
+    "planners",
+    "DeltalaneError",
+    "Scenario",
+    "ScenarioError",
+    "__version__",
+    "load_scenario",
+    "scenario_from_str",
+]

@@ -1,0 +1,51 @@
+"""``deltalane plan SCENARIO``: plan a risk-bounded trajectory, print its summary."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from deltalane.figures.plans import plan_figure
+from deltalane.planning import as_scenario, plan, planners
+
+
+def add(sub) -> None:
+    p = sub.add_parser("plan", help="plan a risk-bounded trajectory")
+    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("--delta", type=float, help="risk bound Δ (default: the scenario's)")
+    p.add_argument(
+        "--planner",
+        default="sos",
+        help=f"one of {', '.join(planners())}, or 'all' to compare them (default sos)",
+    )
+    p.add_argument("--segments", type=int, help="number of linear pieces (default: the scenario's)")
+    p.add_argument("--json", help="write the plan as JSON (with the certificate) to this file")
+    p.add_argument("--plot", help="draw the plan over the risk contours into this PNG")
+    p.set_defaults(func=run)
+
+
+def summary(p) -> str:
+    risks = ", ".join(f"{n} {b:.4f}" for n, b in p.max_risk_bound)
+    return (
+        f"{p.planner:5} {p.status:13} length {p.length:10.4f}  {p.solve_time_s * 1e3:8.1f} ms  "
+        f"{p.iterations:4d} it  max risk bound: {risks}\n      {p.message}"
+    )
+
+
+def run(args) -> int:
+    sc = as_scenario(args.scenario)
+    names = planners() if args.planner == "all" else [args.planner]
+    plans = [plan(sc, delta=args.delta, planner=n, segments=args.segments) for n in names]
+    for p in plans:
+        print(summary(p))
+    if args.json:
+        out = Path(args.json)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        doc = [json.loads(p.to_json(certificate=True)) for p in plans]
+        tmp = out.with_name(f".{out.name}.tmp")
+        tmp.write_text(json.dumps(doc[0] if len(doc) == 1 else doc, indent=1))
+        tmp.replace(out)
+        print(f"wrote {out}")
+    if args.plot:
+        print(f"wrote {plan_figure(sc, plans, args.plot)}")
+    return 0 if all(p.certified for p in plans if p.planner == "sos") else 1

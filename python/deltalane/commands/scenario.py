@@ -1,0 +1,47 @@
+"""``deltalane scenario check SCENARIO``: validate a file, print its compiled polynomials and moments."""
+
+from __future__ import annotations
+
+from deltalane import load_scenario
+
+
+def add(sub) -> None:
+    p = sub.add_parser("scenario", help="inspect scenario files")
+    ssub = p.add_subparsers(dest="action", required=True, metavar="ACTION")
+    c = ssub.add_parser("check", help="validate a scenario and print its polynomials and moments")
+    c.add_argument("scenario", nargs="+", help="scenario TOML file(s)")
+    c.set_defaults(func=run_check)
+
+
+def describe(sc) -> str:
+    lines = [f"{sc.path}: ok — {sc.name}"]
+    if sc.description:
+        lines.append(f"  {sc.description}")
+    lines.append(
+        f"  horizon [{sc.t0:g}, {sc.tf:g}], Δ = {sc.delta:g} ({sc.allocation}), {sc.segments} pieces"
+    )
+    goal = sc.goal_spec()
+    if goal["kind"] == "point":
+        lines.append(f"  start {list(sc.start)} → goal {list(goal['point'])}")
+    else:
+        lines.append(f"  start {list(sc.start)} → lane {goal['lane']} with x1 in {goal['x1']} at tf")
+    lines.append("  parameters:")
+    for p in sc.params():
+        lines.append(
+            f"    {p['name']:<18} {p['distribution']:<32} mean {p['mean']:.6g}, var {p['variance']:.6g}"
+        )
+    lines.append("  obstacles:")
+    for o in sc.obstacles():
+        kind = "static" if o["static"] else "moving"
+        extra = f", {o['shape']} vehicle in lane {o['lane']}" if o["kind"] == "vehicle" else ""
+        lines.append(f"    {o['name']} ({kind}{extra}, Δ = {o['delta']:g})")
+        lines.append(f"      P      = {o['P']}")
+        lines.append(f"      E[P]   = {o['E[P]']}")
+        lines.append(f"      E[P^2] = {o['E[P^2]']}")
+    return "\n".join(lines)
+
+
+def run_check(args) -> int:
+    for path in args.scenario:
+        print(describe(load_scenario(path)))
+    return 0

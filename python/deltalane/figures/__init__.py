@@ -1,0 +1,1 @@
+"""Figures: risk-contour maps, plans, calibration plots (matplotlib, no display needed)."""

@@ -1,0 +1,48 @@
+"""Plans drawn over the Δ-risk contours (seed Figures 4, 5 and 6)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from deltalane.figures.contours import contour_map
+from deltalane.figures.style import plt, save
+
+PLANNER_STYLE = {
+    "sos": dict(color="tab:red", ls="-", marker="o"),
+    "mean": dict(color="tab:green", ls="--", marker="x"),
+    "grid": dict(color="tab:blue", ls=":", marker="+"),
+}
+
+
+def plan_figure(scenario, plans, out: str | Path) -> Path:
+    """The trajectories of ``plans`` over the scenario's contour map.
+
+    Moving obstacles are drawn at t0, the middle and tf; each plan's position
+    at those times is marked so the reader can match it with the contour.
+    """
+    fig, ax = plt.subplots(figsize=(8, 6))
+    moving = any(not o["static"] for o in scenario.obstacles())
+    times = [scenario.t0, 0.5 * (scenario.t0 + scenario.tf), scenario.tf]
+    contour_map(
+        scenario, out, deltas=[plans[0].delta] if plans else None, times=times if moving else None, ax=ax
+    )
+    for p in plans:
+        w = np.array(p.waypoints)
+        style = PLANNER_STYLE.get(p.planner, dict(color="k", ls="-", marker="."))
+        ax.plot(
+            w[:, 0],
+            w[:, 1],
+            label=f"{p.planner}: {p.status}, length {p.length:.3f}",
+            lw=2,
+            ms=5,
+            **style,
+        )
+        if moving:
+            for t in times:
+                x = p.position(t)
+                ax.plot(*x, "o", mfc="none", color=style["color"], ms=9)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"{scenario.name}: plans at Δ = {plans[0].delta:g}" if plans else scenario.name)
+    return save(fig, out)

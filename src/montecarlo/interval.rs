@@ -1,0 +1,92 @@
+//! Binomial proportions with exact (Clopper–Pearson) confidence intervals.
+
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{Beta, ContinuousCDF};
+
+/// An estimated probability: `hits` successes in `n` samples, the point
+/// estimate `p = hits / n` and its two-sided Clopper–Pearson interval
+/// `[lo, hi]` at level `confidence`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Estimate {
+    pub hits: u64,
+    pub n: u64,
+    pub p: f64,
+    pub lo: f64,
+    pub hi: f64,
+    pub confidence: f64,
+}
+
+impl Estimate {
+    /// The estimate of `hits` in `n` with its Clopper–Pearson interval
+    /// (see [`clopper_pearson`]; `p = 0` when `n = 0`).
+    pub fn new(hits: u64, n: u64, confidence: f64) -> Self {
+        let (lo, hi) = clopper_pearson(hits, n, confidence);
+        let p = if n == 0 {
+            0.0
+        } else {
+            hits.min(n) as f64 / n as f64
+        };
+        Self {
+            hits,
+            n,
+            p,
+            lo,
+            hi,
+            confidence,
+        }
+    }
+
+    /// Half the interval's width, `(hi − lo) / 2`.
+    pub fn half_width(&self) -> f64 {
+        0.5 * (self.hi - self.lo)
+    }
+}
+
+/// The two-sided Clopper–Pearson interval for `k` successes in `n` trials at
+/// level `confidence = 1 − α`: the set of `p` for which neither tail of
+/// Binomial(n, p) at `k` has probability below `α/2`, i.e.
+///
+/// ```text
+///   lo = Beta(k, n − k + 1).quantile(α/2)      (0 when k = 0)
+///   hi = Beta(k + 1, n − k).quantile(1 − α/2)  (1 when k = n)
+/// ```
+///
+/// with the closed forms `hi = 1 − (α/2)^(1/n)` for `k = 0` and
+/// `lo = (α/2)^(1/n)` for `k = n`. Without data (`n = 0`) the interval is
+/// `[0, 1]`; `k > n` is read as `k = n`; a `confidence` outside (0, 1) gives
+/// `(NaN, NaN)`.
+pub fn clopper_pearson(k: u64, n: u64, confidence: f64) -> (f64, f64) {
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return (f64::NAN, f64::NAN);
+    }
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let k = k.min(n);
+    let half_alpha = 0.5 * (1.0 - confidence);
+    let (kf, nf) = (k as f64, n as f64);
+    let lo = if k == 0 {
+        0.0
+    } else if k == n {
+        half_alpha.powf(1.0 / nf)
+    } else {
+        beta_quantile(kf, nf - kf + 1.0, half_alpha)
+    };
+    let hi = if k == n {
+        1.0
+    } else if k == 0 {
+        // 1 − (α/2)^(1/n), without cancellation for large n.
+        -(half_alpha.ln() / nf).exp_m1()
+    } else {
+        beta_quantile(kf + 1.0, nf - kf, 1.0 - half_alpha)
+    };
+    (lo, hi)
+}
+
+/// The `q`-quantile of Beta(a, b) (a, b > 0, q in (0, 1)), clamped to [0, 1].
+fn beta_quantile(a: f64, b: f64, q: f64) -> f64 {
+    match Beta::new(a, b) {
+        Ok(d) => d.inverse_cdf(q).clamp(0.0, 1.0),
+        Err(_) => f64::NAN,
+    }
+}

@@ -1,0 +1,119 @@
+//! [`validate_trajectory`]: batches of samples until a stopping rule holds,
+//! then the report.
+
+use super::collision::CompiledTrajectory;
+use super::grid::TimeGrid;
+use super::sampling::{count_samples, Counts};
+use super::{
+    stopping_rule, Estimate, MonteCarloError, ObstacleRisk, StoppedBy, ValidationReport,
+    ValidationSettings,
+};
+use crate::contour::RiskContour;
+use crate::scenario::Scenario;
+use crate::trajectory::Trajectory;
+
+/// Estimates the risks of `traj` in `scenario` by sampling the parameters η
+/// (sample `k` of `settings.seed`, `k = 0, 1, …`) and testing every sample
+/// exactly: the trajectory-level risk (any obstacle, any time) and per
+/// obstacle, the pointwise risk curve on the grid times with its maximum,
+/// and the Cantelli bound curve, each probability with its
+/// Clopper–Pearson interval. Samples are drawn in batches of
+/// `settings.batch` until a stopping rule holds (see [`StoppedBy`]).
+///
+/// The report is bit-identical for a given seed and settings whatever the
+/// number of rayon threads.
+pub fn validate_trajectory(
+    scenario: &Scenario,
+    traj: &Trajectory,
+    settings: &ValidationSettings,
+) -> Result<ValidationReport, MonteCarloError> {
+    settings.validate()?;
+    let compiled = CompiledTrajectory::new(scenario, traj)?;
+    let grid = TimeGrid::new(traj, settings.grid);
+    let mut counts = Counts::zero(compiled.obstacles(), grid.len());
+    // Without early stopping the batch boundaries cannot change the result
+    // (integer counts), so the samples are processed in one pass.
+    let step = if settings.stops_early() {
+        settings.batch
+    } else {
+        settings.samples
+    };
+    let stopped_by = loop {
+        let start = counts.n;
+        let end = start.saturating_add(step).min(settings.samples);
+        counts.merge(&count_samples(&compiled, &grid, settings.seed, start..end));
+        let risk = Estimate::new(counts.any, counts.n, settings.confidence);
+        if let Some(rule) = stopping_rule(settings, &risk) {
+            break rule;
+        }
+    };
+    Ok(build_report(
+        scenario, traj, settings, &grid, &counts, stopped_by,
+    ))
+}
+
+fn build_report(
+    scenario: &Scenario,
+    traj: &Trajectory,
+    settings: &ValidationSettings,
+    grid: &TimeGrid,
+    counts: &Counts,
+    stopped_by: StoppedBy,
+) -> ValidationReport {
+    let (n, conf) = (counts.n, settings.confidence);
+    let n_grid = grid.len();
+    let dists = scenario.dists();
+    let positions: Vec<[f64; 2]> = grid.times.iter().map(|&t| traj.position(t)).collect();
+    let mut per_obstacle = Vec::with_capacity(scenario.obstacles.len());
+    let (mut pointwise, mut pointwise_lo, mut pointwise_hi, mut cantelli) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (j, o) in scenario.obstacles.iter().enumerate() {
+        let hits = &counts.pointwise[j * n_grid..(j + 1) * n_grid];
+        let curve: Vec<Estimate> = hits.iter().map(|&h| Estimate::new(h, n, conf)).collect();
+        let contour = RiskContour::of(o, &dists);
+        let bound: Vec<f64> = grid
+            .times
+            .iter()
+            .zip(&positions)
+            .map(|(&t, &x)| contour.cantelli_bound(x, t))
+            .collect();
+        let g_pw = first_argmax(hits.iter().map(|&h| h as f64));
+        let g_ca = first_argmax(bound.iter().copied());
+        per_obstacle.push(ObstacleRisk {
+            name: o.name.clone(),
+            delta: o.delta,
+            trajectory_risk: Estimate::new(counts.per_obstacle[j], n, conf),
+            pointwise_max: curve[g_pw],
+            pointwise_max_time: grid.times[g_pw],
+            cantelli_max: bound[g_ca],
+            cantelli_max_time: grid.times[g_ca],
+        });
+        pointwise.push(curve.iter().map(|e| e.p).collect());
+        pointwise_lo.push(curve.iter().map(|e| e.lo).collect());
+        pointwise_hi.push(curve.iter().map(|e| e.hi).collect());
+        cantelli.push(bound);
+    }
+    ValidationReport {
+        settings: settings.clone(),
+        samples: n,
+        trajectory_risk: Estimate::new(counts.any, n, conf),
+        per_obstacle,
+        grid_times: grid.times.clone(),
+        pointwise,
+        pointwise_lo,
+        pointwise_hi,
+        cantelli,
+        stopped_by,
+    }
+}
+
+/// Index of the first largest value (0 for an empty sequence; NaN never wins).
+fn first_argmax(values: impl Iterator<Item = f64>) -> usize {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (i, v) in values.enumerate() {
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    best.0
+}

@@ -1,0 +1,138 @@
+//! The constraints a plan must satisfy at every instant, and their
+//! composition with one linear piece.
+
+use crate::contour::RiskContour;
+use crate::poly::{Poly, UPoly, T, X1, X2};
+use crate::scenario::Scenario;
+
+/// Which polynomial of an obstacle a constraint is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintKind {
+    /// `−E[P] ≥ 0` (seed eq. (8), second condition).
+    Mean,
+    /// `E[P]² − (1−Δ) E[P²] ≥ 0` (seed eq. (8), first condition).
+    Variance,
+    /// `−P(x, t, E[η]) ≥ 0`: outside the mean obstacle (no risk bound).
+    MeanObstacle,
+}
+
+impl ConstraintKind {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ConstraintKind::Mean => "mean",
+            ConstraintKind::Variance => "variance",
+            ConstraintKind::MeanObstacle => "mean_obstacle",
+        }
+    }
+}
+
+/// One constraint `g(x1, x2, t) ≥ 0` that must hold along the whole trajectory.
+#[derive(Debug, Clone)]
+pub struct PathConstraint {
+    pub obstacle: usize,
+    pub kind: ConstraintKind,
+    pub g: Poly,
+}
+
+/// The Δ-contour constraints of every obstacle (what `sos`, `grid` and
+/// `rrt-sos` plan with).
+pub fn contour_constraints(scenario: &Scenario) -> Vec<PathConstraint> {
+    let dists = scenario.dists();
+    let mut out = Vec::new();
+    for (j, ob) in scenario.obstacles.iter().enumerate() {
+        let c = RiskContour::of(ob, &dists);
+        out.push(PathConstraint {
+            obstacle: j,
+            kind: ConstraintKind::Mean,
+            g: c.g1,
+        });
+        out.push(PathConstraint {
+            obstacle: j,
+            kind: ConstraintKind::Variance,
+            g: c.g2,
+        });
+    }
+    out
+}
+
+/// Outside each obstacle with its parameters at their means (the `mean` planner).
+pub fn mean_obstacle_constraints(scenario: &Scenario) -> Vec<PathConstraint> {
+    let means: Vec<f64> = scenario.params.iter().map(|p| p.dist.mean()).collect();
+    scenario
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(j, ob)| {
+            let mut g = ob.poly.scale(-1.0);
+            for (i, m) in means.iter().enumerate() {
+                g = g.fix(crate::poly::FIRST_PARAM + i, *m);
+            }
+            PathConstraint {
+                obstacle: j,
+                kind: ConstraintKind::MeanObstacle,
+                g,
+            }
+        })
+        .collect()
+}
+
+/// A constraint composed with the piece between knots `ta` and `tb`, in
+/// local time τ ∈ [0, 1], as a function of the piece's end points
+/// `u = x(ta)`, `v = x(tb)`: `g(u + (v−u)τ, ta + (tb−ta)τ) = Σ_k c_k(u, v) τ^k`.
+#[derive(Debug, Clone)]
+pub struct PieceConstraint {
+    /// `c_k` as polynomials in `(u1, u2, v1, v2)`.
+    pub coefs: Vec<Poly>,
+    /// `∂c_k/∂(u1, u2, v1, v2)`.
+    pub grads: Vec<[Poly; 4]>,
+}
+
+impl PieceConstraint {
+    pub fn new(g: &Poly, ta: f64, tb: f64) -> Self {
+        let n = g.nvars();
+        // Variables of the composed polynomial: u1, u2, v1, v2, τ.
+        let var = |i| Poly::var(5, i);
+        let one = Poly::constant(5, 1.0);
+        let tau = var(4);
+        let mut subs = vec![Poly::zero(5); n];
+        subs[X1] = var(0).add(&var(2).sub(&var(0)).mul(&tau));
+        subs[X2] = var(1).add(&var(3).sub(&var(1)).mul(&tau));
+        subs[T] = one.scale(ta).add(&tau.scale(tb - ta));
+        let composed = g.compose(&subs);
+        let coefs = composed.coefficients_in(4);
+        let grads = coefs
+            .iter()
+            .map(|c| {
+                [
+                    c.derivative(0),
+                    c.derivative(1),
+                    c.derivative(2),
+                    c.derivative(3),
+                ]
+            })
+            .collect();
+        Self { coefs, grads }
+    }
+
+    pub fn degree(&self) -> usize {
+        self.coefs.len() - 1
+    }
+
+    /// The univariate polynomial for end points `u`, `v`.
+    pub fn eval(&self, u: [f64; 2], v: [f64; 2]) -> UPoly {
+        let x = [u[0], u[1], v[0], v[1], 0.0];
+        UPoly {
+            c: self.coefs.iter().map(|c| c.eval(&x)).collect(),
+        }
+    }
+
+    /// Jacobian rows `∂c_k/∂(u1, u2, v1, v2)`.
+    pub fn jacobian(&self, u: [f64; 2], v: [f64; 2]) -> Vec<[f64; 4]> {
+        let x = [u[0], u[1], v[0], v[1], 0.0];
+        self.grads
+            .iter()
+            .map(|g| [g[0].eval(&x), g[1].eval(&x), g[2].eval(&x), g[3].eval(&x)])
+            .collect()
+    }
+}

@@ -1,0 +1,392 @@
+//! Risk-bounded trajectory planners (seed §5, eq. (11)–(12) with the pieces
+//! of eq. (6)), behind one interface: [`plan`] with a [`PlannerKind`].
+//!
+//! - `sos`: sequential convex programming ([`scp`]) with every contour
+//!   constraint enforced on every piece for all t by univariate SOS
+//!   ([`sos`]), solved with Clarabel ([`conic`]);
+//! - `mean`: the same optimisation around the mean obstacles (no risk bound);
+//! - `grid`: the contour constraints only at K sample times per piece (the
+//!   usual shortcut; what it misses between samples shows in its certificate).
+//!
+//! Whatever the planner, the returned trajectory is certified against the
+//! Δ-contour constraints ([`certificate`]) and gets the status `Certified`
+//! only if both independent checks pass.
+
+pub mod certificate;
+pub mod conic;
+pub mod constraint;
+pub mod limits;
+mod plan;
+pub mod risk_along;
+pub mod scp;
+pub mod sos;
+
+use std::time::Instant;
+
+pub use certificate::{certify, verify, Certificate, Verification};
+pub use constraint::{
+    contour_constraints, mean_obstacle_constraints, ConstraintKind, PathConstraint,
+};
+pub use plan::*;
+pub use scp::{Enforcement, ScpSettings};
+
+use crate::contour::RiskContour;
+use crate::scenario::{Goal, Scenario};
+use crate::trajectory::Trajectory;
+
+/// The planners.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlannerKind {
+    Sos,
+    Mean,
+    Grid,
+}
+
+impl PlannerKind {
+    pub const ALL: [PlannerKind; 3] = [PlannerKind::Sos, PlannerKind::Mean, PlannerKind::Grid];
+
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            PlannerKind::Sos => "sos",
+            PlannerKind::Mean => "mean",
+            PlannerKind::Grid => "grid",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+}
+
+/// Planner options; every field has a documented default.
+#[derive(Debug, Clone)]
+pub struct PlanOptions {
+    pub scp: ScpSettings,
+    /// Sample times per piece for `grid` (default 5).
+    pub grid_samples: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            scp: ScpSettings::default(),
+            grid_samples: 5,
+        }
+    }
+}
+
+/// Plans with the chosen planner on the scenario's Δ and number of pieces.
+pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
+    let t = Instant::now();
+    let (constraints, enforcement) = match kind {
+        PlannerKind::Sos => (contour_constraints(sc), Enforcement::Sos),
+        PlannerKind::Mean => (mean_obstacle_constraints(sc), Enforcement::Sos),
+        PlannerKind::Grid => (
+            contour_constraints(sc),
+            Enforcement::Samples(opts.grid_samples),
+        ),
+    };
+    let mut p = plan_scp(sc, kind.as_str(), constraints, enforcement, opts);
+    p.solve_time_s = t.elapsed().as_secs_f64();
+    p
+}
+
+/// Equal knot times for the scenario's number of pieces.
+pub fn knot_times(sc: &Scenario) -> Vec<f64> {
+    let s = sc.planner.segments;
+    (0..=s)
+        .map(|i| sc.t0 + (sc.tf - sc.t0) * i as f64 / s as f64)
+        .collect()
+}
+
+/// Deterministic starting trajectories: the straight line, and two detours
+/// (bulges to either side for point goals; an early and a late lane change
+/// for lane goals), each projected onto the linear limits.
+pub fn initial_guesses(sc: &Scenario, times: &[f64]) -> Result<Vec<Vec<[f64; 2]>>, String> {
+    let s = times.len() - 1;
+    let a = sc.ego.start;
+    let g = sc.goal_point();
+    let taus: Vec<f64> = (0..=s).map(|i| i as f64 / s as f64).collect();
+    let lerp = |tau: f64| [a[0] + (g[0] - a[0]) * tau, a[1] + (g[1] - a[1]) * tau];
+    let mut targets: Vec<Vec<[f64; 2]>> = vec![taus.iter().map(|&t| lerp(t)).collect()];
+    match sc.ego.goal {
+        Goal::Point(_) => {
+            let (d1, d2) = (g[0] - a[0], g[1] - a[1]);
+            let l = (d1 * d1 + d2 * d2).sqrt().max(1e-9);
+            let n = [-d2 / l, d1 / l];
+            for side in [1.0, -1.0] {
+                targets.push(
+                    taus.iter()
+                        .map(|&t| {
+                            let p = lerp(t);
+                            let b = side * 0.5 * l * (std::f64::consts::PI * t).sin();
+                            [p[0] + b * n[0], p[1] + b * n[1]]
+                        })
+                        .collect(),
+                );
+            }
+        }
+        Goal::Lane { x1_min, x1_max, .. } => {
+            // Lane changes early and late, and arrivals at either end of the window.
+            for (lo, hi, end) in [
+                (0.0, 1.0 / 3.0, g[0]),
+                (2.0 / 3.0, 1.0, g[0]),
+                (0.0, 1.0, x1_min + 0.1 * (x1_max - x1_min)),
+                (0.0, 1.0, x1_max - 0.1 * (x1_max - x1_min)),
+            ] {
+                targets.push(
+                    taus.iter()
+                        .map(|&t| {
+                            let f = ((t - lo) / (hi - lo)).clamp(0.0, 1.0);
+                            [a[0] + (end - a[0]) * t, a[1] + (g[1] - a[1]) * f]
+                        })
+                        .collect(),
+                );
+            }
+        }
+    }
+    let mut out: Vec<Vec<[f64; 2]>> = Vec::new();
+    for t in targets {
+        let w = scp::project_to_limits(sc, times, &t)?;
+        if !out.iter().any(|o| o == &w) {
+            out.push(w);
+        }
+    }
+    Ok(out)
+}
+
+fn report(sc: &Scenario, traj: &Trajectory) -> Vec<ObstacleReport> {
+    let dists = sc.dists();
+    sc.obstacles
+        .iter()
+        .map(|o| {
+            let c = RiskContour::of(o, &dists);
+            let (b, t) = risk_along::max_risk_bound(&c, traj);
+            ObstacleReport {
+                name: o.name.clone(),
+                delta: o.delta,
+                max_risk_bound: b,
+                max_risk_time: t,
+            }
+        })
+        .collect()
+}
+
+fn empty_plan(
+    sc: &Scenario,
+    planner: &str,
+    status: PlanStatus,
+    message: String,
+    blocking: Option<Blocking>,
+) -> Plan {
+    let times = knot_times(sc);
+    Plan {
+        planner: planner.to_string(),
+        status,
+        message,
+        waypoints: vec![sc.ego.start; times.len()],
+        times,
+        length: 0.0,
+        iterations: 0,
+        solve_time_s: 0.0,
+        delta: sc.planner.delta,
+        allocation: sc.planner.allocation.as_str().to_string(),
+        accepted_by_planner: false,
+        obstacles: Vec::new(),
+        blocking,
+        verification: None,
+        certificate: None,
+    }
+}
+
+/// Checks that the start (at t0) and a point goal (at tf) satisfy every constraint.
+fn endpoint_check(sc: &Scenario, constraints: &[PathConstraint]) -> Option<(String, Blocking)> {
+    let at = |x: [f64; 2], t: f64| {
+        let mut v = vec![0.0; sc.nvars()];
+        v[0] = x[0];
+        v[1] = x[1];
+        v[2] = t;
+        v
+    };
+    let mut checks = vec![("start", sc.ego.start, sc.t0, 0)];
+    if let Goal::Point(g) = sc.ego.goal {
+        checks.push(("goal", g, sc.tf, sc.planner.segments - 1));
+    }
+    for (what, x, t, piece) in checks {
+        for c in constraints {
+            if c.g.eval(&at(x, t)) < 0.0 {
+                let ob = &sc.obstacles[c.obstacle];
+                let why = match c.kind {
+                    ConstraintKind::MeanObstacle => "inside the mean obstacle".to_string(),
+                    _ => format!("inside the Δ = {} risk contour", ob.delta),
+                };
+                return Some((
+                    format!(
+                        "the {what} {x:?} at t = {t} is {why} of obstacle '{}'",
+                        ob.name
+                    ),
+                    Blocking {
+                        obstacle: ob.name.clone(),
+                        piece: Some(piece),
+                    },
+                ));
+            }
+        }
+    }
+    None
+}
+
+fn plan_scp(
+    sc: &Scenario,
+    name: &str,
+    constraints: Vec<PathConstraint>,
+    enforcement: Enforcement,
+    opts: &PlanOptions,
+) -> Plan {
+    if let Some((msg, b)) = endpoint_check(sc, &constraints) {
+        return empty_plan(sc, name, PlanStatus::Infeasible, msg, Some(b));
+    }
+    let times = knot_times(sc);
+    let inits = match initial_guesses(sc, &times) {
+        Ok(v) => v,
+        Err(e) => {
+            return empty_plan(
+                sc,
+                name,
+                PlanStatus::Infeasible,
+                format!("the limits, bounds and goal cannot all be met ({e})"),
+                None,
+            )
+        }
+    };
+    let pb = scp::Problem::new(sc, constraints, times.clone(), &inits[0]);
+    // The shortest path under the convex limits alone (the projection of the
+    // straight line, or the limits' own optimum): when it already keeps every
+    // constraint, it is globally optimal and no SCP is needed.
+    let free = scp::shortest_without_obstacles(sc, &times);
+    let inits = match free {
+        Ok(w) if pb.violation(&w, enforcement, opts.scp.margin).0 == 0.0 => vec![w],
+        _ => inits,
+    };
+    let shortcut = inits.len() == 1;
+    let mut best: Option<scp::ScpOutcome> = None;
+    let mut iterations = 0;
+    let n_starts = inits.len();
+    for init in inits {
+        let out = if shortcut {
+            scp::ScpOutcome {
+                waypoints: init,
+                iterations: 0,
+                violation: 0.0,
+                worst: None,
+                converged: true,
+                solver_error: None,
+            }
+        } else {
+            scp::run(&pb, init, enforcement, &opts.scp)
+        };
+        iterations += out.iterations;
+        let better = match &best {
+            None => true,
+            Some(b) => {
+                let (fb, fo) = (b.violation == 0.0, out.violation == 0.0);
+                match (fo, fb) {
+                    (true, false) => true,
+                    (true, true) => length(&out.waypoints) < length(&b.waypoints) - 1e-12,
+                    (false, false) => out.violation < b.violation,
+                    (false, true) => false,
+                }
+            }
+        };
+        if better {
+            best = Some(out);
+        }
+    }
+    let best = best.expect("at least one initial guess");
+    let traj = Trajectory {
+        times: times.clone(),
+        waypoints: best.waypoints.clone(),
+    };
+    let feasible = best.violation == 0.0;
+    let contour = contour_constraints(sc);
+    let (certificate, verification, cert_err) = match certificate::certify(&contour, &traj) {
+        Ok(c) => {
+            let mut c = c;
+            let v = certificate::verify(&mut c, &contour, &traj);
+            (Some(c), Some(v), None)
+        }
+        Err(e) => (None, None, Some(e)),
+    };
+    let certified = verification.is_some_and(|v| v.certified());
+    let (status, message, blocking) = if feasible || certified {
+        if certified {
+            (
+                PlanStatus::Certified,
+                "every piece × obstacle × constraint certified".to_string(),
+                None,
+            )
+        } else {
+            let v = verification;
+            (
+                PlanStatus::NotCertified,
+                match (v, cert_err) {
+                    (Some(v), _) => format!(
+                        "certificate fails: {}/{} SOS bounds and {}/{} exact minima pass (smallest exact minimum {:.3e})",
+                        v.sos_passed, v.entries, v.exact_passed, v.entries, v.min_exact
+                    ),
+                    (None, Some(e)) => format!("certificate could not be computed: {e}"),
+                    (None, None) => "certificate missing".to_string(),
+                },
+                None,
+            )
+        }
+    } else if let Some(e) = &best.solver_error {
+        (
+            PlanStatus::SolverError,
+            format!("conic solver failed: {e}"),
+            None,
+        )
+    } else {
+        let blocking = best.worst.map(|(piece, m)| Blocking {
+            obstacle: sc.obstacles[pb.constraints[m].obstacle].name.clone(),
+            piece: Some(piece),
+        });
+        let status = if best.converged {
+            PlanStatus::Infeasible
+        } else {
+            PlanStatus::MaxIterations
+        };
+        let msg = match &blocking {
+            Some(b) => format!(
+                "no trajectory found that keeps out of obstacle '{}' on piece {} (from {n_starts} deterministic starts)",
+                b.obstacle,
+                b.piece.unwrap_or(0),
+            ),
+            None => "no feasible trajectory found".to_string(),
+        };
+        (status, msg, blocking)
+    };
+    Plan {
+        planner: name.to_string(),
+        status,
+        message,
+        length: traj.length(),
+        obstacles: report(sc, &traj),
+        times,
+        waypoints: best.waypoints,
+        iterations,
+        solve_time_s: 0.0,
+        delta: sc.planner.delta,
+        allocation: sc.planner.allocation.as_str().to_string(),
+        accepted_by_planner: feasible,
+        blocking,
+        verification,
+        certificate,
+    }
+}
+
+fn length(w: &[[f64; 2]]) -> f64 {
+    w.windows(2)
+        .map(|p| ((p[1][0] - p[0][0]).powi(2) + (p[1][1] - p[0][1]).powi(2)).sqrt())
+        .sum()
+}

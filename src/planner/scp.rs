@@ -1,0 +1,469 @@
+//! Sequential convex programming for the non-convex problem (11)/(12).
+//!
+//! The contour constraints' coefficients are polynomial in the waypoints, so
+//! each iteration linearises them around the current waypoints and solves a
+//! convex program: exact path length (second-order cones), the linear limits,
+//! an ∞-norm trust region, and each linearised constraint enforced for all
+//! τ ∈ [0, 1] by a univariate SOS certificate ([`Enforcement::Sos`]) or only
+//! at sample times ([`Enforcement::Samples`], the `grid` baseline). Violations
+//! are allowed through penalised slacks (an exact ℓ1 penalty); a step is
+//! accepted when the true merit — length plus penalty on the *exact* minimum
+//! of each constraint polynomial on its piece — decreases enough relative to
+//! the model's prediction. Deterministic: no randomness anywhere.
+
+use super::conic::{Conic, Row};
+use super::constraint::{PathConstraint, PieceConstraint};
+use super::limits::{add_length_objective, add_linear_constraints, wvar};
+use super::sos::add_interval_sos;
+use crate::poly::UPoly;
+use crate::scenario::Scenario;
+
+/// How the constraints are enforced inside each piece.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Enforcement {
+    /// For all τ ∈ [0, 1], by SOS (no time discretisation).
+    Sos,
+    /// Only at `K` equally spaced times per piece (end points included).
+    Samples(usize),
+}
+
+/// SCP settings; every field has a documented default.
+#[derive(Debug, Clone)]
+pub struct ScpSettings {
+    /// Iteration limit (default 80).
+    pub max_iterations: usize,
+    /// Margin every normalised constraint must keep, `g/scale ≥ margin` (default 1e-5).
+    pub margin: f64,
+    /// Initial trust radius relative to the start–goal distance (default 0.3).
+    pub trust_radius: f64,
+    /// Initial ℓ1 penalty relative to the start–goal distance (default 100).
+    pub penalty: f64,
+    /// Penalty growth limit (default 1e3 × the initial penalty).
+    pub max_penalty_growth: f64,
+    /// Convergence tolerance, relative to the start–goal distance (default 1e-7).
+    pub tolerance: f64,
+    /// A (piece, constraint) enters the convex subproblems once its
+    /// normalised minimum on the piece drops below this (default 0.05).
+    pub activity: f64,
+}
+
+impl Default for ScpSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 80,
+            margin: 1e-5,
+            trust_radius: 0.3,
+            penalty: 100.0,
+            max_penalty_growth: 1e3,
+            tolerance: 1e-7,
+            activity: 0.05,
+        }
+    }
+}
+
+/// The planning problem at fixed knot times.
+pub struct Problem<'a> {
+    pub scenario: &'a Scenario,
+    pub constraints: Vec<PathConstraint>,
+    pub times: Vec<f64>,
+    /// `pieces[i][m]`: constraint `m` on piece `i`.
+    pub pieces: Vec<Vec<PieceConstraint>>,
+    /// Normalisation of each (piece, constraint), fixed at construction.
+    pub scales: Vec<Vec<f64>>,
+    /// Length scale: start–goal distance.
+    pub length_scale: f64,
+}
+
+/// The result of one SCP run.
+#[derive(Debug, Clone)]
+pub struct ScpOutcome {
+    pub waypoints: Vec<[f64; 2]>,
+    pub iterations: usize,
+    /// Total normalised violation of the margin (0 when feasible).
+    pub violation: f64,
+    /// The (piece, constraint) with the largest violation.
+    pub worst: Option<(usize, usize)>,
+    pub converged: bool,
+    pub solver_error: Option<String>,
+}
+
+impl<'a> Problem<'a> {
+    pub fn new(
+        scenario: &'a Scenario,
+        constraints: Vec<PathConstraint>,
+        times: Vec<f64>,
+        init: &[[f64; 2]],
+    ) -> Self {
+        let s = times.len() - 1;
+        let pieces: Vec<Vec<PieceConstraint>> = (0..s)
+            .map(|i| {
+                constraints
+                    .iter()
+                    .map(|c| PieceConstraint::new(&c.g, times[i], times[i + 1]))
+                    .collect()
+            })
+            .collect();
+        let scales = (0..s)
+            .map(|i| {
+                pieces[i]
+                    .iter()
+                    .map(|pc| {
+                        let m = pc
+                            .eval(init[i], init[i + 1])
+                            .c
+                            .iter()
+                            .fold(0.0f64, |a, c| a.max(c.abs()));
+                        if m > 0.0 && m.is_finite() {
+                            1.0 / m
+                        } else {
+                            1.0
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let g = scenario.goal_point();
+        let st = scenario.ego.start;
+        let length_scale = ((g[0] - st[0]).powi(2) + (g[1] - st[1]).powi(2))
+            .sqrt()
+            .max(1e-6);
+        Self {
+            scenario,
+            constraints,
+            times,
+            pieces,
+            scales,
+            length_scale,
+        }
+    }
+
+    pub fn segments(&self) -> usize {
+        self.times.len() - 1
+    }
+
+    /// The normalised constraint polynomial `m` on piece `i` for waypoints `w`.
+    pub fn local(&self, w: &[[f64; 2]], i: usize, m: usize) -> UPoly {
+        let p = self.pieces[i][m].eval(w[i], w[i + 1]);
+        UPoly::new(p.c.iter().map(|c| c * self.scales[i][m]).collect())
+    }
+
+    /// The (piece, constraint) pairs whose normalised minimum is below `activity`.
+    pub fn near_active(
+        &self,
+        w: &[[f64; 2]],
+        enforcement: Enforcement,
+        activity: f64,
+    ) -> Vec<Vec<bool>> {
+        (0..self.segments())
+            .map(|i| {
+                (0..self.constraints.len())
+                    .map(|m| self.local_min(w, i, m, enforcement) < activity)
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Adds every pair violated at `w` to the working set; whether any was added.
+    pub fn grow_working_set(
+        &self,
+        active: &mut [Vec<bool>],
+        w: &[[f64; 2]],
+        enforcement: Enforcement,
+        margin: f64,
+    ) -> bool {
+        let mut grew = false;
+        for (i, row) in active.iter_mut().enumerate() {
+            for (m, a) in row.iter_mut().enumerate() {
+                if !*a && self.local_min(w, i, m, enforcement) < margin {
+                    *a = true;
+                    grew = true;
+                }
+            }
+        }
+        grew
+    }
+
+    /// Minimum of the normalised constraint `m` on piece `i`: exact for
+    /// `Sos`, over the samples for `Samples`.
+    pub fn local_min(&self, w: &[[f64; 2]], i: usize, m: usize, enforcement: Enforcement) -> f64 {
+        let p = self.local(w, i, m);
+        match enforcement {
+            Enforcement::Sos => p.min_on(0.0, 1.0).0,
+            Enforcement::Samples(k) => sample_taus(k)
+                .map(|t| p.eval(t))
+                .fold(f64::INFINITY, f64::min),
+        }
+    }
+
+    /// Violation of the margin for each (piece, constraint): exact minimum
+    /// over τ ∈ [0, 1] for `Sos`, the minimum over the samples for `Samples`.
+    pub fn violation(
+        &self,
+        w: &[[f64; 2]],
+        enforcement: Enforcement,
+        margin: f64,
+    ) -> (f64, Option<(usize, usize)>) {
+        let mut total = 0.0;
+        let mut worst: Option<((usize, usize), f64)> = None;
+        for i in 0..self.segments() {
+            for m in 0..self.constraints.len() {
+                let v = (margin - self.local_min(w, i, m, enforcement)).max(0.0);
+                total += v;
+                if v > 0.0 && worst.is_none_or(|(_, wv)| v > wv) {
+                    worst = Some(((i, m), v));
+                }
+            }
+        }
+        (total, worst.map(|(k, _)| k))
+    }
+}
+
+fn sample_taus(k: usize) -> impl Iterator<Item = f64> {
+    let k = k.max(2);
+    (0..k).map(move |j| j as f64 / (k - 1) as f64)
+}
+
+fn length(w: &[[f64; 2]]) -> f64 {
+    w.windows(2)
+        .map(|p| ((p[1][0] - p[0][0]).powi(2) + (p[1][1] - p[0][1]).powi(2)).sqrt())
+        .sum()
+}
+
+/// One convex subproblem around `wk`. Returns the new waypoints and the model value.
+fn subproblem(
+    pb: &Problem,
+    wk: &[[f64; 2]],
+    rho: f64,
+    mu: f64,
+    enforcement: Enforcement,
+    margin: f64,
+    active: &[Vec<bool>],
+) -> Result<(Vec<[f64; 2]>, f64), String> {
+    let s = pb.segments();
+    let mut conic = Conic::new();
+    conic.add_vars(2 * (s + 1));
+    add_linear_constraints(&mut conic, pb.scenario, &pb.times);
+    add_length_objective(&mut conic, pb.scenario, &pb.times);
+    for (i, wi) in wk.iter().enumerate().skip(1) {
+        for a in 0..2 {
+            conic.le(Row::new(vec![(wvar(i, a), 1.0)], wi[a] + rho));
+            conic.le(Row::new(vec![(wvar(i, a), -1.0)], rho - wi[a]));
+            // (shifted below to |δ| ≤ ρ)
+        }
+    }
+    let m_count = pb.constraints.len();
+    let slack0 = conic.add_vars(s * m_count);
+    for k in 0..s * m_count {
+        conic.q[slack0 + k] = mu;
+        conic.le(Row::new(vec![(slack0 + k, -1.0)], 0.0));
+    }
+    for i in 0..s {
+        let (u, v) = (wk[i], wk[i + 1]);
+        let ids = [wvar(i, 0), wvar(i, 1), wvar(i + 1, 0), wvar(i + 1, 1)];
+        let x0 = [u[0], u[1], v[0], v[1]];
+        for m in 0..m_count {
+            if !active[i][m] {
+                continue;
+            }
+            let pc = &pb.pieces[i][m];
+            let sc = pb.scales[i][m];
+            let p0 = pc.eval(u, v);
+            let jac = pc.jacobian(u, v);
+            let slack = slack0 + i * m_count + m;
+            // Coefficient k of the linearised, normalised constraint plus slack minus margin.
+            let rows: Vec<Row> = (0..p0.c.len())
+                .map(|k| {
+                    let mut terms: Vec<(usize, f64)> = Vec::with_capacity(5);
+                    let mut c = p0.c[k];
+                    for d in 0..4 {
+                        if jac[k][d] != 0.0 {
+                            terms.push((ids[d], sc * jac[k][d]));
+                            c -= jac[k][d] * x0[d];
+                        }
+                    }
+                    let mut c = sc * c;
+                    if k == 0 {
+                        terms.push((slack, 1.0));
+                        c -= margin;
+                    }
+                    Row::new(terms, c)
+                })
+                .collect();
+            match enforcement {
+                Enforcement::Sos => {
+                    add_interval_sos(&mut conic, &rows);
+                }
+                Enforcement::Samples(kk) => {
+                    for t in sample_taus(kk) {
+                        // Σ_k row_k t^k ≥ 0  ⇔  −Σ a x ≤ Σ c t^k.
+                        let mut terms: Vec<(usize, f64)> = Vec::new();
+                        let mut c = 0.0;
+                        for (k, r) in rows.iter().enumerate() {
+                            let tk = t.powi(k as i32);
+                            c += r.rhs * tk;
+                            terms.extend(r.terms.iter().map(|&(j, a)| (j, -a * tk)));
+                        }
+                        conic.le(Row::new(terms, c));
+                    }
+                }
+            }
+        }
+    }
+    // Solve for the step δ = w − wk (well scaled whatever the coordinates).
+    let offset: Vec<f64> = wk.iter().flat_map(|p| [p[0], p[1]]).collect();
+    conic.shift(&offset);
+    let sol = conic.solve_with_tolerance(200, 1e-7)?;
+    if !sol.ok() {
+        return Err(format!("subproblem: {:?}", sol.status));
+    }
+    let w = (0..=s)
+        .map(|i| [wk[i][0] + sol.x[wvar(i, 0)], wk[i][1] + sol.x[wvar(i, 1)]])
+        .collect();
+    Ok((w, sol.objective))
+}
+
+/// Runs SCP from `init` (which must satisfy the linear constraints).
+pub fn run(
+    pb: &Problem,
+    init: Vec<[f64; 2]>,
+    enforcement: Enforcement,
+    set: &ScpSettings,
+) -> ScpOutcome {
+    let l = pb.length_scale;
+    let margin = set.margin;
+    let mut w = init;
+    let mut mu = set.penalty * l;
+    let mu_max = mu * set.max_penalty_growth;
+    let mut rho = set.trust_radius * l;
+    let tol = set.tolerance * l;
+    let merit = |w: &[[f64; 2]], mu: f64| length(w) + mu * pb.violation(w, enforcement, margin).0;
+    let mut phi = merit(&w, mu);
+    let mut converged = false;
+    let mut solver_error = None;
+    let mut failures = 0;
+    let mut it = 0;
+    // Working set: constraints near activity at the current iterate; grows
+    // when a trial step violates one left out (acceptance always uses all).
+    let mut active = pb.near_active(&w, enforcement, set.activity);
+    while it < set.max_iterations {
+        it += 1;
+        match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
+            Err(e) => {
+                failures += 1;
+                rho *= 0.5;
+                if failures > 6 || rho < tol {
+                    solver_error = Some(e);
+                    break;
+                }
+                continue;
+            }
+            Ok((w_new, model)) => {
+                failures = 0;
+                let pred = phi - model;
+                let step = w_new
+                    .iter()
+                    .zip(&w)
+                    .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
+                    .fold(0.0, f64::max);
+                let phi_new = merit(&w_new, mu);
+                let actual = phi - phi_new;
+                if pred <= 1e-9 * l || step <= tol {
+                    if actual > 0.0 {
+                        w = w_new;
+                    }
+                    let (viol, _) = pb.violation(&w, enforcement, margin);
+                    if viol == 0.0 || mu >= mu_max {
+                        converged = true;
+                        break;
+                    }
+                    mu *= 10.0;
+                    phi = merit(&w, mu);
+                    continue;
+                }
+                let ratio = actual / pred;
+                if ratio <= 0.1 && pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
+                    continue;
+                }
+                if ratio > 0.1 {
+                    w = w_new;
+                    phi = phi_new;
+                    let near = pb.near_active(&w, enforcement, set.activity);
+                    for (a, n) in active.iter_mut().zip(near) {
+                        for (x, y) in a.iter_mut().zip(n) {
+                            *x |= y;
+                        }
+                    }
+                    if ratio > 0.75 && step > 0.9 * rho {
+                        rho *= 2.0;
+                    }
+                } else {
+                    rho *= 0.3;
+                    if rho < tol {
+                        let (viol, _) = pb.violation(&w, enforcement, margin);
+                        if viol == 0.0 || mu >= mu_max {
+                            converged = true;
+                            break;
+                        }
+                        mu *= 10.0;
+                        rho = set.trust_radius * l * 0.1;
+                        phi = merit(&w, mu);
+                    }
+                }
+            }
+        }
+    }
+    let (violation, worst) = pb.violation(&w, enforcement, margin);
+    ScpOutcome {
+        waypoints: w,
+        iterations: it,
+        violation,
+        worst,
+        converged,
+        solver_error,
+    }
+}
+
+/// The point of the linear constraints nearest (ℓ1) to `target`, or `None`
+/// when the limits themselves are infeasible.
+pub fn project_to_limits(
+    sc: &Scenario,
+    times: &[f64],
+    target: &[[f64; 2]],
+) -> Result<Vec<[f64; 2]>, String> {
+    let s = times.len() - 1;
+    let mut conic = Conic::new();
+    conic.add_vars(2 * (s + 1));
+    add_linear_constraints(&mut conic, sc, times);
+    let e0 = conic.add_vars(2 * (s + 1));
+    for i in 0..=s {
+        for a in 0..2 {
+            let e = e0 + wvar(i, a);
+            conic.q[e] = 1.0;
+            conic.le(Row::new(vec![(wvar(i, a), 1.0), (e, -1.0)], target[i][a]));
+            conic.le(Row::new(vec![(wvar(i, a), -1.0), (e, -1.0)], -target[i][a]));
+        }
+    }
+    let sol = conic.solve(200)?;
+    if !sol.ok() {
+        return Err(format!("{:?}", sol.status));
+    }
+    Ok((0..=s)
+        .map(|i| [sol.x[wvar(i, 0)], sol.x[wvar(i, 1)]])
+        .collect())
+}
+
+/// The shortest path under the linear limits alone (no obstacles).
+pub fn shortest_without_obstacles(sc: &Scenario, times: &[f64]) -> Result<Vec<[f64; 2]>, String> {
+    let s = times.len() - 1;
+    let mut conic = Conic::new();
+    conic.add_vars(2 * (s + 1));
+    add_linear_constraints(&mut conic, sc, times);
+    add_length_objective(&mut conic, sc, times);
+    let sol = conic.solve(200)?;
+    if !sol.ok() {
+        return Err(format!("{:?}", sol.status));
+    }
+    Ok((0..=s)
+        .map(|i| [sol.x[wvar(i, 0)], sol.x[wvar(i, 1)]])
+        .collect())
+}

@@ -1,0 +1,125 @@
+use pyo3::prelude::*;
+
+use super::scenario_py::PyScenario;
+use super::{guard, scenario_err, DeltalaneError};
+use crate::planner::{plan, Plan, PlanOptions, PlannerKind};
+
+/// A planned trajectory (see `deltalane.plan`).
+#[pyclass(name = "Plan", module = "deltalane._core", frozen)]
+pub struct PyPlan {
+    pub(crate) inner: Plan,
+}
+
+#[pymethods]
+impl PyPlan {
+    #[getter]
+    fn planner(&self) -> &str {
+        &self.inner.planner
+    }
+    /// "Certified", "Infeasible", "NotCertified", "MaxIterations" or "SolverError".
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.inner.status.as_str()
+    }
+    #[getter]
+    fn certified(&self) -> bool {
+        self.inner.is_certified()
+    }
+    #[getter]
+    fn message(&self) -> &str {
+        &self.inner.message
+    }
+    /// s + 1 waypoints `[x1, x2]`.
+    #[getter]
+    fn waypoints(&self) -> Vec<[f64; 2]> {
+        self.inner.waypoints.clone()
+    }
+    #[getter]
+    fn times(&self) -> Vec<f64> {
+        self.inner.times.clone()
+    }
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length
+    }
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations
+    }
+    #[getter]
+    fn solve_time_s(&self) -> f64 {
+        self.inner.solve_time_s
+    }
+    #[getter]
+    fn delta(&self) -> f64 {
+        self.inner.delta
+    }
+    #[getter]
+    fn accepted_by_planner(&self) -> bool {
+        self.inner.accepted_by_planner
+    }
+    /// Largest Cantelli bound along the path, per obstacle name.
+    #[getter]
+    fn max_risk_bound(&self) -> Vec<(String, f64)> {
+        self.inner
+            .obstacles
+            .iter()
+            .map(|o| (o.name.clone(), o.max_risk_bound))
+            .collect()
+    }
+    /// Position at time `t`.
+    fn position(&self, t: f64) -> [f64; 2] {
+        self.inner.trajectory().position(t)
+    }
+    /// The plan as JSON (`certificate=True` adds every Gram matrix).
+    #[pyo3(signature = (certificate = false))]
+    fn to_json(&self, certificate: bool) -> String {
+        self.inner.to_json(certificate)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Plan(planner={:?}, status={}, length={:.4}, solve_time_s={:.4})",
+            self.inner.planner,
+            self.inner.status.as_str(),
+            self.inner.length,
+            self.inner.solve_time_s
+        )
+    }
+}
+
+/// Plans on a scenario with the chosen planner; `delta` and `segments`
+/// override the scenario's.
+#[pyfunction]
+#[pyo3(signature = (scenario, delta = None, planner = "sos", segments = None))]
+pub fn plan_scenario(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    delta: Option<f64>,
+    planner: &str,
+    segments: Option<usize>,
+) -> PyResult<PyPlan> {
+    guard("plan", || {
+        let kind = PlannerKind::parse(planner).ok_or_else(|| {
+            let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
+            DeltalaneError::new_err(format!(
+                "unknown planner '{planner}': expected one of {}",
+                names.join(", ")
+            ))
+        })?;
+        let mut sc = scenario.inner.clone();
+        if let Some(d) = delta {
+            sc = sc.with_delta(d).map_err(scenario_err)?;
+        }
+        if let Some(s) = segments {
+            sc = sc.with_segments(s).map_err(scenario_err)?;
+        }
+        let p = py.detach(|| plan(&sc, kind, &PlanOptions::default()));
+        Ok(PyPlan { inner: p })
+    })
+}
+
+/// The planner names.
+#[pyfunction]
+pub fn planners() -> Vec<&'static str> {
+    PlannerKind::ALL.iter().map(|k| k.as_str()).collect()
+}

@@ -1,0 +1,338 @@
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use super::{guard, scenario_err, DeltalaneError};
+use crate::contour::RiskContour;
+use crate::obstacle::ObstacleSource;
+use crate::scenario::{Goal, Scenario};
+
+/// Two float arrays returned together.
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// A validated scenario with its compiled obstacles and risk contours.
+#[pyclass(name = "Scenario", module = "deltalane._core", frozen)]
+pub struct PyScenario {
+    pub(crate) inner: Scenario,
+    pub(crate) contours: Vec<RiskContour>,
+}
+
+impl PyScenario {
+    pub(crate) fn new(inner: Scenario) -> Self {
+        let dists = inner.dists();
+        let contours = inner
+            .obstacles
+            .iter()
+            .map(|o| RiskContour::of(o, &dists))
+            .collect();
+        Self { inner, contours }
+    }
+
+    fn contour(&self, obstacle: usize, delta: Option<f64>) -> PyResult<RiskContour> {
+        let c = self.contours.get(obstacle).ok_or_else(|| {
+            DeltalaneError::new_err(format!(
+                "obstacle index {obstacle} out of range: the scenario has {} obstacles",
+                self.contours.len()
+            ))
+        })?;
+        match delta {
+            Some(d) if !(d > 0.0 && d < 1.0) => Err(DeltalaneError::new_err(format!(
+                "delta = {d}: expected a value in (0, 1)"
+            ))),
+            Some(d) => Ok(c.at_delta(d)),
+            None => Ok(c.clone()),
+        }
+    }
+}
+
+/// Loads and validates a scenario file.
+#[pyfunction]
+pub fn load_scenario(path: std::path::PathBuf) -> PyResult<PyScenario> {
+    guard("load_scenario", || {
+        Ok(PyScenario::new(
+            Scenario::load(&path).map_err(scenario_err)?,
+        ))
+    })
+}
+
+/// Parses a scenario from TOML text; `name` labels it in error messages.
+#[pyfunction]
+#[pyo3(signature = (text, name = "<string>"))]
+pub fn scenario_from_str(text: &str, name: &str) -> PyResult<PyScenario> {
+    guard("scenario_from_str", || {
+        Ok(PyScenario::new(
+            Scenario::from_toml_str(text, std::path::Path::new(name)).map_err(scenario_err)?,
+        ))
+    })
+}
+
+fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
+    a.as_slice().map_err(|_| {
+        DeltalaneError::new_err(format!("{name}: expected a contiguous 1-D float64 array"))
+    })
+}
+
+#[pymethods]
+impl PyScenario {
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+    #[getter]
+    fn description(&self) -> &str {
+        &self.inner.description
+    }
+    #[getter]
+    fn path(&self) -> String {
+        self.inner.path.display().to_string()
+    }
+    #[getter]
+    fn hash(&self) -> String {
+        format!("{:016x}", self.inner.hash)
+    }
+    #[getter]
+    fn t0(&self) -> f64 {
+        self.inner.t0
+    }
+    #[getter]
+    fn tf(&self) -> f64 {
+        self.inner.tf
+    }
+    #[getter]
+    fn delta(&self) -> f64 {
+        self.inner.planner.delta
+    }
+    #[getter]
+    fn segments(&self) -> usize {
+        self.inner.planner.segments
+    }
+    #[getter]
+    fn allocation(&self) -> &'static str {
+        self.inner.planner.allocation.as_str()
+    }
+    #[getter]
+    fn start(&self) -> [f64; 2] {
+        self.inner.ego.start
+    }
+    /// The goal point (for a goal lane: the window's centre on the lane).
+    #[getter]
+    fn goal(&self) -> [f64; 2] {
+        self.inner.goal_point()
+    }
+    /// The goal as a dict: `{"kind": "point", "point": [..]}` or
+    /// `{"kind": "lane", "lane": k, "x2": .., "x1": [min, max]}`.
+    fn goal_spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        match self.inner.ego.goal {
+            Goal::Point(p) => {
+                d.set_item("kind", "point")?;
+                d.set_item("point", p)?;
+            }
+            Goal::Lane {
+                lane,
+                x2,
+                x1_min,
+                x1_max,
+            } => {
+                d.set_item("kind", "lane")?;
+                d.set_item("lane", lane)?;
+                d.set_item("x2", x2)?;
+                d.set_item("x1", [x1_min, x1_max])?;
+            }
+        }
+        Ok(d)
+    }
+    /// Ego footprint and speed: `{"length", "width", "speed", "heading_max"}`.
+    fn ego<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let e = &self.inner.ego;
+        let d = PyDict::new(py);
+        d.set_item("length", e.length)?;
+        d.set_item("width", e.width)?;
+        d.set_item("speed", e.speed)?;
+        d.set_item("heading_max", e.heading_max)?;
+        Ok(d)
+    }
+    /// The road (`None` for non-highway scenarios): `{"lanes", "lane_width", "length"}`.
+    fn road<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        match &self.inner.road {
+            None => Ok(None),
+            Some(r) => {
+                let d = PyDict::new(py);
+                d.set_item("lanes", r.lanes)?;
+                d.set_item("lane_width", r.lane_width)?;
+                d.set_item("length", r.length)?;
+                Ok(Some(d))
+            }
+        }
+    }
+    /// Environment bounds from `[limits]`: `(x1 or None, x2 or None)`.
+    fn bounds(&self) -> (Option<[f64; 2]>, Option<[f64; 2]>) {
+        (self.inner.limits.x1, self.inner.limits.x2)
+    }
+    /// Variable names: x1, x2, t, then the parameters.
+    fn var_names(&self) -> Vec<String> {
+        self.inner.var_names()
+    }
+    /// The parameters: list of `{"name", "distribution", "mean", "variance"}`.
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for p in &self.inner.params {
+            let d = PyDict::new(py);
+            d.set_item("name", &p.name)?;
+            d.set_item("distribution", p.dist.describe())?;
+            d.set_item("mean", p.dist.mean())?;
+            d.set_item("variance", p.dist.variance())?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+    /// The obstacles: list of dicts with `name`, `kind` ("expr"/"vehicle"),
+    /// `delta`, `static`, `P`, `E[P]`, `E[P^2]` (as text) and, for vehicles,
+    /// `lane`, `x1`, `speed`, `length`, `width` (means) and `shape`.
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let names = self.inner.var_names();
+        let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+        let out = PyList::empty(py);
+        for (o, c) in self.inner.obstacles.iter().zip(&self.contours) {
+            let d = PyDict::new(py);
+            d.set_item("name", &o.name)?;
+            d.set_item("delta", o.delta)?;
+            d.set_item("static", o.is_static())?;
+            d.set_item("P", o.poly.display(&refs))?;
+            d.set_item("E[P]", c.moments.mean.prune(1e-14).display(&refs))?;
+            d.set_item("E[P^2]", c.moments.second.prune(1e-14).display(&refs))?;
+            match &o.source {
+                ObstacleSource::Expr(e) => {
+                    d.set_item("kind", "expr")?;
+                    d.set_item("expr", e)?;
+                }
+                ObstacleSource::Vehicle(v) => {
+                    d.set_item("kind", "vehicle")?;
+                    d.set_item("lane", v.lane)?;
+                    d.set_item("x1", v.x1 + v.offset.mean())?;
+                    d.set_item("speed", v.speed.mean())?;
+                    d.set_item("length", v.length.mean())?;
+                    d.set_item("width", v.width.mean())?;
+                    d.set_item(
+                        "shape",
+                        match v.shape {
+                            crate::scenario::VehicleShape::Circle => "circle",
+                            crate::scenario::VehicleShape::Ellipse => "ellipse",
+                        },
+                    )?;
+                }
+            }
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+    /// `E[P]` and `E[P²]` of obstacle `obstacle` at points `(x1[i], x2[i])` and time `t`.
+    fn moments_at<'py>(
+        &self,
+        py: Python<'py>,
+        obstacle: usize,
+        x1: PyReadonlyArray1<'py, f64>,
+        x2: PyReadonlyArray1<'py, f64>,
+        t: f64,
+    ) -> PyResult<ArrayPair<'py>> {
+        guard("moments_at", || {
+            let c = self.contour(obstacle, None)?;
+            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
+            check_len(xs, ys)?;
+            let n = c.g1.nvars();
+            let eval = |p: &crate::poly::Poly| -> Vec<f64> {
+                xs.iter()
+                    .zip(ys)
+                    .map(|(&a, &b)| {
+                        let mut v = vec![0.0; n];
+                        v[0] = a;
+                        v[1] = b;
+                        v[2] = t;
+                        p.eval(&v)
+                    })
+                    .collect()
+            };
+            Ok((
+                PyArray1::from_vec(py, eval(&c.moments.mean)),
+                PyArray1::from_vec(py, eval(&c.moments.second)),
+            ))
+        })
+    }
+    /// Cantelli bound `Var/(Var + E²)` on the collision probability with
+    /// obstacle `obstacle` at points `(x1[i], x2[i])` and time `t`
+    /// (1 where `E[P] ≥ 0`), evaluated in parallel.
+    fn risk_bound<'py>(
+        &self,
+        py: Python<'py>,
+        obstacle: usize,
+        x1: PyReadonlyArray1<'py, f64>,
+        x2: PyReadonlyArray1<'py, f64>,
+        t: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard("risk_bound", || {
+            let c = self.contour(obstacle, None)?;
+            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
+            check_len(xs, ys)?;
+            let ts = vec![t; xs.len()];
+            let out = py.detach(|| c.cantelli_grid(xs, ys, &ts));
+            Ok(PyArray1::from_vec(py, out))
+        })
+    }
+    /// Whether each point is in the inner approximation of the Δ-risk
+    /// contour of obstacle `obstacle` at time `t` (seed eq. (8)/(10)).
+    #[pyo3(signature = (obstacle, x1, x2, t, delta = None))]
+    fn in_contour<'py>(
+        &self,
+        py: Python<'py>,
+        obstacle: usize,
+        x1: PyReadonlyArray1<'py, f64>,
+        x2: PyReadonlyArray1<'py, f64>,
+        t: f64,
+        delta: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        guard("in_contour", || {
+            let c = self.contour(obstacle, delta)?;
+            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
+            check_len(xs, ys)?;
+            let out: Vec<bool> = py.detach(|| {
+                use rayon::prelude::*;
+                (0..xs.len())
+                    .into_par_iter()
+                    .map(|i| c.contains([xs[i], ys[i]], t))
+                    .collect()
+            });
+            Ok(PyArray1::from_vec(py, out))
+        })
+    }
+    /// The expected centre of obstacle `obstacle` at each time: the maximiser
+    /// of `E[P](·, t)` (exact for obstacles quadratic in x).
+    fn expected_centre(&self, obstacle: usize, times: Vec<f64>) -> PyResult<Vec<[f64; 2]>> {
+        guard("expected_centre", || {
+            let c = self.contour(obstacle, None)?;
+            Ok(times
+                .iter()
+                .map(|&t| crate::contour::expected_centre(&c.moments.mean, t))
+                .collect())
+        })
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, obstacles={}, params={}, delta={})",
+            self.inner.name,
+            self.inner.obstacles.len(),
+            self.inner.params.len(),
+            self.inner.planner.delta
+        )
+    }
+}
+
+fn check_len(a: &[f64], b: &[f64]) -> PyResult<()> {
+    if a.len() != b.len() {
+        return Err(DeltalaneError::new_err(format!(
+            "x1 and x2 must have the same length, got {} and {}",
+            a.len(),
+            b.len()
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,120 @@
+//! Risk contours: the seed's Example A polynomials, and Monte Carlo evidence
+//! that points on and outside each Δ-contour have collision probability ≤ Δ.
+
+use std::path::Path;
+
+use deltalane::contour::RiskContour;
+use deltalane::poly::Poly;
+use deltalane::scenario::Scenario;
+use deltalane::uncertainty::CounterSampler;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn coef(p: &Poly, e: &[u8]) -> f64 {
+    p.terms()
+        .find(|(m, _)| m[..] == e[..])
+        .map(|(_, c)| c)
+        .unwrap_or(0.0)
+}
+
+/// Seed Example A: `E[P] = 0.1333 − x1² − x2²` and
+/// `E[P²] = x1⁴ + 2x1²x2² − 4x1²/15 + x2⁴ − 4x2²/15 + 0.0184`.
+#[test]
+fn example_a_moment_polynomials_match_the_seed() {
+    let sc = scenario("example_a.toml");
+    let c = RiskContour::of(&sc.obstacles[0], &sc.dists());
+    let (m, s) = (&c.moments.mean, &c.moments.second);
+    // E[η1²] + E[η2²] = 0.37/3 + 0.01 = 0.13333…
+    assert!((coef(m, &[0, 0, 0, 0, 0]) - (0.37 / 3.0 + 0.01)).abs() < 1e-12);
+    assert!((coef(m, &[0, 0, 0, 0, 0]) - 0.1333).abs() < 5e-5);
+    assert_eq!(coef(m, &[2, 0, 0, 0, 0]), -1.0);
+    assert_eq!(coef(m, &[0, 2, 0, 0, 0]), -1.0);
+    assert_eq!(m.n_terms(), 3);
+    assert!((coef(s, &[4, 0, 0, 0, 0]) - 1.0).abs() < 1e-14);
+    assert!((coef(s, &[2, 2, 0, 0, 0]) - 2.0).abs() < 1e-14);
+    assert!((coef(s, &[0, 4, 0, 0, 0]) - 1.0).abs() < 1e-14);
+    assert!((coef(s, &[2, 0, 0, 0, 0]) + 4.0 / 15.0).abs() < 1e-12);
+    assert!((coef(s, &[0, 2, 0, 0, 0]) + 4.0 / 15.0).abs() < 1e-12);
+    // E[(η1² + η2²)²] = E[η1⁴] + 2E[η1²]E[η2²] + E[η2⁴] = 0.01845…
+    let e4 = (0.4f64.powi(5) - 0.3f64.powi(5)) / 0.5 + 2.0 * (0.37 / 3.0) * 0.01 + 3e-4;
+    assert!((coef(s, &[0, 0, 0, 0, 0]) - e4).abs() < 1e-12);
+    assert!((coef(s, &[0, 0, 0, 0, 0]) - 0.0184).abs() < 1e-4);
+    assert_eq!(s.n_terms(), 6);
+}
+
+/// The Cantelli bound and the contour constraints agree: a point is in the
+/// inner Δ-contour exactly when E[P] ≤ 0 and Var/(Var+E²) ≤ Δ (eq. (8)).
+#[test]
+fn contour_constraints_agree_with_the_cantelli_bound() {
+    let sc = scenario("example_a.toml");
+    let c = RiskContour::of(&sc.obstacles[0], &sc.dists()).at_delta(0.1);
+    for i in 0..200 {
+        let r = 0.3 + 0.005 * i as f64;
+        let x = [r * 0.6, r * 0.8];
+        let b = c.cantelli_bound(x, 0.0);
+        if (b - 0.1).abs() > 1e-9 {
+            assert_eq!(c.contains(x, 0.0), b <= 0.1, "r = {r}, bound = {b}");
+        }
+    }
+}
+
+/// Monte Carlo (seed 11, 40 000 samples per point): on and outside the
+/// Δ-contour of Examples A and B, the empirical collision frequency stays
+/// below Δ. Threshold: Δ + 4 binomial standard errors at p = Δ (a false
+/// failure has probability < 1e-4 per point if the bound holds).
+#[test]
+fn points_outside_each_contour_have_risk_at_most_delta() {
+    for (file, times) in [
+        ("example_a.toml", vec![0.0]),
+        ("example_b.toml", vec![0.0, 0.5, 1.0]),
+    ] {
+        let sc = scenario(file);
+        let ob = &sc.obstacles[0];
+        let dists = sc.dists();
+        for &delta in &[0.03, 0.1, 0.3] {
+            let c = RiskContour::of(ob, &dists).at_delta(delta);
+            for &t in &times {
+                let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
+                for k in 0..8 {
+                    let ang = k as f64 * std::f64::consts::PI / 4.0;
+                    let dir = [ang.cos(), ang.sin()];
+                    // Boundary along this ray: bisection on contains().
+                    let (mut lo, mut hi) = (0.0, 3.0);
+                    assert!(c.contains([centre[0] + hi * dir[0], centre[1] + hi * dir[1]], t));
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        if c.contains([centre[0] + mid * dir[0], centre[1] + mid * dir[1]], t) {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    for extra in [0.0, 0.02] {
+                        let x = [
+                            centre[0] + (hi + extra) * dir[0],
+                            centre[1] + (hi + extra) * dir[1],
+                        ];
+                        let n = 40_000u64;
+                        let sampler = CounterSampler::new(11);
+                        let hits = (0..n)
+                            .filter(|&s| ob.contains(x, t, &sampler.sample(s, &dists)))
+                            .count();
+                        let p = hits as f64 / n as f64;
+                        let se = (delta * (1.0 - delta) / n as f64).sqrt();
+                        assert!(
+                            p <= delta + 4.0 * se,
+                            "{file} Δ={delta} t={t} ray {k} +{extra}: empirical {p} > Δ"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,240 @@
+//! The SOS planner: certified plans on the seed's examples and the highway
+//! scenario, near-optimal lengths against closed forms, what the `grid`
+//! shortcut misses, tampered certificates, and quick infeasibility.
+
+use std::path::Path;
+
+use deltalane::planner::{
+    certify, contour_constraints, plan, verify, PlanOptions, PlanStatus, PlannerKind,
+};
+use deltalane::scenario::Scenario;
+use deltalane::trajectory::Trajectory;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn sos(sc: &Scenario) -> deltalane::planner::Plan {
+    plan(sc, PlannerKind::Sos, &PlanOptions::default())
+}
+
+/// Radius of Example A's Δ = 0.1 contour, computed from the moments by hand:
+/// with ρ = |x|², `(m − ρ)² − 0.9 (ρ² − 4ρ/15 + e4) = 0`, m = E[η1²]+E[η2²].
+fn example_a_contour_radius() -> f64 {
+    let m = 0.37 / 3.0 + 0.01;
+    let e4 = (0.4f64.powi(5) - 0.3f64.powi(5)) / 0.5 + 2.0 * (0.37 / 3.0) * 0.01 + 3e-4;
+    let f = |r2: f64| (m - r2).powi(2) - 0.9 * (r2 * r2 - 4.0 / 15.0 * r2 + e4);
+    let (mut lo, mut hi) = (m, 4.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) >= 0.0 {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    hi.sqrt()
+}
+
+#[test]
+fn certified_plans_on_every_shipped_planning_scenario() {
+    for (file, segments) in [
+        ("example_c.toml", None),
+        ("example_d.toml", None),
+        ("lane_change_paper.toml", None),
+        ("lane_change.toml", Some(8)),
+        ("highway_lane_change.toml", None),
+    ] {
+        let mut sc = scenario(file);
+        if let Some(s) = segments {
+            sc = sc.with_segments(s).unwrap();
+        }
+        let p = sos(&sc);
+        assert_eq!(p.status, PlanStatus::Certified, "{file}: {}", p.message);
+        // Independent re-verification of the returned certificate.
+        let mut cert = p.certificate.clone().unwrap();
+        let v = verify(&mut cert, &contour_constraints(&sc), &p.trajectory());
+        assert!(v.certified(), "{file}: {v:?}");
+        assert_eq!(v.entries, sc.planner.segments * 2 * sc.obstacles.len());
+        for o in &p.obstacles {
+            assert!(
+                o.max_risk_bound <= o.delta + 1e-9,
+                "{file} {}: {} > Δ",
+                o.name,
+                o.max_risk_bound
+            );
+        }
+    }
+}
+
+/// Example C, s = 2: the optimum is two segments tangent to the contour
+/// circle of radius R, meeting on the bisector at distance c with
+/// `c = R√2/√(2 − R²)`; length `2√(c² + 2)`.
+#[test]
+fn example_c_two_pieces_is_within_half_a_percent_of_the_tangent_optimum() {
+    let r = example_a_contour_radius();
+    let c = r * 2f64.sqrt() / (2.0 - r * r).sqrt();
+    let optimum = 2.0 * (c * c + 2.0).sqrt();
+    let p = sos(&scenario("example_c.toml"));
+    assert_eq!(p.status, PlanStatus::Certified);
+    assert!(
+        p.length >= optimum * (1.0 - 1e-9),
+        "shorter than the optimum: {} < {optimum}",
+        p.length
+    );
+    assert!(
+        p.length <= optimum * 1.005,
+        "length {} vs optimum {optimum}",
+        p.length
+    );
+}
+
+/// With more pieces the length decreases towards the tangent–arc–tangent
+/// optimum `2√(|A|² − R²) + R(π − 2 acos(R/|A|))` and never below it.
+#[test]
+fn example_c_length_decreases_towards_tangent_arc_tangent() {
+    let r = example_a_contour_radius();
+    let a = 2f64.sqrt();
+    let tat = 2.0 * (a * a - r * r).sqrt() + r * (std::f64::consts::PI - 2.0 * (r / a).acos());
+    let sc = scenario("example_c.toml");
+    let lengths: Vec<f64> = [2usize, 4, 8]
+        .iter()
+        .map(|&s| sos(&sc.with_segments(s).unwrap()))
+        .map(|p| {
+            assert_eq!(p.status, PlanStatus::Certified);
+            p.length
+        })
+        .collect();
+    for w in lengths.windows(2) {
+        assert!(w[1] <= w[0] + 1e-6, "not decreasing: {lengths:?}");
+    }
+    assert!(lengths[2] >= tat - 1e-9);
+    assert!(
+        lengths[2] - tat < 0.25 * (lengths[0] - tat),
+        "s = 8 should close most of the gap: {lengths:?}, TAT {tat}"
+    );
+}
+
+/// A thin obstacle between the sample times of `grid` (5 per piece, three
+/// pieces): grid accepts the straight line, whose certificate fails; sos
+/// returns a certified detour.
+#[test]
+fn grid_misses_a_thin_obstacle_that_sos_avoids() {
+    let text = r#"
+name = "thin"
+[horizon]
+t0 = 0.0
+tf = 1.0
+[ego]
+start = [-1.0, 0.0]
+goal = [1.0, 0.0]
+[planner]
+delta = 0.1
+segments = 3
+[parameters]
+r = { dist = "uniform", low = 0.02, high = 0.04 }
+[[obstacle]]
+name = "post"
+expr = "r^2 - (x1 - 0.25)^2 - (x2 - 0.01)^2"
+"#;
+    let sc = Scenario::from_toml_str(text, Path::new("thin.toml")).unwrap();
+    let g = plan(&sc, PlannerKind::Grid, &PlanOptions::default());
+    assert!(g.accepted_by_planner, "grid's own sample check passes");
+    assert_eq!(g.status, PlanStatus::NotCertified, "{}", g.message);
+    assert!(
+        g.obstacles[0].max_risk_bound > 0.1,
+        "the grid path crosses the contour"
+    );
+    let s = sos(&sc);
+    assert_eq!(s.status, PlanStatus::Certified, "{}", s.message);
+    // The grid trajectory itself fails SOS certification.
+    let mut cert = certify(&contour_constraints(&sc), &g.trajectory()).unwrap();
+    assert!(!verify(&mut cert, &contour_constraints(&sc), &g.trajectory()).certified());
+}
+
+#[test]
+fn tampered_certificates_are_rejected() {
+    let sc = scenario("example_c.toml");
+    let p = sos(&sc);
+    let cs = contour_constraints(&sc);
+    let traj = p.trajectory();
+    // A changed Gram entry breaks the coefficient identity.
+    let mut cert = p.certificate.clone().unwrap();
+    let e = cert
+        .entries
+        .iter_mut()
+        .max_by(|a, b| a.grams[0].len().cmp(&b.grams[0].len()))
+        .unwrap();
+    e.grams[0][1] += 0.05;
+    e.grams[0][e.blocks[0].0] += 0.05;
+    assert!(!verify(&mut cert, &cs, &traj).certified());
+    // Gram matrices that are not PSD (negated), with γ moved to keep the
+    // constant coefficient: the eigenvalue term breaks the bound.
+    let mut cert = p.certificate.clone().unwrap();
+    let e = &mut cert.entries[0];
+    let q00 = e.grams[0][0];
+    e.grams[0].iter_mut().for_each(|x| *x = -*x);
+    e.gamma += 2.0 * q00;
+    assert!(!verify(&mut cert, &cs, &traj).certified());
+    // The same certificate for a trajectory moved into the obstacle.
+    let mut cert = p.certificate.clone().unwrap();
+    let moved = Trajectory {
+        times: traj.times.clone(),
+        waypoints: vec![traj.waypoints[0], [0.05, 0.05], traj.waypoints[2]],
+    };
+    let v = verify(&mut cert, &cs, &moved);
+    assert!(!v.certified());
+    assert!(
+        v.exact_passed < v.entries,
+        "the exact check also catches it"
+    );
+    // A certificate with an entry removed does not cover the trajectory.
+    let mut cert = p.certificate.clone().unwrap();
+    cert.entries.pop();
+    assert!(!verify(&mut cert, &cs, &traj).certified());
+}
+
+#[test]
+fn a_goal_inside_a_contour_is_infeasible_at_once() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/example_c.toml"),
+    )
+    .unwrap()
+    .replace("goal = [-1.0, 1.0]", "goal = [0.2, 0.1]");
+    let sc = Scenario::from_toml_str(&text, Path::new("c.toml")).unwrap();
+    let p = sos(&sc);
+    assert_eq!(p.status, PlanStatus::Infeasible);
+    assert_eq!(p.iterations, 0, "decided before any optimisation");
+    assert!(
+        p.message.contains("goal") && p.message.contains("'disk'"),
+        "{}",
+        p.message
+    );
+    assert_eq!(p.blocking.unwrap().obstacle, "disk");
+}
+
+/// Without risk bounds the `mean` planner goes through the contour (its
+/// Cantelli bound along the path exceeds Δ), which is what the risk bound prevents.
+#[test]
+fn the_mean_planner_is_not_risk_bounded() {
+    let p = plan(
+        &scenario("example_c.toml"),
+        PlannerKind::Mean,
+        &PlanOptions::default(),
+    );
+    assert!(p.accepted_by_planner);
+    assert_eq!(p.status, PlanStatus::NotCertified);
+    assert!(p.obstacles[0].max_risk_bound > 0.1);
+}
+
+/// Planning is deterministic.
+#[test]
+fn same_scenario_same_plan() {
+    let sc = scenario("example_c.toml");
+    assert_eq!(sos(&sc).waypoints, sos(&sc).waypoints);
+}

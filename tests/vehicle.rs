@@ -1,0 +1,107 @@
+//! `[[vehicle]]` obstacles contain the footprint collision set: whenever the
+//! ego's rotated rectangle (heading within the bound) overlaps a sampled
+//! vehicle's rectangle, the ego centre is in `{P ≥ 0}` (checked by sampling).
+
+use std::path::Path;
+
+use deltalane::scenario::Scenario;
+use deltalane::uncertainty::CounterSampler;
+
+/// Separating-axis test for two rectangles (centre, half-extents, heading).
+fn rects_overlap(
+    c1: [f64; 2],
+    h1: [f64; 2],
+    th1: f64,
+    c2: [f64; 2],
+    h2: [f64; 2],
+    th2: f64,
+) -> bool {
+    let axes = |th: f64| [[th.cos(), th.sin()], [-th.sin(), th.cos()]];
+    let (a1, a2) = (axes(th1), axes(th2));
+    let d = [c2[0] - c1[0], c2[1] - c1[1]];
+    for ax in a1.iter().chain(a2.iter()) {
+        let proj = |a: &[[f64; 2]; 2], h: [f64; 2]| {
+            h[0] * (a[0][0] * ax[0] + a[0][1] * ax[1]).abs()
+                + h[1] * (a[1][0] * ax[0] + a[1][1] * ax[1]).abs()
+        };
+        let dist = (d[0] * ax[0] + d[1] * ax[1]).abs();
+        if dist > proj(&a1, h1) + proj(&a2, h2) {
+            return false;
+        }
+    }
+    true
+}
+
+fn highway(shape: &str) -> Scenario {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/highway_lane_change.toml"),
+    )
+    .unwrap()
+    .replace("[[vehicle]]", &format!("[[vehicle]]\nshape = \"{shape}\""));
+    Scenario::from_toml_str(&text, Path::new("highway.toml")).unwrap()
+}
+
+#[test]
+fn vehicle_obstacles_contain_every_footprint_overlap() {
+    for shape in ["ellipse", "circle"] {
+        let sc = highway(shape);
+        let dists = sc.dists();
+        let sampler = CounterSampler::new(3);
+        let (el, ew) = (sc.ego.length, sc.ego.width);
+        let hmax = sc.ego.heading_max.unwrap();
+        let mut overlaps = 0;
+        for k in 0..20_000u64 {
+            let eta = sampler.sample(k, &dists);
+            let mut rng = sampler.rng(1_000_000 + k);
+            use rand::RngExt;
+            let t: f64 = rng.random_range(sc.t0..sc.tf);
+            let th: f64 = rng.random_range(-hmax..hmax);
+            for ob in &sc.obstacles {
+                let v = ob.vehicle().unwrap();
+                let mut vars = vec![0.0, 0.0, t];
+                vars.extend_from_slice(&eta);
+                let c = v.centre(&vars, t);
+                let (l, w) = v.size(&vars);
+                let x = [
+                    c.0 + rng.random_range(-12.0..12.0),
+                    c.1 + rng.random_range(-4.0..4.0),
+                ];
+                if rects_overlap(
+                    x,
+                    [el / 2.0, ew / 2.0],
+                    th,
+                    [c.0, c.1],
+                    [l / 2.0, w / 2.0],
+                    0.0,
+                ) {
+                    overlaps += 1;
+                    assert!(
+                        ob.contains(x, t, &eta),
+                        "{shape}: overlap at {x:?} (t={t}, θ={th}) outside {{P ≥ 0}}"
+                    );
+                }
+            }
+        }
+        assert!(
+            overlaps > 1000,
+            "the test must exercise overlaps, got {overlaps}"
+        );
+    }
+}
+
+/// The ellipse is much tighter than the director circle laterally: for
+/// 5 m × 2 m vehicles the circle covers the neighbouring lane centre, the
+/// ellipse does not.
+#[test]
+fn ellipse_leaves_the_neighbouring_lane_free() {
+    let eta_mean = |sc: &Scenario| sc.params.iter().map(|p| p.dist.mean()).collect::<Vec<_>>();
+    for (shape, covers) in [("circle", true), ("ellipse", false)] {
+        let sc = highway(shape);
+        let ob = &sc.obstacles[0]; // the leader, lane 0
+        let eta = eta_mean(&sc);
+        let mut vars = vec![0.0, 0.0, 0.0];
+        vars.extend_from_slice(&eta);
+        let c = ob.vehicle().unwrap().centre(&vars, 0.0);
+        assert_eq!(ob.contains([c.0, c.1 + 4.0], 0.0, &eta), covers, "{shape}");
+    }
+}
