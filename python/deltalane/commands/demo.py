@@ -6,8 +6,8 @@ import time
 from pathlib import Path
 
 from deltalane import load_scenario
-from deltalane.commands.scenario import describe
 from deltalane.commands.plan import summary
+from deltalane.commands.scenario import describe
 from deltalane.figures.contours import contour_map
 from deltalane.figures.plans import plan_figure
 from deltalane.planning import plan, planners
