@@ -42,8 +42,7 @@ test: setup lint rust-test py-test
 
 lint: venv
 	cargo fmt --all -- --check
-	cargo clippy --all-targets -- -D warnings
-	cargo clippy --features python -- -D warnings
+	cargo clippy --all-targets --features python -- -D warnings
 	$(VENV)/bin/ruff check python tests
 	$(VENV)/bin/ruff format --check python tests
 
@@ -58,9 +57,9 @@ rust-test:
 py-test: build
 	$(VENV)/bin/pytest -q
 
-## bench: criterion benchmarks and the Python loop benchmark; medians go to BENCHMARKS.md
+## bench: criterion benchmarks (planner, Monte Carlo); see BENCHMARKS.md
 bench: setup
-	$(PY) python/benchmarks/run_benchmarks.py
+	cargo bench --bench planner --bench montecarlo
 
 clean:
 	cargo clean

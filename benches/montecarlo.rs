@@ -80,6 +80,32 @@ fn bench_validate(c: &mut Criterion) {
             b.iter(|| validate_trajectory(black_box(&s), black_box(&traj), &st))
         });
     }
+    // The same run checked against a stopping rule after every batch of
+    // 4096 (a half-width that is never reached): the cost of batching.
+    let st = ValidationSettings {
+        samples,
+        seed: 1,
+        half_width: Some(1e-9),
+        ..ValidationSettings::default()
+    };
+    let traj = early_change();
+    group.bench_function("early_change_checked_per_batch", |b| {
+        b.iter(|| validate_trajectory(black_box(&s), black_box(&traj), &st))
+    });
+    // One rayon thread: the per-core rate, which other load on the machine
+    // disturbs less than the two-thread numbers.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
+    let st = ValidationSettings {
+        samples,
+        seed: 1,
+        ..ValidationSettings::default()
+    };
+    group.bench_function("early_change_one_thread", |b| {
+        b.iter(|| pool.install(|| validate_trajectory(black_box(&s), black_box(&traj), &st)))
+    });
     group.finish();
 }
 

@@ -31,6 +31,7 @@
 )]
 
 pub mod contour;
+pub mod mcap_log;
 pub mod montecarlo;
 pub mod obstacle;
 pub mod planner;

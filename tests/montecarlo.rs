@@ -427,14 +427,17 @@ fn straight_pass_at_closest_distance_d_has_risk_prob_r_at_least_d() {
 
 /// `P(X ≤ k)` for X ~ Binomial(n, p), summed from log-pmfs.
 fn binom_cdf(k: u64, n: u64, p: f64) -> f64 {
-    let ln_choose = |i: u64| -> f64 {
-        (1..=i)
-            .map(|m| ((n - i + m) as f64).ln() - (m as f64).ln())
-            .sum()
-    };
-    (0..=k)
-        .map(|i| (ln_choose(i) + i as f64 * p.ln() + (n - i) as f64 * (1.0 - p).ln()).exp())
-        .sum()
+    // ln P(X = i) by the recurrence ln C(n, i) = ln C(n, i − 1) + ln((n − i + 1) / i).
+    let (lp, lq) = (p.ln(), (-p).ln_1p());
+    let mut ln_choose = 0.0;
+    let mut sum = 0.0;
+    for i in 0..=k {
+        if i > 0 {
+            ln_choose += ((n - i + 1) as f64 / i as f64).ln();
+        }
+        sum += (ln_choose + i as f64 * lp + (n - i) as f64 * lq).exp();
+    }
+    sum
 }
 
 /// The `p` in (0, 1) with `f(p) = target` for decreasing `f`, by bisection.
@@ -487,6 +490,8 @@ fn clopper_pearson_inverts_the_binomial_cdf_in_mid_cases() {
         (3, 20_000, 0.999),
         (5, 10_000_000, 0.95),
         (2, 1_000_000, 0.999),
+        (50_000, 100_000, 0.95),
+        (90_000, 100_000, 0.99),
     ] {
         let half = 0.5 * (1.0 - conf);
         // hi: P(X ≤ k; hi) = α/2;  lo: P(X ≥ k; lo) = α/2, i.e. P(X ≤ k−1; lo) = 1 − α/2.
@@ -501,6 +506,30 @@ fn clopper_pearson_inverts_the_binomial_cdf_in_mid_cases() {
             (hi - hi_ref).abs() <= 1e-8 * hi_ref,
             "k={k} n={n}: hi {hi} vs {hi_ref}"
         );
+    }
+}
+
+#[test]
+fn clopper_pearson_for_huge_counts_is_close_to_the_wilson_interval() {
+    // For n ≥ 1e8 and k ≥ n/10 the exact interval and the Wilson score
+    // interval differ by far less than 1 % of their half-width.
+    let z = 1.959963984540054; // 97.5 % normal quantile
+    for n in [100_000_000u64, 1_000_000_000, 4_000_000_000] {
+        for k in [n / 10, n / 2, n - n / 3] {
+            let (lo, hi) = clopper_pearson(k, n, 0.95);
+            let (kf, nf) = (k as f64, n as f64);
+            let centre = (kf + 0.5 * z * z) / (nf + z * z);
+            let spread = z / (nf + z * z) * (kf * (nf - kf) / nf + 0.25 * z * z).sqrt();
+            assert!(lo < kf / nf && kf / nf < hi, "k={k} n={n}: [{lo}, {hi}]");
+            assert!(
+                (lo - (centre - spread)).abs() < 0.01 * spread,
+                "k={k} n={n}: lo {lo}"
+            );
+            assert!(
+                (hi - (centre + spread)).abs() < 0.01 * spread,
+                "k={k} n={n}: hi {hi}"
+            );
+        }
     }
 }
 

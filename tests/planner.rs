@@ -238,3 +238,31 @@ fn same_scenario_same_plan() {
     let sc = scenario("example_c.toml");
     assert_eq!(sos(&sc).waypoints, sos(&sc).waypoints);
 }
+
+/// `rrt-sos` finds certified paths on the seed's static and lane-change
+/// examples; its edges have non-uniform durations and each is checked on its
+/// whole interval.
+#[test]
+fn rrt_sos_returns_certified_paths() {
+    for file in [
+        "example_c.toml",
+        "lane_change_paper.toml",
+        "lane_change.toml",
+    ] {
+        let sc = scenario(file);
+        let p = plan(&sc, PlannerKind::RrtSos, &PlanOptions::default());
+        assert_eq!(p.status, PlanStatus::Certified, "{file}: {}", p.message);
+        assert_eq!(p.times.first(), Some(&sc.t0));
+        assert_eq!(p.times.last(), Some(&sc.tf));
+        assert!(p.times.windows(2).all(|w| w[1] > w[0]));
+        assert_eq!(p.waypoints.last().copied(), Some(sc.goal_point()));
+        // Never shorter than the optimum found by `sos` with its pieces.
+        assert!(
+            p.length >= sos(&sc).length * (1.0 - 1e-6) || p.times.len() != sc.planner.segments + 1
+        );
+        assert_eq!(
+            p.waypoints,
+            plan(&sc, PlannerKind::RrtSos, &PlanOptions::default()).waypoints
+        );
+    }
+}

@@ -268,3 +268,12 @@ fn a_missing_file_is_an_io_error_naming_it() {
     assert!(matches!(e, ScenarioError::Io { .. }));
     assert!(e.to_string().contains("does_not_exist.toml"));
 }
+
+#[test]
+fn degree_overflow_is_an_error_not_a_wrap() {
+    err(&GOOD.replace("x1^2", "(x1^64)^4"), &["degree exceed 64"]);
+    err(
+        &GOOD.replace("x1^2", "x1^40 * x1^40"),
+        &["degree exceed 64"],
+    );
+}

@@ -15,6 +15,7 @@ from deltalane._core import (
     scenario_from_str,
 )
 from deltalane.planning import plan, planners
+from deltalane.validation import validate
 
 __all__ = [
     "Plan",
@@ -26,4 +27,5 @@ __all__ = [
     "__version__",
     "load_scenario",
     "scenario_from_str",
+    "validate",
 ]

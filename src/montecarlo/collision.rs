@@ -6,8 +6,10 @@
 //! linear `x1(τ), x2(τ), t(τ)` once gives `p_ij(τ) = Σ_k c_ijk(η) τ^k` with
 //! every `c_ijk` a small polynomial in η. These are stored over the
 //! obstacle's own list of η-monomials as a dense table
-//! `c_ijk(η) = Σ_m A_jkmi · η^m` (pieces innermost), so one sample costs one
-//! evaluation of the monomials and a short multiply-add per coefficient.
+//! `c_ijk(η) = Σ_m A_jmki · η^m`, one row over all `(k, i)` per monomial,
+//! so one sample costs one evaluation of the monomials (each a flat list of
+//! power-table indices, see `basis`) and one multiply-add per monomial and
+//! coefficient.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,7 +1,9 @@
 //! Binomial proportions with exact (Clopper–Pearson) confidence intervals.
 
 use serde::{Deserialize, Serialize};
-use statrs::distribution::{Beta, ContinuousCDF};
+use statrs::function::erf::erfc_inv;
+
+use super::binomial::solve_tail;
 
 /// An estimated probability: `hits` successes in `n` samples, the point
 /// estimate `p = hits / n` and its two-sided Clopper–Pearson interval
@@ -44,17 +46,19 @@ impl Estimate {
 
 /// The two-sided Clopper–Pearson interval for `k` successes in `n` trials at
 /// level `confidence = 1 − α`: the set of `p` for which neither tail of
-/// Binomial(n, p) at `k` has probability below `α/2`, i.e.
+/// Binomial(n, p) at `k` has probability below `α/2`, i.e. (`X ~ Binomial(n, p)`)
 ///
 /// ```text
-///   lo = Beta(k, n − k + 1).quantile(α/2)      (0 when k = 0)
-///   hi = Beta(k + 1, n − k).quantile(1 − α/2)  (1 when k = n)
+///   lo: P(X ≥ k; lo) = α/2   (0 when k = 0)      [= Beta(k, n − k + 1).quantile(α/2)]
+///   hi: P(X ≤ k; hi) = α/2   (1 when k = n)      [= Beta(k + 1, n − k).quantile(1 − α/2)]
 /// ```
 ///
 /// with the closed forms `hi = 1 − (α/2)^(1/n)` for `k = 0` and
-/// `lo = (α/2)^(1/n)` for `k = n`. Without data (`n = 0`) the interval is
-/// `[0, 1]`; `k > n` is read as `k = n`; a `confidence` outside (0, 1) gives
-/// `(NaN, NaN)`.
+/// `lo = (α/2)^(1/n)` for `k = n`; otherwise the tails are inverted in `p`
+/// (see the `binomial` module), for `k > n/2` through the mirror image
+/// `(lo, hi)(k) = (1 − hi, 1 − lo)(n − k)`. Without data (`n = 0`) the
+/// interval is `[0, 1]`; `k > n` is read as `k = n`; a `confidence` outside
+/// (0, 1) gives `(NaN, NaN)`.
 pub fn clopper_pearson(k: u64, n: u64, confidence: f64) -> (f64, f64) {
     if !(confidence > 0.0 && confidence < 1.0) {
         return (f64::NAN, f64::NAN);
@@ -64,29 +68,24 @@ pub fn clopper_pearson(k: u64, n: u64, confidence: f64) -> (f64, f64) {
     }
     let k = k.min(n);
     let half_alpha = 0.5 * (1.0 - confidence);
-    let (kf, nf) = (k as f64, n as f64);
-    let lo = if k == 0 {
-        0.0
-    } else if k == n {
-        half_alpha.powf(1.0 / nf)
-    } else {
-        beta_quantile(kf, nf - kf + 1.0, half_alpha)
-    };
-    let hi = if k == n {
-        1.0
-    } else if k == 0 {
+    let nf = n as f64;
+    if k == 0 {
         // 1 − (α/2)^(1/n), without cancellation for large n.
-        -(half_alpha.ln() / nf).exp_m1()
-    } else {
-        beta_quantile(kf + 1.0, nf - kf, 1.0 - half_alpha)
-    };
-    (lo, hi)
-}
-
-/// The `q`-quantile of Beta(a, b) (a, b > 0, q in (0, 1)), clamped to [0, 1].
-fn beta_quantile(a: f64, b: f64, q: f64) -> f64 {
-    match Beta::new(a, b) {
-        Ok(d) => d.inverse_cdf(q).clamp(0.0, 1.0),
-        Err(_) => f64::NAN,
+        return (0.0, -(half_alpha.ln() / nf).exp_m1());
     }
+    if k == n {
+        return (half_alpha.powf(1.0 / nf), 1.0);
+    }
+    if 2 * k > n {
+        let (lo, hi) = clopper_pearson(n - k, n, confidence);
+        return (1.0 - hi, 1.0 - lo);
+    }
+    // Starting points: the Wilson score interval.
+    let z = std::f64::consts::SQRT_2 * erfc_inv(2.0 * half_alpha);
+    let (kf, z2) = (k as f64, z * z);
+    let centre = (kf + 0.5 * z2) / (nf + z2);
+    let spread = z / (nf + z2) * (kf * (nf - kf) / nf + 0.25 * z2).sqrt();
+    let hi = solve_tail(k, n, half_alpha, centre + spread);
+    let lo = solve_tail(k - 1, n, 1.0 - half_alpha, centre - spread);
+    (lo, hi)
 }

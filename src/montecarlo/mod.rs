@@ -19,6 +19,7 @@
 //! number of threads.
 
 mod basis;
+mod binomial;
 mod collision;
 pub mod contact;
 mod error;

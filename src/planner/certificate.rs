@@ -20,7 +20,7 @@ use nalgebra::{DMatrix, SymmetricEigen};
 use serde::Serialize;
 
 use super::conic::{Conic, Row};
-use super::constraint::{ConstraintKind, PathConstraint, PieceConstraint};
+use super::constraint::{ConstraintKind, PathConstraint};
 use super::sos::{add_interval_sos, blocks_for_degree, reconstruct, Weight};
 use crate::poly::UPoly;
 use crate::trajectory::Trajectory;
@@ -72,8 +72,7 @@ impl Verification {
 }
 
 fn normalised(g: &PathConstraint, traj: &Trajectory, i: usize) -> (UPoly, f64) {
-    let pc = PieceConstraint::new(&g.g, traj.times[i], traj.times[i + 1]);
-    let p = pc.eval(traj.waypoints[i], traj.waypoints[i + 1]);
+    let p = traj.compose_piece(&g.g, i);
     let m = p.c.iter().fold(0.0f64, |a, c| a.max(c.abs()));
     let scale = if m > 0.0 && m.is_finite() {
         1.0 / m
@@ -176,8 +175,7 @@ pub fn verify(
             e.exact_ok = false;
             continue;
         }
-        let pc = PieceConstraint::new(&c.g, traj.times[e.piece], traj.times[e.piece + 1]);
-        let raw = pc.eval(traj.waypoints[e.piece], traj.waypoints[e.piece + 1]);
+        let raw = traj.compose_piece(&c.g, e.piece);
         let p = UPoly {
             c: raw.c.iter().map(|x| x * e.scale).collect(),
         };

@@ -88,6 +88,23 @@ impl Conic {
         self.psd.push((n, vars));
     }
 
+    /// Whether `x` satisfies every equality and inequality row (to `tol`,
+    /// relative to each row's scale); cones other than these are not checked.
+    pub fn satisfied(&self, x: &[f64], tol: f64) -> bool {
+        let value = |r: &Row| {
+            r.terms
+                .iter()
+                .map(|&(j, a)| a * x.get(j).copied().unwrap_or(0.0))
+                .sum::<f64>()
+        };
+        let scale =
+            |r: &Row| 1.0 + r.rhs.abs() + r.terms.iter().map(|&(_, a)| a.abs()).sum::<f64>();
+        self.eq
+            .iter()
+            .all(|r| (value(r) - r.rhs).abs() <= tol * scale(r))
+            && self.le.iter().all(|r| value(r) - r.rhs <= tol * scale(r))
+    }
+
     /// Substitutes `x = offset + δ` (offset zero past its length): every row's
     /// right-hand side becomes `rhs − Σ a·offset`, so the program is in δ.
     /// Centring the variables keeps the interior-point iterations well scaled.

@@ -35,25 +35,43 @@ pub struct PathConstraint {
     pub g: Poly,
 }
 
+/// The Δ-contours of a scenario's obstacles and their constraints,
+/// computed once per plan.
+#[derive(Debug, Clone)]
+pub struct Contours {
+    pub risk: Vec<RiskContour>,
+    pub constraints: Vec<PathConstraint>,
+}
+
+impl Contours {
+    pub fn of(scenario: &Scenario) -> Self {
+        let dists = scenario.dists();
+        let risk: Vec<RiskContour> = scenario
+            .obstacles
+            .iter()
+            .map(|ob| RiskContour::of(ob, &dists))
+            .collect();
+        let mut constraints = Vec::new();
+        for (j, c) in risk.iter().enumerate() {
+            constraints.push(PathConstraint {
+                obstacle: j,
+                kind: ConstraintKind::Mean,
+                g: c.g1.clone(),
+            });
+            constraints.push(PathConstraint {
+                obstacle: j,
+                kind: ConstraintKind::Variance,
+                g: c.g2.clone(),
+            });
+        }
+        Self { risk, constraints }
+    }
+}
+
 /// The Δ-contour constraints of every obstacle (what `sos`, `grid` and
 /// `rrt-sos` plan with).
 pub fn contour_constraints(scenario: &Scenario) -> Vec<PathConstraint> {
-    let dists = scenario.dists();
-    let mut out = Vec::new();
-    for (j, ob) in scenario.obstacles.iter().enumerate() {
-        let c = RiskContour::of(ob, &dists);
-        out.push(PathConstraint {
-            obstacle: j,
-            kind: ConstraintKind::Mean,
-            g: c.g1,
-        });
-        out.push(PathConstraint {
-            obstacle: j,
-            kind: ConstraintKind::Variance,
-            g: c.g2,
-        });
-    }
-    out
+    Contours::of(scenario).constraints
 }
 
 /// Outside each obstacle with its parameters at their means (the `mean` planner).

@@ -18,6 +18,7 @@ pub mod constraint;
 pub mod limits;
 mod plan;
 pub mod risk_along;
+pub mod rrt;
 pub mod scp;
 pub mod sos;
 
@@ -25,12 +26,11 @@ use std::time::Instant;
 
 pub use certificate::{certify, verify, Certificate, Verification};
 pub use constraint::{
-    contour_constraints, mean_obstacle_constraints, ConstraintKind, PathConstraint,
+    contour_constraints, mean_obstacle_constraints, ConstraintKind, Contours, PathConstraint,
 };
 pub use plan::*;
 pub use scp::{Enforcement, ScpSettings};
 
-use crate::contour::RiskContour;
 use crate::scenario::{Goal, Scenario};
 use crate::trajectory::Trajectory;
 
@@ -38,16 +38,23 @@ use crate::trajectory::Trajectory;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlannerKind {
     Sos,
+    RrtSos,
     Mean,
     Grid,
 }
 
 impl PlannerKind {
-    pub const ALL: [PlannerKind; 3] = [PlannerKind::Sos, PlannerKind::Mean, PlannerKind::Grid];
+    pub const ALL: [PlannerKind; 4] = [
+        PlannerKind::Sos,
+        PlannerKind::RrtSos,
+        PlannerKind::Mean,
+        PlannerKind::Grid,
+    ];
 
     pub fn as_str(&self) -> &'static str {
         match self {
             PlannerKind::Sos => "sos",
+            PlannerKind::RrtSos => "rrt-sos",
             PlannerKind::Mean => "mean",
             PlannerKind::Grid => "grid",
         }
@@ -64,6 +71,12 @@ pub struct PlanOptions {
     pub scp: ScpSettings,
     /// Sample times per piece for `grid` (default 5).
     pub grid_samples: usize,
+    /// Starts still tried after the first one that converges feasible
+    /// (default 0: the starts are ordered by their exact violation, most
+    /// promising first; raise it to trade time for shorter paths).
+    pub extra_starts: usize,
+    /// Settings of `rrt-sos`.
+    pub rrt: rrt::RrtSettings,
 }
 
 impl Default for PlanOptions {
@@ -71,6 +84,8 @@ impl Default for PlanOptions {
         Self {
             scp: ScpSettings::default(),
             grid_samples: 5,
+            rrt: rrt::RrtSettings::default(),
+            extra_starts: 0,
         }
     }
 }
@@ -78,15 +93,19 @@ impl Default for PlanOptions {
 /// Plans with the chosen planner on the scenario's Δ and number of pieces.
 pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
     let t = Instant::now();
-    let (constraints, enforcement) = match kind {
-        PlannerKind::Sos => (contour_constraints(sc), Enforcement::Sos),
-        PlannerKind::Mean => (mean_obstacle_constraints(sc), Enforcement::Sos),
-        PlannerKind::Grid => (
-            contour_constraints(sc),
+    let contours = Contours::of(sc);
+    let scp_plan = |constraints, enforcement| {
+        plan_scp(sc, &contours, kind.as_str(), constraints, enforcement, opts)
+    };
+    let mut p = match kind {
+        PlannerKind::Sos => scp_plan(contours.constraints.clone(), Enforcement::Sos),
+        PlannerKind::RrtSos => plan_rrt(sc, &contours, opts),
+        PlannerKind::Mean => scp_plan(mean_obstacle_constraints(sc), Enforcement::Sos),
+        PlannerKind::Grid => scp_plan(
+            contours.constraints.clone(),
             Enforcement::Samples(opts.grid_samples),
         ),
     };
-    let mut p = plan_scp(sc, kind.as_str(), constraints, enforcement, opts);
     p.solve_time_s = t.elapsed().as_secs_f64();
     p
 }
@@ -155,13 +174,12 @@ pub fn initial_guesses(sc: &Scenario, times: &[f64]) -> Result<Vec<Vec<[f64; 2]>
     Ok(out)
 }
 
-fn report(sc: &Scenario, traj: &Trajectory) -> Vec<ObstacleReport> {
-    let dists = sc.dists();
+fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> Vec<ObstacleReport> {
     sc.obstacles
         .iter()
-        .map(|o| {
-            let c = RiskContour::of(o, &dists);
-            let (b, t) = risk_along::max_risk_bound(&c, traj);
+        .zip(&contours.risk)
+        .map(|(o, c)| {
+            let (b, t) = risk_along::max_risk_bound(c, traj);
             ObstacleReport {
                 name: o.name.clone(),
                 delta: o.delta,
@@ -238,6 +256,7 @@ fn endpoint_check(sc: &Scenario, constraints: &[PathConstraint]) -> Option<(Stri
 
 fn plan_scp(
     sc: &Scenario,
+    contours: &Contours,
     name: &str,
     constraints: Vec<PathConstraint>,
     enforcement: Enforcement,
@@ -247,28 +266,41 @@ fn plan_scp(
         return empty_plan(sc, name, PlanStatus::Infeasible, msg, Some(b));
     }
     let times = knot_times(sc);
-    let inits = match initial_guesses(sc, &times) {
-        Ok(v) => v,
-        Err(e) => {
-            return empty_plan(
-                sc,
-                name,
-                PlanStatus::Infeasible,
-                format!("the limits, bounds and goal cannot all be met ({e})"),
-                None,
-            )
-        }
+    let infeasible_limits = |e: String| {
+        empty_plan(
+            sc,
+            name,
+            PlanStatus::Infeasible,
+            format!("the limits, bounds and goal cannot all be met ({e})"),
+            None,
+        )
     };
-    let pb = scp::Problem::new(sc, constraints, times.clone(), &inits[0]);
-    // The shortest path under the convex limits alone (the projection of the
-    // straight line, or the limits' own optimum): when it already keeps every
-    // constraint, it is globally optimal and no SCP is needed.
-    let free = scp::shortest_without_obstacles(sc, &times);
-    let inits = match free {
-        Ok(w) if pb.violation(&w, enforcement, opts.scp.margin).0 == 0.0 => vec![w],
-        _ => inits,
+    // The shortest path under the convex limits alone: a lower bound on the
+    // length, and when it already keeps every constraint it is globally
+    // optimal and no SCP is needed.
+    let free = match scp::shortest_without_obstacles(sc, &times) {
+        Ok(w) => w,
+        Err(e) => return infeasible_limits(e),
     };
-    let shortcut = inits.len() == 1;
+    let lower_bound = length(&free);
+    let pb = scp::Problem::new(sc, constraints, times.clone(), &free);
+    let shortcut = pb.violation(&free, enforcement, opts.scp.margin).0 == 0.0;
+    let inits = if shortcut {
+        vec![free]
+    } else {
+        let mut inits = match initial_guesses(sc, &times) {
+            Ok(v) => v,
+            Err(e) => return infeasible_limits(e),
+        };
+        // Most promising starts first: least exact violation, then shortest.
+        let key = |w: &Vec<[f64; 2]>| (pb.violation(w, enforcement, opts.scp.margin).0, length(w));
+        inits.sort_by(|a, b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+        });
+        inits
+    };
+    let mut extra = opts.extra_starts;
     let mut best: Option<scp::ScpOutcome> = None;
     let mut iterations = 0;
     let n_starts = inits.len();
@@ -286,6 +318,7 @@ fn plan_scp(
             scp::run(&pb, init, enforcement, &opts.scp)
         };
         iterations += out.iterations;
+
         let better = match &best {
             None => true,
             Some(b) => {
@@ -301,46 +334,29 @@ fn plan_scp(
         if better {
             best = Some(out);
         }
+        // A feasible start that reaches the obstacle-free lower bound is
+        // globally optimal: the other starts cannot do better. Otherwise at
+        // most `extra_starts` more are tried after the first feasible one.
+        if let Some(b) = &best {
+            if b.violation == 0.0 {
+                if length(&b.waypoints) <= lower_bound * (1.0 + 1e-9) + 1e-12 || extra == 0 {
+                    break;
+                }
+                extra -= 1;
+            }
+        }
     }
     let best = best.expect("at least one initial guess");
     let traj = Trajectory {
-        times: times.clone(),
+        times,
         waypoints: best.waypoints.clone(),
     };
     let feasible = best.violation == 0.0;
-    let contour = contour_constraints(sc);
-    let (certificate, verification, cert_err) = match certificate::certify(&contour, &traj) {
-        Ok(c) => {
-            let mut c = c;
-            let v = certificate::verify(&mut c, &contour, &traj);
-            (Some(c), Some(v), None)
-        }
-        Err(e) => (None, None, Some(e)),
-    };
-    let certified = verification.is_some_and(|v| v.certified());
-    let (status, message, blocking) = if feasible || certified {
-        if certified {
-            (
-                PlanStatus::Certified,
-                "every piece × obstacle × constraint certified".to_string(),
-                None,
-            )
-        } else {
-            let v = verification;
-            (
-                PlanStatus::NotCertified,
-                match (v, cert_err) {
-                    (Some(v), _) => format!(
-                        "certificate fails: {}/{} SOS bounds and {}/{} exact minima pass (smallest exact minimum {:.3e})",
-                        v.sos_passed, v.entries, v.exact_passed, v.entries, v.min_exact
-                    ),
-                    (None, Some(e)) => format!("certificate could not be computed: {e}"),
-                    (None, None) => "certificate missing".to_string(),
-                },
-                None,
-            )
-        }
-    } else if let Some(e) = &best.solver_error {
+    let plan = finish_plan(sc, contours, name, traj, feasible, iterations);
+    if feasible || plan.is_certified() {
+        return plan;
+    }
+    let (status, message, blocking) = if let Some(e) = &best.solver_error {
         (
             PlanStatus::SolverError,
             format!("conic solver failed: {e}"),
@@ -367,21 +383,92 @@ fn plan_scp(
         (status, msg, blocking)
     };
     Plan {
+        status,
+        message,
+        blocking,
+        ..plan
+    }
+}
+
+/// Certifies `traj` against the Δ-contour constraints (whatever the planner)
+/// and builds the plan: `Certified` when both checks pass, else `NotCertified`.
+fn finish_plan(
+    sc: &Scenario,
+    contours: &Contours,
+    name: &str,
+    traj: Trajectory,
+    accepted: bool,
+    iterations: usize,
+) -> Plan {
+    let contour = &contours.constraints;
+    let (certificate, verification, cert_err) = match certificate::certify(contour, &traj) {
+        Ok(mut c) => {
+            let v = certificate::verify(&mut c, contour, &traj);
+            (Some(c), Some(v), None)
+        }
+        Err(e) => (None, None, Some(e)),
+    };
+    let certified = verification.is_some_and(|v| v.certified());
+    let (status, message) = if certified {
+        (
+            PlanStatus::Certified,
+            "every piece × obstacle × constraint certified".to_string(),
+        )
+    } else {
+        (
+            PlanStatus::NotCertified,
+            match (verification, cert_err) {
+                (Some(v), _) => format!(
+                    "certificate fails: {}/{} SOS bounds and {}/{} exact minima pass (smallest exact minimum {:.3e})",
+                    v.sos_passed, v.entries, v.exact_passed, v.entries, v.min_exact
+                ),
+                (None, Some(e)) => format!("certificate could not be computed: {e}"),
+                (None, None) => "certificate missing".to_string(),
+            },
+        )
+    };
+    Plan {
         planner: name.to_string(),
         status,
         message,
         length: traj.length(),
-        obstacles: report(sc, &traj),
-        times,
-        waypoints: best.waypoints,
+        obstacles: report(sc, contours, &traj),
+        times: traj.times,
+        waypoints: traj.waypoints,
         iterations,
         solve_time_s: 0.0,
         delta: sc.planner.delta,
         allocation: sc.planner.allocation.as_str().to_string(),
-        accepted_by_planner: feasible,
-        blocking,
+        accepted_by_planner: accepted,
+        blocking: None,
         verification,
         certificate,
+    }
+}
+
+/// `rrt-sos`: space–time RRT with exact edge checks, then the SOS certificate.
+fn plan_rrt(sc: &Scenario, contours: &Contours, opts: &PlanOptions) -> Plan {
+    let name = PlannerKind::RrtSos.as_str();
+    let constraints = &contours.constraints;
+    if let Some((msg, b)) = endpoint_check(sc, constraints) {
+        return empty_plan(sc, name, PlanStatus::Infeasible, msg, Some(b));
+    }
+    let rrt = rrt::Rrt::new(sc, constraints, opts.rrt.clone());
+    match rrt.search() {
+        Some(out) => {
+            let traj = Trajectory {
+                times: out.times,
+                waypoints: out.waypoints,
+            };
+            finish_plan(sc, contours, name, traj, true, out.samples)
+        }
+        None => empty_plan(
+            sc,
+            name,
+            PlanStatus::MaxIterations,
+            format!("no path found within {} samples", opts.rrt.max_samples),
+            None,
+        ),
     }
 }
 

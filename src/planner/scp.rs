@@ -40,7 +40,8 @@ pub struct ScpSettings {
     pub penalty: f64,
     /// Penalty growth limit (default 1e3 × the initial penalty).
     pub max_penalty_growth: f64,
-    /// Convergence tolerance, relative to the start–goal distance (default 1e-7).
+    /// Convergence tolerance, relative to the start–goal distance: on the
+    /// step and on the predicted decrease of the merit (default 1e-6).
     pub tolerance: f64,
     /// A (piece, constraint) enters the convex subproblems once its
     /// normalised minimum on the piece drops below this (default 0.05).
@@ -55,7 +56,7 @@ impl Default for ScpSettings {
             trust_radius: 0.3,
             penalty: 100.0,
             max_penalty_growth: 1e3,
-            tolerance: 1e-7,
+            tolerance: 1e-6,
             activity: 0.05,
         }
     }
@@ -367,7 +368,7 @@ pub fn run(
                     .fold(0.0, f64::max);
                 let phi_new = merit(&w_new, mu);
                 let actual = phi - phi_new;
-                if pred <= 1e-9 * l || step <= tol {
+                if pred <= set.tolerance * l || step <= tol {
                     if actual > 0.0 {
                         w = w_new;
                     }
@@ -434,6 +435,10 @@ pub fn project_to_limits(
     let mut conic = Conic::new();
     conic.add_vars(2 * (s + 1));
     add_linear_constraints(&mut conic, sc, times);
+    let flat: Vec<f64> = target.iter().flat_map(|p| [p[0], p[1]]).collect();
+    if conic.satisfied(&flat, 1e-12) {
+        return Ok(target.to_vec());
+    }
     let e0 = conic.add_vars(2 * (s + 1));
     for i in 0..=s {
         for a in 0..2 {
@@ -443,13 +448,7 @@ pub fn project_to_limits(
             conic.le(Row::new(vec![(wvar(i, a), -1.0), (e, -1.0)], -target[i][a]));
         }
     }
-    let sol = conic.solve(200)?;
-    if !sol.ok() {
-        return Err(format!("{:?}", sol.status));
-    }
-    Ok((0..=s)
-        .map(|i| [sol.x[wvar(i, 0)], sol.x[wvar(i, 1)]])
-        .collect())
+    solve_waypoints(&conic, s)
 }
 
 /// The shortest path under the linear limits alone (no obstacles).
@@ -459,6 +458,11 @@ pub fn shortest_without_obstacles(sc: &Scenario, times: &[f64]) -> Result<Vec<[f
     conic.add_vars(2 * (s + 1));
     add_linear_constraints(&mut conic, sc, times);
     add_length_objective(&mut conic, sc, times);
+    solve_waypoints(&conic, s)
+}
+
+/// Solves a program whose first variables are the waypoints `w_0 … w_s`.
+fn solve_waypoints(conic: &Conic, s: usize) -> Result<Vec<[f64; 2]>, String> {
     let sol = conic.solve(200)?;
     if !sol.ok() {
         return Err(format!("{:?}", sol.status));

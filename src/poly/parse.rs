@@ -1,5 +1,9 @@
 use super::Poly;
 
+/// Largest total degree an expression may have (exponents are stored in a
+/// byte, and squaring for `E[P²]` doubles the degree).
+pub const MAX_DEGREE: usize = 64;
+
 /// A syntax error in a polynomial expression, at a 1-based column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExprError {
@@ -161,8 +165,15 @@ impl Parser<'_> {
     fn term(&mut self) -> Result<Poly, ExprError> {
         let mut acc = self.unary()?;
         while self.peek().0 == Tok::Op('*') {
-            self.bump();
-            acc = acc.mul(&self.unary()?);
+            let (_, col) = self.bump();
+            let rhs = self.unary()?;
+            if acc.degree() + rhs.degree() > MAX_DEGREE {
+                return Err(ExprError {
+                    column: col,
+                    message: format!("this product makes the degree exceed {MAX_DEGREE}"),
+                });
+            }
+            acc = acc.mul(&rhs);
         }
         Ok(acc)
     }
@@ -189,7 +200,15 @@ impl Parser<'_> {
             self.bump();
             let (t, col) = self.bump();
             match t {
-                Tok::Num(v) if v >= 0.0 && v.fract() == 0.0 && v <= 64.0 => Ok(base.pow(v as u32)),
+                Tok::Num(v) if v >= 0.0 && v.fract() == 0.0 && v <= 64.0 => {
+                    if base.degree() * v as usize > MAX_DEGREE {
+                        return Err(ExprError {
+                            column: col,
+                            message: format!("this power makes the degree exceed {MAX_DEGREE}"),
+                        });
+                    }
+                    Ok(base.pow(v as u32))
+                }
                 other => Err(ExprError {
                     column: col,
                     message: format!(

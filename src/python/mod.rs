@@ -3,6 +3,8 @@
 //! [`guard`], so a panic never crosses into Python.
 
 mod errors_py;
+mod mcap_py;
+mod montecarlo_py;
 mod plan_py;
 mod scenario_py;
 
@@ -22,5 +24,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan_py::PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan_py::plan_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(plan_py::planners, m)?)?;
+    m.add_function(wrap_pyfunction!(
+        montecarlo_py::clopper_pearson_interval,
+        m
+    )?)?;
+    m.add_function(wrap_pyfunction!(montecarlo_py::validate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo_py::first_collisions, m)?)?;
+    m.add_class::<mcap_py::PyEpisodeWriter>()?;
     Ok(())
 }

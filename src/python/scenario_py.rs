@@ -236,9 +236,7 @@ impl PyScenario {
         t: f64,
     ) -> PyResult<ArrayPair<'py>> {
         guard("moments_at", || {
-            let c = self.contour(obstacle, None)?;
-            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
-            check_len(xs, ys)?;
+            let (c, xs, ys) = contour_and_points(self, obstacle, None, &x1, &x2)?;
             let n = c.g1.nvars();
             let eval = |p: &crate::poly::Poly| -> Vec<f64> {
                 xs.iter()
@@ -270,9 +268,7 @@ impl PyScenario {
         t: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard("risk_bound", || {
-            let c = self.contour(obstacle, None)?;
-            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
-            check_len(xs, ys)?;
+            let (c, xs, ys) = contour_and_points(self, obstacle, None, &x1, &x2)?;
             let ts = vec![t; xs.len()];
             let out = py.detach(|| c.cantelli_grid(xs, ys, &ts));
             Ok(PyArray1::from_vec(py, out))
@@ -291,9 +287,7 @@ impl PyScenario {
         delta: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         guard("in_contour", || {
-            let c = self.contour(obstacle, delta)?;
-            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
-            check_len(xs, ys)?;
+            let (c, xs, ys) = contour_and_points(self, obstacle, delta, &x1, &x2)?;
             let out: Vec<bool> = py.detach(|| {
                 use rayon::prelude::*;
                 (0..xs.len())
@@ -315,6 +309,59 @@ impl PyScenario {
                 .collect())
         })
     }
+    /// Sample `k` of the uncertain parameters for `seed` (the same
+    /// counter-based draw as the Monte Carlo validator): `{"eta": {name: value},
+    /// "vehicles": [{"name", "lane", "x1", "x2", "speed", "length", "width"}]}`
+    /// with each vehicle's centre at t0.
+    fn sample<'py>(&self, py: Python<'py>, seed: u64, k: u64) -> PyResult<Bound<'py, PyDict>> {
+        guard("sample", || {
+            let sc = &self.inner;
+            let eta = crate::uncertainty::CounterSampler::new(seed).sample(k, &sc.dists());
+            let out = PyDict::new(py);
+            let etad = PyDict::new(py);
+            for (p, v) in sc.params.iter().zip(&eta) {
+                etad.set_item(&p.name, v)?;
+            }
+            out.set_item("eta", etad)?;
+            let mut vars = vec![0.0, 0.0, sc.t0];
+            vars.extend_from_slice(&eta);
+            let vehicles = PyList::empty(py);
+            for o in &sc.obstacles {
+                if let Some(v) = o.vehicle() {
+                    let d = PyDict::new(py);
+                    let (c1, c2) = v.centre(&vars, sc.t0);
+                    let (l, w) = v.size(&vars);
+                    d.set_item("name", &o.name)?;
+                    d.set_item("lane", v.lane)?;
+                    d.set_item("x1", c1)?;
+                    d.set_item("x2", c2)?;
+                    d.set_item("speed", v.speed_of(&vars))?;
+                    d.set_item("length", l)?;
+                    d.set_item("width", w)?;
+                    vehicles.append(d)?;
+                }
+            }
+            out.set_item("vehicles", vehicles)?;
+            Ok(out)
+        })
+    }
+    /// Whether `x` is inside obstacle `obstacle` at time `t` for the sampled
+    /// parameters `eta` (values in the order of `params()`).
+    fn contains(&self, obstacle: usize, x: [f64; 2], t: f64, eta: Vec<f64>) -> PyResult<bool> {
+        guard("contains", || {
+            let o = self.inner.obstacles.get(obstacle).ok_or_else(|| {
+                DeltalaneError::new_err(format!("obstacle index {obstacle} out of range"))
+            })?;
+            if eta.len() != self.inner.params.len() {
+                return Err(DeltalaneError::new_err(format!(
+                    "eta has {} values, the scenario has {} parameters",
+                    eta.len(),
+                    self.inner.params.len()
+                )));
+            }
+            Ok(o.contains(x, t, &eta))
+        })
+    }
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, obstacles={}, params={}, delta={})",
@@ -324,6 +371,21 @@ impl PyScenario {
             self.inner.planner.delta
         )
     }
+}
+
+/// The contour of `obstacle` (at `delta`, if given) and the two coordinate
+/// arrays, checked to be contiguous and of equal length.
+fn contour_and_points<'a>(
+    sc: &PyScenario,
+    obstacle: usize,
+    delta: Option<f64>,
+    x1: &'a PyReadonlyArray1<'_, f64>,
+    x2: &'a PyReadonlyArray1<'_, f64>,
+) -> PyResult<(RiskContour, &'a [f64], &'a [f64])> {
+    let c = sc.contour(obstacle, delta)?;
+    let (xs, ys) = (slice(x1, "x1")?, slice(x2, "x2")?);
+    check_len(xs, ys)?;
+    Ok((c, xs, ys))
 }
 
 fn check_len(a: &[f64], b: &[f64]) -> PyResult<()> {

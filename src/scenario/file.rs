@@ -20,7 +20,8 @@ pub struct ScenarioFile {
     pub limits: LimitsFile,
     #[serde(default)]
     pub road: Option<RoadFile>,
-    /// Declared uncertain parameters, by name, in file order.
+    /// Declared uncertain parameters, by name (kept sorted by name: that is
+    /// their variable order and the order in which samples draw them).
     #[serde(default)]
     pub parameters: BTreeMap<String, Distribution>,
     #[serde(default, rename = "obstacle")]

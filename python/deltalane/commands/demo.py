@@ -1,9 +1,11 @@
-"""``deltalane demo``: the main job on the default scenario (what ``make demo`` runs)."""
+"""``deltalane demo``: the main job on the default scenario (what ``make demo`` runs).
+
+Plans with every planner and draws them over the risk contours, then runs the
+highway-env Monte Carlo campaign with ``sos`` and ``mean`` and prints their
+empirical collision rates with Clopper–Pearson intervals against Δ.
+"""
 
 from __future__ import annotations
-
-import time
-from pathlib import Path
 
 from deltalane import load_scenario
 from deltalane.commands.plan import summary
@@ -14,26 +16,36 @@ from deltalane.planning import plan, planners
 
 
 def add(sub) -> None:
-    p = sub.add_parser("demo", help="run the main job on a scenario and write the report into logs/")
-    p.add_argument("scenario", help="scenario TOML file")
-    p.add_argument("--out", default=None, help="output folder (default logs/demo-<scenario>-<timestamp>)")
+    p = sub.add_parser("demo", help="plans, figures and the Monte Carlo campaign on a scenario, into logs/")
+    p.add_argument("scenario", help="scenario TOML file (with a [road] for the campaign)")
+    p.add_argument("--episodes", type=int, default=300, help="episodes per planner (default 300)")
+    p.add_argument("--delta", type=float, default=0.05, help="risk bound Δ (default 0.05)")
+    p.add_argument("--out", default=None, help="run folder (default logs/<scenario>-<timestamp>)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    from deltalane.harness import Campaign, format_table, run_campaign
+
     sc = load_scenario(args.scenario)
-    out = Path(args.out or f"logs/demo-{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}")
-    out.mkdir(parents=True, exist_ok=True)
     print(describe(sc))
-    scenarios = sorted(Path(args.scenario).resolve().parent.glob("*.toml"))
-    for path in scenarios:
-        other = load_scenario(path)
-        png = contour_map(other, out / f"contours-{other.name}.png")
-        print(f"wrote {png}")
-    print(f"\nplanning {sc.name} at Δ = {sc.delta:g} with every planner:")
-    plans = [plan(sc, planner=name) for name in planners()]
+    print(f"\nplanning {sc.name} at Δ = {args.delta:g} with every planner:")
+    plans = [plan(sc, delta=args.delta, planner=name) for name in planners()]
     for p in plans:
         print(summary(p))
-    (out / "plans.json").write_text("[" + ",".join(p.to_json() for p in plans) + "]")
-    print(f"wrote {plan_figure(sc, plans, out / f'plans-{sc.name}.png')}")
-    return 0
+    result = run_campaign(
+        Campaign(
+            scenario=args.scenario,
+            episodes=args.episodes,
+            delta=args.delta,
+            planners=("sos", "mean"),
+            out=args.out,
+        )
+    )
+    out = result.run_dir
+    print(f"wrote {contour_map(sc, out / 'contours.png', deltas=[args.delta])}")
+    print(f"wrote {plan_figure(sc, plans, out / 'plans.png')}")
+    print()
+    print(format_table(result.summary["planners"], result.summary["confidence"]))
+    print(f"\nreport in {out}: summary.json, episodes.jsonl, episodes/*/*.mcap, contours.png, plans.png")
+    return 130 if result.interrupted else 0

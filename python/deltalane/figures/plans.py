@@ -13,6 +13,7 @@ PLANNER_STYLE = {
     "sos": dict(color="tab:red", ls="-", marker="o"),
     "mean": dict(color="tab:green", ls="--", marker="x"),
     "grid": dict(color="tab:blue", ls=":", marker="+"),
+    "rrt-sos": dict(color="tab:purple", ls="-.", marker="s"),
 }
 
 

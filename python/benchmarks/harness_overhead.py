@@ -1,0 +1,135 @@
+"""The harness's overhead: ``deltalane run`` against bare highway-env stepping of the same episodes.
+
+Usage: ``.venv/bin/python python/benchmarks/harness_overhead.py [--episodes 100] [--repeats 3] [--profile]``
+
+Measured in one process, best and median of ``--repeats`` interleaved runs each [s]:
+
+* ``bare``: for each episode k, the same vehicles as ``deltalane run`` creates
+  (``Scenario.sample(seed, k)``: highway-env ``Road`` on the scenario's lanes,
+  the scripted surrounding vehicles, the ego on the already-made plan) stepped
+  with ``road.act(); road.step(dt)`` for the horizon — no planning, no
+  measurements, no bookkeeping, no logging;
+* ``run_episode``: :func:`deltalane.sim.run_episode` for the same episodes
+  (the gymnasium environment and its per-step measurements; no planning, no files);
+* ``deltalane run``: the whole command (planning, episodes, rows, summary),
+  ``--workers 1``, without and with the MCAP logs; and with ``--workers 2``.
+
+Ratios are against ``bare``. ``--profile`` prints where ``deltalane run
+--no-logs --workers 1`` spends its time (cProfile, top functions by own time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import cProfile
+import io
+import pstats
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import deltalane
+from deltalane.cli import main
+from deltalane.sim import run_episode
+from deltalane.sim.env import LaneChangeEnv, lane_network
+from deltalane.sim.tracking import PlannedEgo, PlanReference
+from deltalane.sim.vehicles import ScriptedVehicle, resize
+from highway_env.road.road import Road
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = ROOT / "scenarios" / "highway_lane_change.toml"
+
+
+def bare_episodes(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int, episodes: int) -> None:
+    """highway-env stepping only, for episodes k = 0 … episodes − 1 of ``seed``."""
+    cfg = LaneChangeEnv.default_config()
+    road_spec, ego_spec = scenario.road(), scenario.ego()
+    dt = 1.0 / cfg["simulation_frequency"]
+    steps = round((scenario.tf - scenario.t0) * cfg["simulation_frequency"])
+    for k in range(episodes):
+        draw = scenario.sample(seed, k)
+        network = lane_network(
+            road_spec["lanes"], road_spec["lane_width"], cfg["road_start"], road_spec["length"]
+        )
+        road = Road(network=network, record_history=False)
+        ego = resize(
+            PlannedEgo(road, PlanReference(plan), scenario.t0), ego_spec["length"], ego_spec["width"]
+        )
+        road.vehicles.append(ego)
+        for v in draw["vehicles"]:
+            other = ScriptedVehicle(road, v["name"], v["x1"], v["x2"], v["speed"])
+            road.vehicles.append(resize(other, v["length"], v["width"]))
+        for _ in range(steps):
+            road.act()
+            road.step(dt)
+
+
+def episodes_only(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int, episodes: int) -> None:
+    for k in range(episodes):
+        run_episode(scenario, plan, seed, k)
+
+
+def harness(episodes: int, seed: int, *extra: str) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        argv = ["run", str(SCENARIO), "--episodes", str(episodes), "--seed", str(seed), "--planner", "sos"]
+        code = main([*argv, "--out", str(Path(tmp) / "run"), "--no-progress", *extra])
+        if code != 0:
+            raise SystemExit(f"deltalane run exited with {code}")
+
+
+def measure(repeats: int, runs: dict[str, tuple]) -> dict[str, tuple[float, float]]:
+    """(best, median) wall time [s] of each ``fn(*args)``; the runs are interleaved round-robin,
+    so that a change of the machine's load affects all of them alike."""
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, (fn, *args) in runs.items():
+            start = time.perf_counter()
+            fn(*args)
+            times[name].append(time.perf_counter() - start)
+    return {name: (min(t), statistics.median(t)) for name, t in times.items()}
+
+
+def quiet(fn, *args) -> None:
+    """Runs ``fn`` with the command's own printing swallowed."""
+    with contextlib.redirect_stdout(io.StringIO()):
+        fn(*args)
+
+
+def main_benchmark() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--profile", action="store_true")
+    args = parser.parse_args()
+    sc = deltalane.load_scenario(SCENARIO)
+    plan = deltalane.plan(sc, planner="sos")
+    n, seed, r = args.episodes, args.seed, args.repeats
+    quiet(harness, 2, seed, "--workers", "1", "--no-logs")  # warm up imports and caches
+    runs = {
+        "bare highway-env stepping": (bare_episodes, sc, plan, seed, n),
+        "run_episode (env + measurements)": (episodes_only, sc, plan, seed, n),
+        "deltalane run --workers 1 --no-logs": (quiet, harness, n, seed, "--workers", "1", "--no-logs"),
+        "deltalane run --workers 1 (MCAP logs)": (quiet, harness, n, seed, "--workers", "1"),
+        "deltalane run --workers 2 (MCAP logs)": (quiet, harness, n, seed, "--workers", "2"),
+    }
+    results = measure(r, runs)
+    bare = results["bare highway-env stepping"][0]
+    print(f"{n} episodes of {SCENARIO.name}, seed {seed}, sos planning {plan.solve_time_s * 1e3:.0f} ms")
+    print(f"{'':40} {'best [s]':>9} {'median [s]':>11} {'ratio':>7}")
+    for name, (low, med) in results.items():
+        print(f"{name:40} {low:9.3f} {med:11.3f} {low / bare:7.2f}")
+    if args.profile:
+        profile = cProfile.Profile()
+        profile.enable()
+        quiet(harness, n, seed, "--workers", "1", "--no-logs")
+        profile.disable()
+        text = io.StringIO()
+        pstats.Stats(profile, stream=text).sort_stats("tottime").print_stats(20)
+        print(text.getvalue())
+
+
+if __name__ == "__main__":
+    main_benchmark()

@@ -1,0 +1,113 @@
+"""``deltalane replay LOG.mcap|RUN_DIR``: turn episode logs into Rerun recordings."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+from deltalane.replay import read_episode, select_episodes
+
+WEB_PORT = 9090
+
+
+def add(sub) -> None:
+    p = sub.add_parser(
+        "replay",
+        help="replay MCAP episode logs in Rerun (top view, risk vs Δ, clearances, events)",
+        description="Replays one episode log, or from a run folder the episode --episode K, else every "
+        "episode with a collision (else the first). Without --spawn or --serve-web the recording is "
+        "saved as an .rrd beside each log.",
+    )
+    p.add_argument("target", help="an episode .mcap file or a run folder")
+    p.add_argument("--save", help="write the recording to this .rrd (several episodes: OUT-<episode>.rrd)")
+    p.add_argument("--spawn", action="store_true", help="open a Rerun viewer and stream to it")
+    p.add_argument(
+        "--serve-web", action="store_true", help="serve a web viewer and keep serving until Ctrl-C"
+    )
+    p.add_argument(
+        "--episode",
+        type=int,
+        metavar="K",
+        help="replay the run's episode K (the number its file name ends with; one file per planner folder)",
+    )
+    p.set_defaults(func=run)
+
+
+def _labels(logs: list[Path]) -> list[str]:
+    """Distinct names of the logs: their paths below the folder they share, ``/`` as ``-``."""
+    if len(logs) == 1:
+        return [logs[0].stem]
+    common = Path(os.path.commonpath([p.parent for p in logs]))
+    return ["-".join(p.relative_to(common).with_suffix("").parts) for p in logs]
+
+
+def _rrd_path(save: str | None, log: Path, label: str, several: bool) -> Path:
+    if save is None:
+        return log.with_suffix(".rrd")
+    out = Path(save)
+    return out.with_name(f"{out.stem}-{label}{out.suffix or '.rrd'}") if several else out
+
+
+def _rerun_cli() -> str | None:
+    """The ``rerun`` viewer installed beside this Python (a venv's bin), else ``None`` (PATH)."""
+    here = Path(sys.executable).with_name("rerun")
+    return str(here) if here.exists() else None
+
+
+def run(args) -> int:
+    import rerun as rr
+
+    from deltalane.replay import rerun_log
+
+    logs = select_episodes(args.target, args.episode)
+    several = len(logs) > 1
+    save = args.save is not None or not (args.spawn or args.serve_web)
+    server_uri = None
+    saved = []
+    recordings = []
+    for log, label in zip(logs, _labels(logs), strict=True):
+        ep = read_episode(log)
+        bp = rerun_log.blueprint(ep)
+        rec = rerun_log.recording(ep, label)
+        if args.spawn and not recordings:  # one viewer for every episode
+            rr.spawn(connect=False, executable_path=_rerun_cli(), recording=rec)
+        sinks = []
+        if save:
+            out = _rrd_path(args.save, log, label, several)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+            sinks.append(rr.FileSink(str(tmp)))
+            saved.append((tmp, out))
+        if args.spawn:
+            sinks.append(rr.GrpcSink())
+        if args.serve_web:
+            if server_uri is None:  # one server for every episode
+                server = rr.GrpcServerSink()
+                server_uri = server.uri.replace("0.0.0.0", "127.0.0.1")
+                sinks.append(server)
+            else:
+                sinks.append(rr.GrpcSink(server_uri))
+        rec.set_sinks(*sinks, default_blueprint=bp)
+        rec.send_recording_name(label)
+        rerun_log.log_episode(rec, ep)
+        recordings.append(rec)
+        note = "" if ep.complete else f" (cut short: recovered {sum(ep.counts.values())} messages)"
+        print(f"replayed {log}: {len(ep.ego)} steps, {len(ep.events)} events{note}")
+    for rec in recordings:
+        rec.flush()
+    for rec in recordings if not args.serve_web else []:
+        rec.disconnect()
+    for tmp, out in saved:
+        tmp.replace(out)
+        print(f"wrote {out}")
+    if args.serve_web:
+        rr.serve_web_viewer(web_port=WEB_PORT, connect_to=server_uri, open_browser=False)
+        print(f"web viewer at http://127.0.0.1:{WEB_PORT} (data: {server_uri}); Ctrl-C to stop")
+        try:
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            pass
+    return 0

@@ -1,0 +1,66 @@
+"""``deltalane run SCENARIO``: the Monte Carlo campaign in highway-env, planners compared against Δ.
+
+The harness (and highway-env) is imported when the command runs, not when the CLI starts;
+the choices are checked by :func:`deltalane.harness.run_campaign`.
+"""
+
+from __future__ import annotations
+
+
+def add(sub) -> None:
+    p = sub.add_parser(
+        "run",
+        help="Monte Carlo campaign: plan once, play sampled episodes in highway-env, collision rates vs Δ",
+        description="Plans once per planner from the distributions, plays episodes k = 0 … N-1 of the seed "
+        "(the same samples for every planner) and writes episodes.jsonl, summary.json and one MCAP log "
+        "per episode into the run folder.",
+    )
+    p.add_argument("scenario", help="scenario TOML file (with a [road])")
+    p.add_argument("--episodes", type=int, default=100, help="episodes per planner (default 100)")
+    p.add_argument(
+        "--delta", type=float, help="risk bound Δ to plan with and compare to (default: the scenario's)"
+    )
+    p.add_argument(
+        "--planner",
+        nargs="+",
+        default=["sos"],
+        metavar="P",
+        help="one or more of sos, rrt-sos, mean, grid, mobil (default sos); all run on the same samples",
+    )
+    p.add_argument("--vehicles", default="scripted", help="surrounding vehicles: scripted (default) or idm")
+    p.add_argument("--tracking", default="ideal", help="plan tracking: ideal (default) or controller")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    p.add_argument(
+        "--workers", type=int, help="worker processes (default: one per 200 episodes, at most the CPU count)"
+    )
+    p.add_argument("--out", help="run folder (default logs/<scenario>-<YYYYmmdd-HHMMSS>; never overwritten)")
+    p.add_argument("--no-logs", action="store_true", help="do not write the per-episode MCAP logs")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from deltalane.harness import Campaign, format_table, run_campaign
+
+    campaign = Campaign(
+        scenario=args.scenario,
+        episodes=args.episodes,
+        delta=args.delta,
+        planners=args.planner,
+        vehicles=args.vehicles,
+        tracking=args.tracking,
+        seed=args.seed,
+        workers=args.workers,
+        out=args.out,
+        logs=not args.no_logs,
+        progress=not args.no_progress,
+    )
+    result = run_campaign(campaign)
+    summary = result.summary
+    print(format_table(summary["planners"], summary["confidence"]))
+    print(f"wrote {result.run_dir / 'episodes.jsonl'} and {result.run_dir / 'summary.json'}")
+    if result.interrupted:
+        total = summary["episodes_requested"] * len(summary["planners"])
+        print(f"interrupted: {result.done} of {total} episodes done; they are in {result.run_dir}")
+        return 130
+    return 0

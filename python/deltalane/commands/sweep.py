@@ -1,0 +1,98 @@
+"""``deltalane sweep SCENARIO --out DIR``: the Δ calibration sweep (table, JSON and plot)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from deltalane.figures.calibration import calibration_figure
+from deltalane.planning import as_scenario, planners
+from deltalane.sweep import DEFAULT_DELTAS, Sweep, run_sweep, write_atomic
+
+
+def deltas_arg(text: str) -> list[float]:
+    """``0.01,0.02,0.05``: comma-separated risk bounds in (0, 1)."""
+    try:
+        out = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected comma-separated numbers, e.g. 0.01,0.1"
+        ) from None
+    if not out or any(not 0 < d < 1 for d in out):
+        raise argparse.ArgumentTypeError(f"{text!r}: every Δ must be strictly between 0 and 1")
+    return out
+
+
+def add(sub) -> None:
+    p = sub.add_parser("sweep", help="calibration sweep: plan and validate at several Δ")
+    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument(
+        "--deltas",
+        type=deltas_arg,
+        default=list(DEFAULT_DELTAS),
+        help=f"comma-separated risk bounds (default {','.join(map(str, DEFAULT_DELTAS))})",
+    )
+    p.add_argument(
+        "--planner",
+        action="append",
+        help=f"one of {', '.join(planners())} or all; repeat or separate by commas to overlay (default sos)",
+    )
+    p.add_argument("--segments", type=int, help="number of linear pieces (default: the scenario's)")
+    p.add_argument("--samples", type=int, default=200_000, help="samples per plan (default 200000)")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed, the same for every plan (default 0)")
+    p.add_argument(
+        "--confidence", type=float, default=0.95, help="confidence of the intervals (default 0.95)"
+    )
+    p.add_argument("--grid", type=int, default=101, help="grid times of the pointwise curves (default 101)")
+    p.add_argument("--out", required=True, help="output folder for calibration.{csv,json,png}")
+    p.set_defaults(func=run)
+
+
+def _num(v, spec: str) -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def _ci(p, lo, hi) -> str:
+    return "-" if p is None else f"{p:.5f} [{lo:.5f}, {hi:.5f}]"
+
+
+def table(sweep: Sweep) -> str:
+    """The calibration rows as a text table."""
+    lines = [
+        f"{'planner':7} {'Δ':>6} {'status':13} {'length':>9} {'Cantelli':>8}  "
+        f"{'pointwise max [CI]':28} {'trajectory risk [CI]':28} ok"
+    ]
+    for r in sweep.rows:
+        pw = _ci(r.pointwise_max, r.pointwise_lo, r.pointwise_hi)
+        tr = _ci(r.trajectory_risk, r.trajectory_lo, r.trajectory_hi)
+        ok = "-" if r.bound_ok is None else "yes" if r.bound_ok else "NO"
+        length, cantelli = _num(r.length, "9.4f"), _num(r.cantelli_max, "8.4f")
+        lines.append(f"{r.planner:7} {r.delta:6g} {r.status:13} {length} {cantelli}  {pw:28} {tr:28} {ok}")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    sc = as_scenario(args.scenario)
+    names = [n.strip() for group in (args.planner or ["sos"]) for n in group.split(",") if n.strip()]
+    sweep = run_sweep(
+        sc,
+        deltas=args.deltas,
+        planner=names,
+        samples=args.samples,
+        seed=args.seed,
+        confidence=args.confidence,
+        grid=args.grid,
+        segments=args.segments,
+        progress=True,
+    )
+    out = Path(args.out)
+    print(table(sweep))
+    write_atomic(out / "calibration.csv", sweep.to_csv())
+    write_atomic(out / "calibration.json", sweep.to_json())
+    calibration_figure(
+        sweep.rows, out / "calibration.png", title=f"{sc.name}: calibration, {args.samples} samples"
+    )
+    print(f"wrote {out / 'calibration.csv'}, {out / 'calibration.json'}, {out / 'calibration.png'}")
+    for r in sweep.broken():
+        print(f"warning: {r.planner} at Δ = {r.delta:g} is Certified but its pointwise risk bound exceeds Δ")
+    return 1 if sweep.broken() else 0

@@ -1,0 +1,73 @@
+"""``deltalane validate SCENARIO``: Monte Carlo validation of a plan (planned on the fly by default)."""
+
+from __future__ import annotations
+
+from deltalane import DeltalaneError
+from deltalane.commands.plan import summary
+from deltalane.figures.calibration import risk_over_time_figure
+from deltalane.planning import as_scenario, plan, planners
+from deltalane.sweep import write_atomic
+from deltalane.validation import NO_TRAJECTORY, ValidationResult, load_plan, validate
+
+
+def add(sub) -> None:
+    p = sub.add_parser("validate", help="Monte Carlo validation of a plan: pointwise and trajectory risk")
+    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("--plan", help="plan JSON file (deltalane plan --json); default: plan now")
+    p.add_argument("--delta", type=float, help="risk bound Δ when planning now (default: the scenario's)")
+    p.add_argument(
+        "--planner",
+        help=f"one of {', '.join(planners())} when planning now (default sos), "
+        "or the plan to take from a --plan file holding several",
+    )
+    p.add_argument("--samples", type=int, default=200_000, help="number of samples (default 200000)")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    p.add_argument(
+        "--confidence", type=float, default=0.95, help="confidence of the intervals (default 0.95)"
+    )
+    p.add_argument("--grid", type=int, default=101, help="grid times of the pointwise curve (default 101)")
+    p.add_argument("--json", help="write the validation report as JSON to this file")
+    p.add_argument("--plot", help="draw the risk over time into this PNG")
+    p.set_defaults(func=run)
+
+
+def table(result: ValidationResult) -> str:
+    """The per-obstacle figures, one line each, and the trajectory-level risk."""
+    conf = f"{result.trajectory_risk.confidence:.4g}"
+    lines = [
+        f"{result.samples} samples (seed {result.settings['seed']}), Clopper–Pearson {conf} intervals, "
+        f"stopped by {result.stopped_by}",
+        f"{'obstacle':14} {'Δ':>7} {'Cantelli max':>12}  {'pointwise max [CI]':30} {'at t':>8}  "
+        f"{'trajectory risk [CI]':30} verdict",
+    ]
+    for o in result.per_obstacle:
+        lines.append(
+            f"{o.name:14} {o.delta:7.4g} {o.cantelli_max:12.5f}  {str(o.pointwise_max):30} "
+            f"{o.pointwise_max_time:8.4g}  {str(o.trajectory_risk):30} {o.verdict}"
+        )
+    lines.append(f"{'any obstacle':14} {'':7} {'':12}  {'':30} {'':8}  {str(result.trajectory_risk):30}")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    sc = as_scenario(args.scenario)
+    if args.plan:
+        if args.delta is not None:
+            raise DeltalaneError("--delta applies when planning now; a --plan file brings its own Δ")
+        source = load_plan(args.plan, planner=args.planner)
+        print(f"plan {args.plan}: {source.get('planner', '?')} {source.get('status', '?')}")
+    else:
+        source = plan(sc, delta=args.delta, planner=args.planner or "sos")
+        print(summary(source))
+        if source.status in NO_TRAJECTORY:
+            print("no trajectory to validate")
+            return 1
+    result = validate(
+        source, sc, samples=args.samples, seed=args.seed, confidence=args.confidence, grid=args.grid
+    )
+    print(table(result))
+    if args.json:
+        print(f"wrote {write_atomic(args.json, result.to_json())}")
+    if args.plot:
+        print(f"wrote {risk_over_time_figure(result, args.plot)}")
+    return 0 if result.ok else 1

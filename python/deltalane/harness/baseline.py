@@ -1,0 +1,252 @@
+"""The ``mobil`` baseline: highway-env's own IDM/MOBIL driver as the ego, in the same loop.
+
+What a highway-env user would use today instead of a planner: the ego is a
+highway-env ``IDMVehicle`` (IDM longitudinally, MOBIL lane changes) routed to
+the scenario's goal lane, with the scenario's initial speed as its target
+speed [m/s]. MOBIL moves into the goal lane once the lane change imposes at
+most ``LANE_CHANGE_MAX_BRAKING_IMPOSED`` (2 m/s²) of braking on the new
+follower and on the ego itself, re-deciding every ``LANE_CHANGE_DELAY`` (1 s).
+It sees the true (sampled) vehicles, not the distribution: it is a reactive
+driver, not a plan made at t0; nothing bounds its risk.
+
+Two deviations from a stock ``IDMVehicle``: contacts are recorded (as for the
+other egos), and the ego's own target speed is not clipped to the lane's
+``speed_limit`` (the lanes of :func:`deltalane.sim.env.lane_network` keep
+highway-env's default of 20 m/s, below the highway scenario's 25 m/s). MOBIL
+predicts the other vehicles with IDM from their ``target_speed``; scripted
+vehicles get their own constant speed as one (without one, IDM would assume
+they want to stop, and MOBIL would never find a lane change safe).
+
+:class:`MobilLaneChangeEnv` is :class:`~deltalane.sim.env.LaneChangeEnv` with
+that ego; :func:`run_mobil_episode` plays one episode and returns the same dict
+as :func:`deltalane.sim.run_episode` (:func:`play` and :func:`episode_dict`
+reproduce its summary for any such environment).
+"""
+
+from __future__ import annotations
+
+import math
+from os import PathLike
+from typing import Any
+
+from highway_env import utils
+from highway_env.vehicle.behavior import IDMVehicle
+
+from deltalane._core import Scenario
+from deltalane.planning import as_scenario
+from deltalane.sim.env import LaneChangeEnv
+from deltalane.sim.vehicles import ContactRecorder, resize
+
+__all__ = [
+    "MOBIL",
+    "MOBIL_STATUS",
+    "MobilEgo",
+    "MobilLaneChangeEnv",
+    "episode_dict",
+    "goal_lane",
+    "play",
+    "run_mobil_episode",
+]
+
+MOBIL = "mobil"
+"""The baseline's planner name."""
+
+MOBIL_STATUS = "Online"
+"""Its ``plan_status``: no plan is made at t0, MOBIL decides while driving."""
+
+
+def goal_lane(scenario: Scenario) -> int:
+    """The lane index the ego must reach: the goal lane, or the lane of a point goal's x2."""
+    goal = scenario.goal_spec()
+    if goal["kind"] == "lane":
+        return int(goal["lane"])
+    road = scenario.road() or {}
+    width = float(road.get("lane_width", 4.0))
+    return max(0, min(int(road.get("lanes", 1)) - 1, round(goal["point"][1] / width)))
+
+
+class MobilEgo(ContactRecorder, IDMVehicle):
+    """highway-env's IDM/MOBIL vehicle as the ego (contacts recorded, no lane speed limit for itself)."""
+
+    name = "ego"
+
+    def acceleration(
+        self, ego_vehicle: Any = None, front_vehicle: Any = None, rear_vehicle: Any = None
+    ) -> float:
+        """IDM acceleration [m/s²]; for the ego itself without clipping its target speed to the lane's."""
+        if ego_vehicle is not self:
+            return super().acceleration(ego_vehicle, front_vehicle, rear_vehicle)
+        ratio = max(self.speed, 0.0) / abs(utils.not_zero(self.target_speed))
+        a = self.COMFORT_ACC_MAX * (1.0 - ratio**self.DELTA)
+        if front_vehicle:
+            gap = self.desired_gap(self, front_vehicle) / utils.not_zero(self.lane_distance_to(front_vehicle))
+            a -= self.COMFORT_ACC_MAX * gap**2
+        return float(a)
+
+
+class _Driven:
+    """The reference of a self-driving ego: where it is (its tracking error is 0 by definition)."""
+
+    def __init__(self, vehicle: Any) -> None:
+        self.vehicle = vehicle
+
+    def position(self, t: float) -> tuple[float, float]:
+        return float(self.vehicle.position[0]), float(self.vehicle.position[1])
+
+    def velocity(self, t: float) -> tuple[float, float]:
+        v = self.vehicle.velocity
+        return float(v[0]), float(v[1])
+
+
+class MobilLaneChangeEnv(LaneChangeEnv):
+    """:class:`LaneChangeEnv` whose ego is a :class:`MobilEgo` (no plan; ``tracking`` does not apply).
+
+    :param scenario: a loaded scenario or the path of its TOML file.
+    :param vehicles: ``"scripted"`` or ``"idm"`` surrounding vehicles.
+    :param config: further :class:`LaneChangeEnv` configuration.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario | str | PathLike[str],
+        vehicles: str | None = None,
+        config: dict | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        super().__init__(
+            scenario, plan=None, vehicles=vehicles, tracking="ideal", config=config, render_mode=render_mode
+        )
+
+    def _reset(self) -> None:
+        super()._reset()  # builds the road, the sampled vehicles and a lane-keeping ego …
+        sc = self.scenario
+        ego_spec = sc.ego()
+        lane = goal_lane(sc)
+        ego = MobilEgo(
+            self.road, list(sc.start), heading=0.0, speed=ego_spec["speed"], target_speed=ego_spec["speed"]
+        )
+        ego.route = [("0", "1", lane)]
+        resize(ego, ego_spec["length"], ego_spec["width"])
+        index = self.road.vehicles.index(self.vehicle)  # … whose place (first: contacts) MOBIL takes
+        self.road.vehicles[index] = ego
+        self.vehicle = ego
+        for other in self.others:  # MOBIL reads a vehicle's wish from target_speed (0 if absent) …
+            if getattr(other, "target_speed", None) is None:
+                other.target_speed = float(other.speed)  # … and a scripted vehicle keeps its speed
+        self.fallback_reason = None
+        self.reference = _Driven(ego)
+        self.measurement = self._measure()
+
+
+def _trace_row(info: dict[str, Any]) -> dict[str, Any]:
+    return {key: info[key] for key in ("t", "ego", "vehicles", "inside", "violations")}
+
+
+def play(env: LaneChangeEnv, seed: int, k: int) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Plays sample ``k`` of ``seed`` in ``env`` to the end: (trace rows, t0 included; the last ``info``)."""
+    _, info = env.reset(seed=seed, options={"sample": k})
+    rows = [_trace_row(info)]
+    done = False
+    while not done:
+        _, _, terminated, truncated, info = env.step(None)
+        rows.append(_trace_row(info))
+        done = terminated or truncated
+    return rows, info
+
+
+def episode_dict(
+    scenario: Scenario,
+    rows: list[dict[str, Any]],
+    info: dict[str, Any],
+    *,
+    seed: int,
+    k: int,
+    vehicles: str,
+    tracking: str,
+    planner: str | None,
+    plan_status: str | None,
+    plan_length: float | None,
+    planning_time: float | None,
+) -> dict[str, Any]:
+    """The summary of a played episode, key for key as :func:`deltalane.sim.run_episode` makes it."""
+    names = [v["name"] for v in rows[0]["vehicles"]]
+    min_clearance = {n: math.inf for n in names}
+    overlap_steps = model_steps = violations = 0
+    first_overlap = model_vehicle = None
+    for row in rows:
+        hit = False
+        for v in row["vehicles"]:
+            min_clearance[v["name"]] = min(min_clearance[v["name"]], v["clearance"])
+            hit = hit or v["overlap"]
+        if hit:
+            overlap_steps += 1
+            if first_overlap is None:
+                first_overlap = row["t"]
+        if row["inside"]:
+            model_steps += 1
+            model_vehicle = model_vehicle or row["inside"][0]
+        violations += len(row["violations"])
+    crashed = info["collision_time"] is not None
+    return {
+        "scenario": scenario.name,
+        "seed": int(seed),
+        "k": int(k),
+        "eta": dict(info["eta"]),
+        "vehicles_mode": vehicles,
+        "tracking": tracking,
+        "planner": planner,
+        "plan_status": plan_status,
+        "plan_length": plan_length,
+        "planning_time": planning_time,
+        "fallback": info["fallback"],
+        "fallback_reason": info["fallback_reason"],
+        "sim_collision": crashed,
+        "sim_collision_time": info["collision_time"],
+        "sim_collision_vehicle": info["collision_vehicle"],
+        "sim_collision_kind": info["collision_kind"],
+        "sim_without_model": crashed and model_steps == 0,
+        "footprint_overlap_any": overlap_steps > 0,
+        "overlap_steps": overlap_steps,
+        "first_overlap_time": first_overlap,
+        "min_clearance": {n: (c if math.isfinite(c) else None) for n, c in min_clearance.items()},
+        "model_collision": model_steps > 0,
+        "model_collision_vehicle": model_vehicle,
+        "model_collision_steps": model_steps,
+        "containment_violations": violations,
+        "max_tracking_error": max(row["ego"]["tracking_error"] for row in rows),
+        "steps": len(rows) - 1,
+        "trace": rows,
+    }
+
+
+def run_mobil_episode(
+    scenario: Scenario | str | PathLike[str],
+    seed: int,
+    k: int,
+    vehicles: str = "scripted",
+    config: dict | None = None,
+) -> dict[str, Any]:
+    """Sample ``k`` of ``seed`` with the MOBIL ego; the dict of :func:`deltalane.sim.run_episode`.
+
+    ``planner`` is ``"mobil"``, ``plan_status`` ``"Online"``, ``tracking``
+    ``"mobil"``; ``plan_length`` and ``planning_time`` are None (no plan).
+    """
+    sc = as_scenario(scenario)
+    env = MobilLaneChangeEnv(sc, vehicles=vehicles, config=config)
+    try:
+        rows, info = play(env, seed, k)
+    finally:
+        env.close()
+    return episode_dict(
+        sc,
+        rows,
+        info,
+        seed=seed,
+        k=k,
+        vehicles=vehicles,
+        tracking=MOBIL,
+        planner=MOBIL,
+        plan_status=MOBIL_STATUS,
+        plan_length=None,
+        planning_time=None,
+    )

@@ -1,0 +1,352 @@
+"""A Monte Carlo campaign: plan once per planner, then play N sampled episodes each, in K processes.
+
+Planning happens once per planner at t0, from the scenario's distributions
+only (``deltalane.plan`` never sees the sampled truth); episode k plays
+sample k of the seed (``run_episode(…, seed, k)``) for every planner, so
+the planners are compared on identical traffic. See
+:mod:`deltalane.harness.output` for the files written and
+:mod:`deltalane.harness.summary` for the statistics.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from deltalane._core import DeltalaneError, Plan, __version__, clopper_pearson_interval
+from deltalane.harness.baseline import MOBIL, MOBIL_STATUS
+from deltalane.harness.output import JsonlAppender, new_run_dir, write_json_atomic, write_jsonl_atomic
+from deltalane.harness.summary import summarise
+from deltalane.harness.workers import EpisodeRunner, PlanRecord, RunSpec, init_worker, run_in_worker
+from deltalane.planning import as_scenario
+from deltalane.planning import plan as make_plan
+from deltalane.planning import planners as core_planners
+from deltalane.sim.tracking import TRACKINGS
+from deltalane.sim.vehicles import BEHAVIOURS
+
+__all__ = ["Campaign", "CampaignResult", "PLANNERS", "available_planners", "default_workers", "run_campaign"]
+
+PLANNERS = ("sos", "rrt-sos", "mean", "grid", MOBIL)
+"""Planners the runner knows; the Rust ones must also be in ``deltalane.planners()`` of this build."""
+
+EPISODES_PER_WORKER = 200
+"""Default number of workers: one per this many episodes (all planners), at most the CPU count.
+
+A spawned worker costs about a second to start (imports, planning), as long as ~60 episodes."""
+
+SUMMARY_EVERY_S = 5.0
+"""[s] how often ``summary.json`` is refreshed during a run (and always at the end)."""
+
+
+def available_planners() -> list[str]:
+    """The planners this build can run: the Rust planners and ``mobil``."""
+    return [*core_planners(), MOBIL]
+
+
+@dataclass
+class Campaign:
+    """What to run (the arguments of ``deltalane run``).
+
+    :param scenario: the scenario TOML file (it needs a ``[road]``).
+    :param episodes: episodes per planner (samples k = 0 … episodes − 1).
+    :param delta: the risk bound Δ to plan with and compare to; None: the scenario's.
+    :param planners: planners to compare on the same samples (see :func:`available_planners`).
+    :param vehicles: ``scripted`` | ``idm`` surrounding vehicles.
+    :param tracking: ``ideal`` | ``controller`` tracking of the plan (``mobil`` drives itself).
+    :param seed: the sampler seed (a non-negative integer).
+    :param workers: worker processes (1: in this process); None: one per :data:`EPISODES_PER_WORKER`
+        episodes of all planners together, at most the CPU count.
+    :param out: the run folder; None: ``logs/<scenario>-<YYYYmmdd-HHMMSS>``. Never overwritten.
+    :param logs: write one MCAP log per episode under ``<run>/episodes/``.
+    :param confidence: of the Clopper–Pearson intervals.
+    :param progress: show a progress bar on stderr.
+    """
+
+    scenario: str | os.PathLike[str]
+    episodes: int = 100
+    delta: float | None = None
+    planners: Sequence[str] = ("sos",)
+    vehicles: str = "scripted"
+    tracking: str = "ideal"
+    seed: int = 0
+    workers: int | None = None
+    out: str | os.PathLike[str] | None = None
+    logs: bool = True
+    confidence: float = 0.95
+    progress: bool = True
+
+
+@dataclass
+class CampaignResult:
+    """A finished (or interrupted) campaign: its folder, summary document and rows in (planner, k) order."""
+
+    run_dir: Path
+    summary: dict[str, Any]
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    interrupted: bool = False
+
+    @property
+    def done(self) -> int:
+        """Episodes finished, all planners together."""
+        return len(self.rows)
+
+
+def _check(c: Campaign) -> list[str]:
+    """Validates the request; the planners without duplicates, in the given order."""
+
+    def integer(name: str, value: Any, low: int) -> None:
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise DeltalaneError(f"{name}={value!r}: expected an integer ≥ {low}")
+
+    integer("--episodes", c.episodes, 1)
+    integer("--seed", c.seed, 0)
+    if c.workers is not None:
+        integer("--workers", c.workers, 1)
+    if c.delta is not None and not (isinstance(c.delta, (int, float)) and 0.0 < c.delta < 1.0):
+        raise DeltalaneError(f"--delta={c.delta!r}: expected a risk bound in (0, 1)")
+    if not 0.0 < c.confidence < 1.0:
+        raise DeltalaneError(f"confidence={c.confidence!r}: expected a level in (0, 1)")
+    for name, value, allowed in (
+        ("--vehicles", c.vehicles, BEHAVIOURS),
+        ("--tracking", c.tracking, TRACKINGS),
+    ):
+        if value not in allowed:
+            raise DeltalaneError(f"{name}={value!r}: expected one of {', '.join(allowed)}")
+    if not c.planners:
+        raise DeltalaneError("--planner: expected at least one planner")
+    have = available_planners()
+    for p in c.planners:
+        if p not in PLANNERS:
+            raise DeltalaneError(f"--planner={p!r}: expected some of {', '.join(PLANNERS)}")
+        if p not in have:
+            raise DeltalaneError(
+                f"--planner={p!r}: not in this build of deltalane (it has {', '.join(have)})"
+            )
+    return list(dict.fromkeys(c.planners))
+
+
+def default_workers(tasks: int) -> int:
+    """One worker per :data:`EPISODES_PER_WORKER` tasks, at least 1, at most the CPU count."""
+    return max(1, min(os.cpu_count() or 1, tasks // EPISODES_PER_WORKER))
+
+
+def _plan_all(scenario: Any, names: list[str], delta: float) -> dict[str, Plan]:
+    return {p: make_plan(scenario, delta=delta, planner=p) for p in names if p != MOBIL}
+
+
+def _run_doc(
+    c: Campaign, scenario: Any, names: list[str], delta: float, plans: dict[str, Plan], workers: int
+) -> dict:
+    return {
+        "deltalane_version": __version__,
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "command": sys.argv,
+        "scenario": scenario.name,
+        "scenario_path": str(scenario.path),
+        "scenario_hash": scenario.hash,
+        "episodes": c.episodes,
+        "delta": delta,
+        "planners": names,
+        "vehicles": c.vehicles,
+        "tracking": c.tracking,
+        "seed": c.seed,
+        "workers": workers,
+        "logs": c.logs,
+        "confidence": c.confidence,
+        "plans": {p: json.loads(plan.to_json(certificate=False)) for p, plan in plans.items()},
+    }
+
+
+class _Progress:
+    """The progress bar: episodes done; per planner collisions so far and the rate with its interval."""
+
+    def __init__(self, total: int, names: list[str], label: str, confidence: float, enabled: bool) -> None:
+        self.names = names
+        self.confidence = confidence
+        self.n = dict.fromkeys(names, 0)
+        self.hits = dict.fromkeys(names, 0)
+        self.enabled = enabled
+        self.bar = tqdm(
+            total=total, desc=label, unit="ep", file=sys.stderr, disable=not enabled, dynamic_ncols=True
+        )
+
+    def update(self, row: dict[str, Any]) -> None:
+        p = row["planner"]
+        self.n[p] += 1
+        self.hits[p] += bool(row["sim_collision"])
+        if not self.enabled:  # no bar: skip the intervals too
+            return
+        parts = []
+        for name in self.names:
+            n, h = self.n[name], self.hits[name]
+            if n:
+                lo, hi = clopper_pearson_interval(h, n, self.confidence)
+                parts.append(f"{name} {h} coll {h / n:.3f} [{lo:.3f},{hi:.3f}]")
+        self.bar.set_postfix_str(" | ".join(parts), refresh=False)
+        self.bar.update(1)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _run_in_process(
+    spec: RunSpec, plans: dict[str, Plan], tasks: list[tuple[str, int]], record: Callable
+) -> None:
+    runner = EpisodeRunner(spec, plans)
+    for planner, k in tasks:
+        record(runner.run(planner, k))
+
+
+def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], record: Callable) -> None:
+    """Runs ``tasks`` in ``workers`` spawned processes, in order, with at most two tasks per worker
+    in flight, so an interrupted run has done a prefix of the tasks (plus those in flight).
+
+    On Ctrl-C (or an error) no new task is started, the running ones finish and are recorded, and
+    the exception is re-raised.
+    """
+    context = multiprocessing.get_context("spawn")
+    window = 2 * workers
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker, initargs=(spec,)) as pool:
+        pending = iter(tasks)
+        running: set[Future] = set()
+        try:
+            for p, k in itertools.islice(pending, window):
+                running.add(pool.submit(run_in_worker, p, k))
+            while running:
+                done, running = wait(running, return_when=FIRST_COMPLETED)
+                for f in sorted(done, key=_order_of):
+                    record(f.result())
+                for p, k in itertools.islice(pending, len(done)):
+                    running.add(pool.submit(run_in_worker, p, k))
+        except BaseException:
+            for f in running:  # the episodes already running finish and are kept
+                if not f.cancel():
+                    try:
+                        record(f.result())
+                    except Exception:
+                        continue
+            raise
+
+
+def _order_of(f: Future) -> tuple[str, int]:
+    """Records finished futures of one wake-up in task order (deterministic appends)."""
+    row = f.result()
+    return (row["planner"], row["k"])
+
+
+class _Recorder:
+    """Keeps each finished row: appended (and flushed) to ``episodes.jsonl``, counted by the progress
+    bar, and ``summary.json`` refreshed every :data:`SUMMARY_EVERY_S` seconds."""
+
+    def __init__(self, run_dir: Path, summary_of: Callable[[list, bool], dict], progress: _Progress) -> None:
+        self.run_dir = run_dir
+        self.rows: list[dict[str, Any]] = []
+        self.summary_of = summary_of
+        self.progress = progress
+        self.out = JsonlAppender(run_dir / "episodes.jsonl")
+        self.last_summary = time.perf_counter()
+
+    def __call__(self, row: dict[str, Any]) -> None:
+        self.out.append(row)
+        self.rows.append(row)
+        self.progress.update(row)
+        if time.perf_counter() - self.last_summary >= SUMMARY_EVERY_S:
+            write_json_atomic(self.run_dir / "summary.json", self.summary_of(self.rows, False))
+            self.last_summary = time.perf_counter()
+
+    def finish(self, order: dict[str, int], interrupted: bool) -> tuple[list[dict[str, Any]], dict]:
+        """Rewrites ``episodes.jsonl`` in (planner, k) order and writes ``summary.json``."""
+        self.out.close()
+        self.progress.close()
+        self.rows.sort(key=lambda r: (order[r["planner"]], r["k"]))
+        write_jsonl_atomic(self.run_dir / "episodes.jsonl", self.rows)
+        summary = self.summary_of(self.rows, interrupted)
+        write_json_atomic(self.run_dir / "summary.json", summary)
+        return self.rows, summary
+
+
+def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignResult:
+    """Plans, runs every episode, writes the run folder; returns the result (also when interrupted).
+
+    ``echo`` receives the progress messages (the plans, the run folder). Ctrl-C
+    stops handing out episodes: the finished ones are in ``episodes.jsonl`` and
+    ``summary.json``, and ``result.interrupted`` is True. Other errors propagate
+    after the same files are written.
+    """
+    names = _check(c)
+    scenario = as_scenario(c.scenario)
+    if scenario.road() is None:
+        raise DeltalaneError(
+            f"scenario {scenario.name!r}: `deltalane run` needs a [road] (the highway-env loop)"
+        )
+    tasks = [(p, k) for k in range(c.episodes) for p in names]  # by k: an interrupted run stays balanced
+    workers = min(c.workers or default_workers(len(tasks)), len(tasks))
+    if workers > 1 and not scenario.path:
+        raise DeltalaneError("--workers > 1 needs a scenario loaded from a file (workers load it by path)")
+    delta = float(c.delta if c.delta is not None else scenario.delta)
+    plans = _plan_all(scenario, names, delta)
+    for name, p in plans.items():
+        ms = p.solve_time_s * 1e3
+        echo(f"plan {name:7} {p.status:13} length {p.length:8.2f} m  {ms:7.1f} ms  {p.message}")
+    if MOBIL in names:
+        echo(f"plan {MOBIL:7} {MOBIL_STATUS:13} highway-env's IDM/MOBIL ego, deciding while driving")
+
+    run_dir = new_run_dir(c.out, scenario.name)
+    echo(f"run folder {run_dir}")
+    write_json_atomic(run_dir / "run.json", _run_doc(c, scenario, names, delta, plans, workers))
+    spec = RunSpec(
+        scenario_path=str(scenario.path),
+        scenario_hash=scenario.hash,
+        delta=delta,
+        seed=c.seed,
+        vehicles=c.vehicles,
+        tracking=c.tracking,
+        plans=tuple(PlanRecord.of(p) for p in plans.values()),
+        run_dir=str(run_dir) if c.logs else None,
+    )
+    started = time.perf_counter()
+
+    def summary_of(rows: list[dict[str, Any]], interrupted: bool) -> dict[str, Any]:
+        return {
+            "scenario": scenario.name,
+            "scenario_path": str(scenario.path),
+            "scenario_hash": scenario.hash,
+            "delta": delta,
+            "confidence": c.confidence,
+            "seed": c.seed,
+            "vehicles": c.vehicles,
+            "tracking": c.tracking,
+            "workers": workers,
+            "episodes_requested": c.episodes,
+            "episodes_done": len(rows),
+            "complete": len(rows) == len(tasks),
+            "interrupted": interrupted,
+            "wall_time_s": time.perf_counter() - started,
+            "planners": summarise(rows, names, delta, c.confidence),
+        }
+
+    record = _Recorder(
+        run_dir, summary_of, _Progress(len(tasks), names, scenario.name, c.confidence, c.progress)
+    )
+    interrupted = False
+    try:
+        if workers == 1:
+            _run_in_process(spec, plans, tasks, record)
+        else:
+            _run_in_pool(spec, workers, tasks, record)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        rows, summary = record.finish({p: i for i, p in enumerate(names)}, interrupted)
+    return CampaignResult(run_dir, summary, rows, interrupted)

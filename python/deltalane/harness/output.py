@@ -1,0 +1,126 @@
+"""A campaign's run folder: creating it without overwriting, atomic JSON writes, jsonl appends.
+
+Layout of a run folder (see :mod:`deltalane.harness`): ``run.json`` (the
+configuration and the plans, written at the start), ``episodes.jsonl`` (one
+row per finished episode, appended and flushed as it finishes, rewritten in
+(planner, k) order at the end), ``summary.json`` (written atomically: a
+reader never sees half a file) and ``episodes/`` (one MCAP log per episode).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any, TextIO
+
+from deltalane._core import DeltalaneError
+
+__all__ = ["JsonlAppender", "dumps", "new_run_dir", "read_jsonl", "write_json_atomic", "write_jsonl_atomic"]
+
+
+def dumps(obj: Any, indent: int | None = None) -> str:
+    """Strict JSON (no NaN or infinity: they are not JSON)."""
+    return json.dumps(obj, allow_nan=False, indent=indent)
+
+
+def new_run_dir(out: str | os.PathLike[str] | None, scenario_name: str, now: float | None = None) -> Path:
+    """Creates and returns a fresh run folder, never reusing an existing path.
+
+    ``out`` None: ``logs/<scenario_name>-<YYYYmmdd-HHMMSS>`` (local time of
+    ``now``, seconds since the epoch, default the current time). If the folder
+    (or any file of that name) exists, ``-2``, ``-3``, … is appended until a
+    new one is created (``mkdir`` without ``exist_ok``, so two runs started at
+    once cannot share one).
+    """
+    if out is None:
+        stamp = time.strftime("%Y%m%d-%H%M%S", time.localtime(now))
+        base = Path("logs") / f"{scenario_name}-{stamp}"
+    else:
+        base = Path(out)
+        if not base.name:
+            raise DeltalaneError(f"--out={str(out)!r}: expected a folder path")
+    base.parent.mkdir(parents=True, exist_ok=True)
+    for n in range(1, 10_000):
+        path = base if n == 1 else base.with_name(f"{base.name}-{n}")
+        try:
+            path.mkdir()
+        except FileExistsError:
+            continue
+        return path
+    raise DeltalaneError(f"--out={str(base)!r}: 10 000 folders of that name exist already")
+
+
+def _replace_atomically(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
+    """Writes ``obj`` as indented JSON to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    _replace_atomically(path, dumps(obj, indent=1) + "\n")
+    return path
+
+
+def write_jsonl_atomic(path: str | os.PathLike[str], rows: Iterable[dict[str, Any]]) -> Path:
+    """Replaces ``path`` by one JSON line per row, atomically."""
+    path = Path(path)
+    _replace_atomically(path, "".join(dumps(r) + "\n" for r in rows))
+    return path
+
+
+def read_jsonl(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The rows of a jsonl file; a last line cut short (a run killed mid-write) is skipped."""
+    rows = []
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().split("\n")
+    for i, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:
+            if i >= len(lines) - 2:  # the unterminated last line only
+                break
+            raise
+    return rows
+
+
+class JsonlAppender:
+    """Appends JSON rows to a file, one line each, flushed after every row.
+
+    A run stopped by Ctrl-C (or killed) keeps every row appended before; use
+    it as a context manager or call :meth:`close`.
+    """
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
+        self._file: TextIO | None = open(self.path, "a", encoding="utf-8")
+        self.count = 0
+
+    def append(self, row: dict[str, Any]) -> None:
+        if self._file is None:
+            raise DeltalaneError(f"{self.path}: appending to a closed episodes file")
+        self._file.write(dumps(row) + "\n")
+        self._file.flush()
+        self.count += 1
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.flush()
+            os.fsync(self._file.fileno())
+            self._file.close()
+            self._file = None
+
+    def __enter__(self) -> JsonlAppender:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,309 @@
+"""``LaneChangeEnv``: a scenario's highway, sampled vehicles and a planned ego in highway-env.
+
+One gymnasium step is one highway-env simulation step (``simulation_frequency
+== policy_frequency``, 15 Hz by default) so nothing happens unseen; the
+episode lasts the scenario's horizon ``tf − t0`` [s]. ``reset(seed=s,
+options={"sample": k})`` places the surrounding vehicles of sample k of seed s
+(``Scenario.sample``, the validator's counter-based draw) and puts the sampled
+η into ``info``. The ego follows the plan given at construction — the
+environment never plans — with ``ideal`` or ``controller`` tracking, or keeps
+its lane at constant speed when the plan must not be followed.
+
+The ``action`` of ``step`` is highway-env's ``ContinuousAction`` (throttle,
+steering ∈ [−1, 1]). It is ignored under ``ideal`` tracking; under
+``controller`` tracking ``None`` lets the built-in plan controller drive, any
+other action drives the ego directly.
+
+``info`` holds, at every step: ``t`` [s], ``step``, ``seed``, ``sample``,
+``eta``, ``fallback`` (and its reason), ``crashed`` (highway-env's flag for
+the ego), ``collision_time`` [s], ``collision_vehicle`` and ``collision_kind``
+(``intersecting`` or ``predicted`` by highway-env's swept test) of its first crash,
+``ego`` (state, reference position, tracking error [m]), ``vehicles`` (state,
+size, footprint overlap, clearance [m], model containment, per vehicle),
+``inside`` (obstacles whose model set contains the ego's centre) and
+``violations`` (vehicles overlapped while the model says outside).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from os import PathLike
+from typing import Any
+
+import numpy as np
+from highway_env import utils
+from highway_env.envs.common.abstract import AbstractEnv
+from highway_env.envs.common.action import action_factory
+from highway_env.road.lane import LineType, StraightLane
+from highway_env.road.road import Road, RoadNetwork
+
+from deltalane._core import DeltalaneError, Plan, Scenario
+from deltalane.planning import as_scenario
+from deltalane.sim.measure import StepProbe
+from deltalane.sim.observation import SceneObservation
+from deltalane.sim.tracking import (
+    TRACKINGS,
+    LaneKeeping,
+    PlanController,
+    PlannedEgo,
+    PlanReference,
+    fallback_reason,
+)
+from deltalane.sim.vehicles import BEHAVIOURS, EgoVehicle, make_vehicle, resize
+
+__all__ = ["LaneChangeEnv", "lane_network"]
+
+
+def lane_network(lanes: int, lane_width: float, start: float, length: float) -> RoadNetwork:
+    """Straight lanes from x1 = ``start`` [m], ``length`` [m] long; lane k centred on x2 = k·lane_width."""
+    net = RoadNetwork()
+    for k in range(lanes):
+        line_types = (
+            LineType.CONTINUOUS_LINE if k == 0 else LineType.STRIPED,
+            LineType.CONTINUOUS_LINE if k == lanes - 1 else LineType.NONE,
+        )
+        y = k * lane_width
+        lane = StraightLane([start, y], [start + length, y], width=lane_width, line_types=line_types)
+        net.add_lane("0", "1", lane)
+    return net
+
+
+def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
+    if value not in allowed:
+        expected = ", ".join(repr(a) for a in allowed)
+        raise DeltalaneError(f"{name}={value!r}: expected one of {expected}")
+    return value
+
+
+def _index(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise DeltalaneError(f"{name}={value!r}: expected a non-negative integer")
+    return int(value)
+
+
+class LaneChangeEnv(AbstractEnv):
+    """A highway-env ``AbstractEnv`` playing one sampled episode of a deltalane scenario.
+
+    :param scenario: a loaded :class:`deltalane.Scenario` or the path of its TOML file (needs ``[road]``).
+    :param plan: the ego's plan (``deltalane.plan``), or None: the ego keeps its lane.
+    :param vehicles: ``"scripted"`` or ``"idm"`` (see ``default_config``); None keeps the config's.
+    :param tracking: ``"ideal"`` or ``"controller"``; None keeps the config's.
+    :param config: highway-env configuration overrides.
+    :param render_mode: ``None``, ``"human"`` or ``"rgb_array"``.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario | str | PathLike[str],
+        plan: Plan | None = None,
+        vehicles: str | None = None,
+        tracking: str | None = None,
+        config: dict | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        self.scenario = as_scenario(scenario)
+        road = self.scenario.road()
+        if road is None:
+            raise DeltalaneError(f"scenario {self.scenario.name!r}: the highway-env loop needs a [road]")
+        ego = self.scenario.ego()
+        if not (ego["length"] > 0 and ego["width"] > 0):
+            raise DeltalaneError(
+                f"scenario {self.scenario.name!r}: ego.length/width = {ego['length']}/{ego['width']}: "
+                "the highway-env loop needs a positive ego footprint [m]"
+            )
+        if plan is not None and not isinstance(plan, Plan):
+            raise DeltalaneError(f"plan={plan!r}: expected a deltalane.Plan or None")
+        self.plan = plan
+        self._seed = 0
+        self._sample: int | None = None
+        self.vehicle_count = sum(1 for o in self.scenario.obstacles() if o.get("kind") == "vehicle")
+        self.others: list = []
+        merged = dict(config or {})
+        if vehicles is not None:
+            merged["vehicles"] = vehicles
+        if tracking is not None:
+            merged["tracking"] = tracking
+        super().__init__(merged, render_mode)  # resets once (seed 0, sample 0) …
+        self._sample = None  # … so that a first reset() without a seed is sample 0 again
+
+    @classmethod
+    def default_config(cls) -> dict:
+        config = super().default_config()
+        config.update(
+            {
+                "observation": {
+                    "type": "Scene",  # SceneObservation: ego + vehicles, absolute SI kinematics and sizes
+                },
+                "action": {
+                    "type": "ContinuousAction",  # [throttle, steering] in [-1, 1]
+                    "acceleration_range": [-5.0, 5.0],  # [m/s²] mapped from throttle [-1, 1]
+                    "steering_range": [-math.pi / 4, math.pi / 4],  # [rad] mapped from steering [-1, 1]
+                },
+                "simulation_frequency": 15,  # [Hz] simulation steps per second
+                "policy_frequency": 15,  # [Hz] must equal simulation_frequency: one simulation step per step
+                "duration": None,  # [s] episode length; None: the scenario horizon tf − t0
+                "vehicles": "scripted",  # surrounding vehicles: "scripted" (the scenario model) or "idm"
+                "tracking": "ideal",  # ego: "ideal" (state set from the plan) or "controller" (feedback)
+                "other_vehicles_type": "highway_env.vehicle.behavior.IDMVehicle",  # class for "idm"
+                "road_start": -100.0,  # [m] x1 where the lanes begin (they are the road's length long)
+                "controller": {
+                    "speed_gain": 3.0,  # [1/s] acceleration per m/s of speed error
+                    "position_gain": 1.5,  # [1/s²] acceleration per m of along-track error
+                    "lateral_gain": 2.0,  # [1/s] cross-track error → heading correction (÷ speed)
+                    "heading_gain": 8.0,  # [1/s] heading rate per rad of heading error
+                },
+                "baselines_need_certificate": False,  # [bool] also fall back for uncertified mean/grid plans
+                "terminate_on_crash": False,  # [bool] end at the ego's first crash (default: whole horizon)
+                "collision_reward": -1.0,  # [-] reward of a step where the ego is crashed (0 otherwise)
+                "screen_width": 1200,  # [px]
+                "screen_height": 200,  # [px]
+                "centering_position": [0.3, 0.5],  # [-] ego position on screen, fractions of its size
+                "scaling": 5.5,  # [px/m]
+                "show_trajectories": False,  # [bool] draw the vehicles' recent positions
+                "render_agent": True,  # [bool] draw the ego
+                "offscreen_rendering": None,  # [bool] None: offscreen unless render_mode == "human"
+                "manual_control": False,  # [bool] drive the ego with the keyboard
+                "real_time_rendering": False,  # [bool] render at wall-clock speed
+                "neighbour_vehicles_connected_lanes": False,  # [bool] highway-env ≥ 1.12 neighbour search
+            }
+        )
+        return config
+
+    def define_spaces(self) -> None:
+        """highway-env's spaces, with ``{"type": "Scene"}`` for :class:`SceneObservation`."""
+        if self.config["observation"].get("type") != "Scene":
+            super().define_spaces()
+            return
+        self.observation_type = SceneObservation(self, **self.config["observation"])
+        self.action_type = action_factory(self, self.config["action"])
+        self.observation_space = self.observation_type.space()
+        self.action_space = self.action_type.space()
+
+    # --- episode --------------------------------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[Any, dict]:
+        """Sample ``options["sample"]`` (default 0) of ``seed``; no seed: the next sample of the last seed."""
+        if seed is not None:
+            self._seed = _index("seed", seed)
+            self._sample = 0
+        else:
+            self._sample = 0 if self._sample is None else self._sample + 1
+        if options and "sample" in options:
+            self._sample = _index('options["sample"]', options["sample"])
+        return super().reset(seed=seed, options=options)
+
+    @property
+    def t(self) -> float:
+        """The simulated time [s]: ``t0 + steps / simulation_frequency``."""
+        return self.scenario.t0 + self.steps * self.dt
+
+    def _check_config(self) -> None:
+        _choice("vehicles", self.config["vehicles"], BEHAVIOURS)
+        _choice("tracking", self.config["tracking"], TRACKINGS)
+        sim, policy = self.config["simulation_frequency"], self.config["policy_frequency"]
+        if not (isinstance(sim, int) and sim > 0 and policy == sim):
+            raise DeltalaneError(
+                f"simulation_frequency={sim!r}, policy_frequency={policy!r}: "
+                "expected equal positive integers [Hz] (one simulation step per environment step)"
+            )
+        duration = self.config["duration"]
+        if duration is not None and not duration > 0:
+            raise DeltalaneError(f"duration={duration!r}: expected a positive time [s] or None")
+        gains = set(inspect.signature(PlanController).parameters) - {"reference"}
+        unknown = set(self.config["controller"]) - gains
+        if unknown:
+            raise DeltalaneError(
+                f"controller: unknown gains {sorted(unknown)}; expected some of {sorted(gains)}"
+            )
+
+    def _reset(self) -> None:
+        self._check_config()
+        sc, cfg = self.scenario, self.config
+        self.dt = 1.0 / cfg["simulation_frequency"]
+        duration = cfg["duration"] if cfg["duration"] is not None else sc.tf - sc.t0
+        self.n_steps = max(1, round(duration * cfg["simulation_frequency"]))
+        draw = sc.sample(self._seed, self._sample)
+        self.eta = {name: float(v) for name, v in draw["eta"].items()}
+        self.probe = StepProbe(sc, [self.eta[p["name"]] for p in sc.params()])
+        road = sc.road()
+        self.road = Road(
+            network=lane_network(road["lanes"], road["lane_width"], cfg["road_start"], road["length"]),
+            np_random=self.np_random,
+            record_history=cfg["show_trajectories"],
+        )
+        ego = sc.ego()
+        self.fallback_reason = fallback_reason(self.plan, cfg["baselines_need_certificate"])
+        if self.fallback_reason is None:
+            self.reference = PlanReference(self.plan)
+        else:
+            self.reference = LaneKeeping(tuple(sc.start), ego["speed"], sc.t0)
+        self.controller = PlanController(self.reference, **cfg["controller"])
+        if cfg["tracking"] == "ideal":
+            vehicle = PlannedEgo(self.road, self.reference, sc.t0)
+        else:
+            vehicle = EgoVehicle(self.road, list(sc.start), heading=0.0, speed=ego["speed"])
+        resize(vehicle, ego["length"], ego["width"])
+        self.road.vehicles.append(vehicle)  # first: its contacts are recorded (ContactRecorder)
+        self.vehicle = vehicle
+        idm_class = utils.class_from_path(cfg["other_vehicles_type"])
+        self.others = [make_vehicle(self.road, v, cfg["vehicles"], idm_class) for v in draw["vehicles"]]
+        self.road.vehicles.extend(self.others)
+        self.collision_time: float | None = None
+        self.collision_vehicle: str | None = None
+        self.collision_kind: str | None = None
+        self.measurement = self._measure()
+
+    def _measure(self) -> dict[str, Any]:
+        t = self.t
+        m = self.probe(t, self.vehicle, self.others)
+        r1, r2 = self.reference.position(t)
+        m["ego"]["reference"] = [r1, r2]
+        m["ego"]["tracking_error"] = math.hypot(m["ego"]["x"] - r1, m["ego"]["y"] - r2)
+        return m
+
+    def _simulate(self, action: Any = None) -> None:
+        """One simulation step: the tracker's (or the given) action, highway-env's act and step."""
+        if action is None and self.config["tracking"] == "controller":
+            cfg = self.config["action"]
+            action = self.controller.action(
+                self.vehicle, self.t, cfg["acceleration_range"], cfg["steering_range"]
+            )
+        if action is not None and not self.config["manual_control"]:
+            self.action_type.act(action)
+        self.road.act()
+        self.road.step(self.dt)
+        self.steps += 1
+        if self.vehicle.crashed and self.collision_time is None:
+            self.collision_time = self.t
+            contact = self.vehicle.contact
+            self.collision_vehicle = getattr(contact, "name", type(contact).__name__) if contact else None
+            self.collision_kind = self.vehicle.contact_kind
+        self.measurement = self._measure()
+
+    # --- gymnasium hooks ------------------------------------------------------------------------------
+
+    def _reward(self, action: Any) -> float:
+        return float(self.config["collision_reward"]) * float(self.vehicle.crashed)
+
+    def _is_terminated(self) -> bool:
+        return bool(self.config["terminate_on_crash"] and self.vehicle.crashed)
+
+    def _is_truncated(self) -> bool:
+        return self.steps >= self.n_steps
+
+    def _info(self, obs: Any, action: Any = None) -> dict:
+        return {
+            "t": self.t,
+            "step": self.steps,
+            "seed": self._seed,
+            "sample": self._sample,
+            "eta": dict(self.eta),
+            "fallback": self.fallback_reason is not None,
+            "fallback_reason": self.fallback_reason,
+            "crashed": bool(self.vehicle.crashed),
+            "collision_time": self.collision_time,
+            "collision_vehicle": self.collision_vehicle,
+            "collision_kind": self.collision_kind,
+            **self.measurement,
+        }

@@ -1,0 +1,123 @@
+"""``run_episode``: one sampled episode of a scenario in highway-env, as a plain dict.
+
+The dict is JSON-serialisable and deterministic: the same (scenario, plan,
+seed, k, vehicles, tracking) give an identical dict. Times in seconds,
+lengths in metres, speeds in m/s, headings in radians.
+"""
+
+from __future__ import annotations
+
+import math
+from os import PathLike
+from typing import Any
+
+from deltalane._core import Plan, Scenario
+from deltalane.planning import as_scenario
+from deltalane.sim.env import LaneChangeEnv
+
+__all__ = ["run_episode"]
+
+
+def _trace_row(info: dict[str, Any]) -> dict[str, Any]:
+    """The logged part of a step's ``info`` (its dicts are fresh at every step: no copies needed)."""
+    return {key: info[key] for key in ("t", "ego", "vehicles", "inside", "violations")}
+
+
+def run_episode(
+    scenario: Scenario | str | PathLike[str],
+    plan: Plan | None,
+    seed: int,
+    k: int,
+    vehicles: str = "scripted",
+    tracking: str = "ideal",
+    config: dict | None = None,
+) -> dict[str, Any]:
+    """Plays sample ``k`` of ``seed`` with the ego on ``plan`` and summarises it.
+
+    ``plan`` was made beforehand from the distribution only (``deltalane.plan``);
+    None, or a plan that must not be followed, makes the ego keep its lane
+    (``fallback``). ``vehicles``: ``scripted`` | ``idm``; ``tracking``:
+    ``ideal`` | ``controller``; ``config``: further :class:`LaneChangeEnv`
+    configuration. Keys of the result:
+
+    ``scenario``, ``seed``, ``k``, ``eta`` ({name: value}), ``vehicles_mode``,
+    ``tracking``, ``planner``, ``plan_status``, ``plan_length`` [m],
+    ``planning_time`` [s], ``fallback``, ``fallback_reason``;
+    ``sim_collision`` (highway-env's ``crashed`` for the ego),
+    ``sim_collision_time`` [s], ``sim_collision_vehicle``, ``sim_collision_kind``
+    (``intersecting``, or ``predicted`` by highway-env's conservative swept
+    test, which also fires for near misses), ``sim_without_model`` (a
+    simulator crash while the model never contained the ego: to be flagged);
+    ``footprint_overlap_any``, ``overlap_steps`` (steps with some overlap),
+    ``first_overlap_time`` [s], ``min_clearance`` ({vehicle: [m]});
+    ``model_collision`` (the ego's centre inside some obstacle's model set at
+    some step), ``model_collision_vehicle`` (the first such obstacle),
+    ``model_collision_steps``, ``containment_violations`` (vehicle-steps with
+    overlap outside the model set); ``max_tracking_error`` [m]; ``steps``
+    (simulation steps; the trace has ``steps + 1`` rows, t0 included) and
+    ``trace`` (per row: ``t``, ``ego`` {x, y, heading, speed, crashed,
+    reference, tracking_error}, ``vehicles`` [{name, x, y, heading, speed,
+    length, width, crashed, overlap, clearance, model_inside}], ``inside``,
+    ``violations``).
+    """
+    sc = as_scenario(scenario)
+    env = LaneChangeEnv(sc, plan=plan, vehicles=vehicles, tracking=tracking, config=config)
+    try:
+        _, info = env.reset(seed=seed, options={"sample": k})
+        rows = [_trace_row(info)]
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(None)
+            rows.append(_trace_row(info))
+            done = terminated or truncated
+    finally:
+        env.close()
+
+    names = [v["name"] for v in rows[0]["vehicles"]]
+    min_clearance = {n: math.inf for n in names}
+    overlap_steps = model_steps = violations = 0
+    first_overlap = model_vehicle = None
+    for row in rows:
+        hit = False
+        for v in row["vehicles"]:
+            min_clearance[v["name"]] = min(min_clearance[v["name"]], v["clearance"])
+            hit = hit or v["overlap"]
+        if hit:
+            overlap_steps += 1
+            if first_overlap is None:
+                first_overlap = row["t"]
+        if row["inside"]:
+            model_steps += 1
+            model_vehicle = model_vehicle or row["inside"][0]
+        violations += len(row["violations"])
+
+    return {
+        "scenario": sc.name,
+        "seed": int(seed),
+        "k": int(k),
+        "eta": dict(info["eta"]),
+        "vehicles_mode": vehicles,
+        "tracking": tracking,
+        "planner": plan.planner if plan is not None else None,
+        "plan_status": plan.status if plan is not None else None,
+        "plan_length": float(plan.length) if plan is not None else None,
+        "planning_time": float(plan.solve_time_s) if plan is not None else None,
+        "fallback": info["fallback"],
+        "fallback_reason": info["fallback_reason"],
+        "sim_collision": info["collision_time"] is not None,
+        "sim_collision_time": info["collision_time"],
+        "sim_collision_vehicle": info["collision_vehicle"],
+        "sim_collision_kind": info["collision_kind"],
+        "sim_without_model": info["collision_time"] is not None and model_steps == 0,
+        "footprint_overlap_any": overlap_steps > 0,
+        "overlap_steps": overlap_steps,
+        "first_overlap_time": first_overlap,
+        "min_clearance": {n: (c if math.isfinite(c) else None) for n, c in min_clearance.items()},
+        "model_collision": model_steps > 0,
+        "model_collision_vehicle": model_vehicle,
+        "model_collision_steps": model_steps,
+        "containment_violations": violations,
+        "max_tracking_error": max(row["ego"]["tracking_error"] for row in rows),
+        "steps": len(rows) - 1,
+        "trace": rows,
+    }

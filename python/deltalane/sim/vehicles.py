@@ -1,0 +1,111 @@
+"""Surrounding vehicles and the ego's base class: placing, resizing, scripting.
+
+Conventions: x1 (highway-env's x) is longitudinal, x2 (highway-env's y) is
+lateral, lengths in metres, speeds in m/s, headings in radians.
+
+highway-env 1.12 computes ``RoadObject.diagonal`` once, in ``__init__``,
+from the class's ``LENGTH`` and ``WIDTH``, and uses it in the circle
+pre-check of ``_is_colliding``; a vehicle resized afterwards without updating
+it can overlap another one unnoticed. :func:`resize` sets all three.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from highway_env.road.road import Road
+from highway_env.vehicle.kinematics import Vehicle
+
+__all__ = ["BEHAVIOURS", "ContactRecorder", "EgoVehicle", "ScriptedVehicle", "make_vehicle", "resize"]
+
+BEHAVIOURS = ("scripted", "idm")
+"""Behaviours of the surrounding vehicles: the scenario model exactly, or highway-env's IDM/MOBIL."""
+
+
+def resize(vehicle: Vehicle, length: float, width: float) -> Vehicle:
+    """Gives ``vehicle`` a footprint of ``length`` × ``width`` [m], diagonal included."""
+    vehicle.LENGTH = float(length)
+    vehicle.WIDTH = float(width)
+    vehicle.diagonal = math.sqrt(vehicle.LENGTH**2 + vehicle.WIDTH**2)
+    return vehicle
+
+
+class ContactRecorder:
+    """Mixin that remembers the first object that crashed this vehicle.
+
+    highway-env's ``handle_collisions`` sets ``crashed`` when two footprints
+    intersect (``contact_kind = "intersecting"``) and otherwise an ``impact``
+    when its swept test says they will intersect within the step, which
+    ``Vehicle.step`` turns into ``crashed`` on the next step (``"predicted"``;
+    that test is conservative and also fires for near misses of a few cm).
+    ``contact`` is the other object. Only calls where this vehicle is
+    ``self`` are seen, so a recording vehicle must come first in ``road.vehicles``.
+    """
+
+    contact: Any = None
+    contact_kind: str | None = None
+
+    def handle_collisions(self, other: Any, dt: float = 0) -> None:
+        crashed, impact = self.crashed, self.impact is not None
+        super().handle_collisions(other, dt)
+        if self.contact is None:
+            if self.crashed and not crashed:
+                self.contact, self.contact_kind = other, "intersecting"
+            elif self.impact is not None and not impact:
+                self.contact, self.contact_kind = other, "predicted"
+
+
+class EgoVehicle(ContactRecorder, Vehicle):
+    """The ego under ``controller`` tracking: highway-env's kinematic bicycle, contacts recorded."""
+
+    name = "ego"
+
+
+class ScriptedVehicle(Vehicle):
+    """A vehicle that moves exactly as the scenario model says.
+
+    ``x1(t) = x1(t0) + speed · (t − t0)``, ``x2`` constant, heading 0, whatever
+    happens: ``act`` is ignored and a crash only sets ``crashed`` (as
+    ``Vehicle.step`` does for an impact) without displacing or braking it.
+    """
+
+    def __init__(self, road: Road, name: str, x1: float, x2: float, speed: float) -> None:
+        super().__init__(road, [x1, x2], heading=0.0, speed=speed)
+        self.name = name
+        self.x1_start = float(x1)
+        self.x2_lane = float(x2)
+        self.steps_taken = 0
+
+    def act(self, action: dict | str | None = None) -> None:
+        """Scripted: no decisions."""
+
+    def step(self, dt: float) -> None:
+        """Moves to ``x1(t0) + speed · n · dt`` after the n-th step of ``dt`` [s]."""
+        if self.impact is not None:
+            self.crashed = True
+            self.impact = None
+        self.steps_taken += 1
+        self.position = np.array([self.x1_start + self.speed * (self.steps_taken * dt), self.x2_lane])
+        self.heading = 0.0
+        self.on_state_update()
+
+
+def make_vehicle(road: Road, spec: dict[str, Any], behaviour: str, idm_class: type[Vehicle]) -> Vehicle:
+    """A surrounding vehicle from one entry of ``Scenario.sample()["vehicles"]``.
+
+    ``spec`` holds ``name``, ``x1``, ``x2`` (centre at t0 [m]), ``speed``
+    [m/s], ``length`` and ``width`` [m]. ``behaviour`` is ``scripted``
+    (:class:`ScriptedVehicle`) or ``idm`` (``idm_class``, highway-env's
+    ``IDMVehicle`` by default, with the sampled speed as initial and target speed).
+    """
+    x1, x2, speed = float(spec["x1"]), float(spec["x2"]), float(spec["speed"])
+    if behaviour == "scripted":
+        vehicle: Vehicle = ScriptedVehicle(road, spec["name"], x1, x2, speed)
+    elif behaviour == "idm":
+        vehicle = idm_class(road, [x1, x2], heading=0.0, speed=speed, target_speed=speed)
+        vehicle.name = spec["name"]
+    else:
+        raise ValueError(f"unknown behaviour {behaviour!r}")
+    return resize(vehicle, spec["length"], spec["width"])

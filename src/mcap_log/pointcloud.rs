@@ -1,0 +1,75 @@
+//! `foxglove.PointCloud` messages in the world frame: `x`, `y` (float64),
+//! `z` (float32, always 0: Rerun draws a cloud only when it has all three
+//! coordinates), optional per-point float64 fields, then `red`, `green`,
+//! `blue`, `alpha` (uint8), packed little-endian.
+
+use foxglove::bytes::Bytes;
+use foxglove::messages::packed_element_field::NumericType;
+use foxglove::messages::{PackedElementField, PointCloud, Pose, Quaternion, Timestamp, Vector3};
+
+use super::FRAME_ID;
+
+/// A point cloud of uniformly coloured 2-D points with optional extra
+/// float64 fields (one value per point each).
+pub(crate) struct Cloud<'a> {
+    pub points: &'a [[f64; 2]],
+    pub rgba: [u8; 4],
+    /// `(field name, one value per point)`.
+    pub extra: &'a [(&'a str, &'a [f64])],
+}
+
+impl Cloud<'_> {
+    /// The message, stamped `stamp`.
+    pub(crate) fn message(&self, stamp: Timestamp) -> PointCloud {
+        let mut fields = Vec::with_capacity(6 + self.extra.len());
+        let mut offset = 0u32;
+        let mut field = |name: &str, ty: NumericType, size: u32| {
+            fields.push(PackedElementField {
+                name: name.to_string(),
+                offset,
+                r#type: ty as i32,
+            });
+            offset += size;
+        };
+        field("x", NumericType::Float64, 8);
+        field("y", NumericType::Float64, 8);
+        field("z", NumericType::Float32, 4);
+        for (name, _) in self.extra {
+            field(name, NumericType::Float64, 8);
+        }
+        for c in ["red", "green", "blue", "alpha"] {
+            field(c, NumericType::Uint8, 1);
+        }
+        let stride = offset;
+        let mut data = Vec::with_capacity(stride as usize * self.points.len());
+        for (i, p) in self.points.iter().enumerate() {
+            data.extend_from_slice(&p[0].to_le_bytes());
+            data.extend_from_slice(&p[1].to_le_bytes());
+            data.extend_from_slice(&0f32.to_le_bytes());
+            for (_, values) in self.extra {
+                data.extend_from_slice(&values[i].to_le_bytes());
+            }
+            data.extend_from_slice(&self.rgba);
+        }
+        PointCloud {
+            timestamp: Some(stamp),
+            frame_id: FRAME_ID.to_string(),
+            pose: Some(Pose {
+                position: Some(Vector3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                }),
+                orientation: Some(Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                }),
+            }),
+            point_stride: stride,
+            fields,
+            data: Bytes::from(data),
+        }
+    }
+}

@@ -1,0 +1,42 @@
+//! Channel topics of an episode log; the per-obstacle ones end in the
+//! obstacle's or vehicle's name.
+
+/// JSON episode metadata ([`super::EpisodeMeta`]), logged once at `t = 0`.
+pub const META: &str = "/episode/meta";
+/// Lane boundaries, logged once at `t = 0`.
+pub const ROAD: &str = "/world/road";
+/// The planned trajectory.
+pub const PLAN: &str = "/world/plan";
+/// The ego vehicle's outline.
+pub const EGO: &str = "/world/ego";
+/// Prefix of the surrounding vehicles' outlines.
+pub const VEHICLES: &str = "/world/vehicles";
+/// Prefix of the expected obstacle paths.
+pub const EXPECTED_PATHS: &str = "/world/expected_paths";
+/// Prefix of the Δ-contour samples.
+pub const CONTOURS: &str = "/world/contours";
+/// Prefix of the Cantelli risk bound per obstacle.
+pub const RISK_BOUND: &str = "/metrics/risk_bound";
+/// Prefix of the footprint clearance per obstacle.
+pub const CLEARANCE: &str = "/metrics/clearance";
+/// The risk bound Δ, logged at every step as a reference series.
+pub const DELTA: &str = "/metrics/delta";
+/// Episode events.
+pub const EVENTS: &str = "/events";
+
+/// `prefix/name`, with characters that would split or break a topic
+/// (`/`, whitespace, control characters) replaced by `_`.
+pub fn child(prefix: &str, name: &str) -> String {
+    let clean: String = name
+        .chars()
+        .map(|c| {
+            if c == '/' || c.is_whitespace() || c.is_control() {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect();
+    let clean = if clean.is_empty() { "_".into() } else { clean };
+    format!("{prefix}/{clean}")
+}

@@ -1,0 +1,578 @@
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use foxglove::messages::{Log, PointCloud, Timestamp};
+use foxglove::Encode;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Compression, WriteOptions};
+
+use super::cdr;
+use super::meta::META_JSON_SCHEMA;
+use super::pointcloud::Cloud;
+use super::topics::{self, child};
+use super::{EpisodeMeta, Footprint, McapLogError, RoadGeometry};
+
+/// Target size of an uncompressed chunk. Small enough that a file cut short
+/// keeps most of its messages in complete chunks, large enough for zstd.
+/// Chunks are closed (and handed to the OS) at the start of a step once this
+/// much has been written, so a recovered file holds whole steps.
+const CHUNK_SIZE: u64 = 64 * 1024;
+/// Bytes of MCAP framing per message record (opcode, length, header).
+const RECORD_OVERHEAD: u64 = 1 + 8 + 2 + 4 + 8 + 8;
+/// Spacing of the points along vehicle outlines \[m\].
+const OUTLINE_SPACING: f64 = 0.5;
+/// Largest spacing of the samples along the plan \[m\].
+const PLAN_SPACING: f64 = 1.0;
+/// Most points along one drawn lane boundary.
+const ROAD_POINTS: usize = 400;
+
+const EGO_RGBA: [u8; 4] = [0, 160, 255, 255];
+const VEHICLE_RGBA: [u8; 4] = [255, 120, 0, 255];
+const PLAN_RGBA: [u8; 4] = [40, 200, 80, 255];
+const PATH_RGBA: [u8; 4] = [150, 150, 150, 255];
+const CONTOUR_RGBA: [u8; 4] = [230, 40, 40, 160];
+const ROAD_RGBA: [u8; 4] = [200, 200, 200, 255];
+
+/// Severity of an event on `/events` (`foxglove.Log` levels).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    Debug,
+    Info,
+    Warning,
+    Error,
+    Fatal,
+}
+
+impl FromStr for Level {
+    type Err = String;
+    /// `debug`, `info`, `warning` (or `warn`), `error`, `fatal`, any case.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "debug" => Ok(Level::Debug),
+            "info" => Ok(Level::Info),
+            "warning" | "warn" => Ok(Level::Warning),
+            "error" => Ok(Level::Error),
+            "fatal" => Ok(Level::Fatal),
+            _ => Err(format!(
+                "level {s:?} is not one of debug, info, warning, error, fatal"
+            )),
+        }
+    }
+}
+
+impl Level {
+    fn foxglove(self) -> foxglove::messages::log::Level {
+        use foxglove::messages::log::Level as L;
+        match self {
+            Level::Debug => L::Debug,
+            Level::Info => L::Info,
+            Level::Warning => L::Warning,
+            Level::Error => L::Error,
+            Level::Fatal => L::Fatal,
+        }
+    }
+}
+
+/// The schema of a channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Kind {
+    PointCloud,
+    Log,
+    Scalars,
+    Json,
+}
+
+/// Writes one episode to one MCAP file (zstd chunks, standard schemas; see
+/// the [module docs](super) for the channels).
+///
+/// Times `t` are simulation seconds (finite, ≥ 0); the log time of each
+/// message is `t` in nanoseconds. [`EpisodeWriter::finish`] writes the
+/// summary and index; dropping an unfinished writer finishes it too
+/// (ignoring errors), so only a killed process leaves a truncated file.
+pub struct EpisodeWriter {
+    path: PathBuf,
+    mcap: Option<mcap::Writer<BufWriter<File>>>,
+    schemas: HashMap<Kind, u16>,
+    channels: HashMap<String, u16>,
+    sequence: u32,
+    delta: f64,
+    buf: Vec<u8>,
+    /// Uncompressed bytes written since the current chunk began.
+    pending: u64,
+}
+
+impl EpisodeWriter {
+    /// Creates (or replaces) the file at `path`, creating its folder, and
+    /// writes the metadata record `episode` and the `/episode/meta` message.
+    pub fn create(path: impl AsRef<Path>, meta: &EpisodeMeta) -> Result<Self, McapLogError> {
+        let path = path.as_ref().to_path_buf();
+        let io = |what, source| McapLogError::Io {
+            path: path.clone(),
+            what,
+            source,
+        };
+        if !(meta.delta > 0.0 && meta.delta < 1.0) {
+            return Err(McapLogError::Invalid {
+                path,
+                what: "create",
+                problem: format!("delta = {} must be in (0, 1)", meta.delta),
+            });
+        }
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| io("creating the folder", e))?;
+        }
+        let file = File::create(&path).map_err(|e| io("creating the file", e))?;
+        let options = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .compression_threads(0)
+            .chunk_size(None)
+            .library(concat!("deltalane ", env!("CARGO_PKG_VERSION")));
+        let mcap = options
+            .create(BufWriter::with_capacity(64 * 1024, file))
+            .map_err(|e| McapLogError::Mcap {
+                path: path.clone(),
+                what: "starting the MCAP file",
+                source: e,
+            })?;
+        let mut w = EpisodeWriter {
+            path,
+            mcap: Some(mcap),
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            sequence: 0,
+            delta: meta.delta,
+            buf: Vec::with_capacity(4096),
+            pending: 0,
+        };
+        let record = Metadata {
+            name: "episode".into(),
+            metadata: meta.to_metadata(),
+        };
+        let (mcap, path) = w.parts("create")?;
+        mcap.write_metadata(&record)
+            .map_err(|e| McapLogError::Mcap {
+                path: path.to_path_buf(),
+                what: "create: writing the metadata record",
+                source: e,
+            })?;
+        let json = meta.to_json();
+        w.write(topics::META, Kind::Json, 0, &json, "create")?;
+        Ok(w)
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Whether [`EpisodeWriter::finish`] has run.
+    pub fn is_finished(&self) -> bool {
+        self.mcap.is_none()
+    }
+
+    /// Logs the road's lane boundaries on `/world/road` at `t = 0`.
+    pub fn log_road(&mut self, road: &RoadGeometry) -> Result<(), McapLogError> {
+        const WHAT: &str = "log_road";
+        let ok = road.lanes > 0
+            && road.lane_width.is_finite()
+            && road.lane_width > 0.0
+            && road.x_min.is_finite()
+            && road.x_max.is_finite()
+            && road.x_min < road.x_max;
+        if !ok {
+            return Err(self.invalid(
+                WHAT,
+                format!("{road:?} needs lanes ≥ 1, lane_width > 0 and finite x_min < x_max"),
+            ));
+        }
+        let n = ROAD_POINTS;
+        let dx = (road.x_max - road.x_min) / (n - 1) as f64;
+        let points: Vec<[f64; 2]> = road
+            .boundaries()
+            .into_iter()
+            .flat_map(|y| (0..n).map(move |i| [road.x_min + dx * i as f64, y]))
+            .collect();
+        let cloud = Cloud {
+            points: &points,
+            rgba: ROAD_RGBA,
+            extra: &[],
+        };
+        self.write_cloud(topics::ROAD, 0.0, &cloud, WHAT)
+    }
+
+    /// Logs the planned trajectory made at time `t`: `waypoints[i]` is the
+    /// position at `times[i]`. It is written as samples along the pieces
+    /// (at most 1 m apart) with the fields `t` (time of the
+    /// sample) and `knot` (1 at a waypoint, 0 between).
+    pub fn log_plan(
+        &mut self,
+        t: f64,
+        waypoints: &[[f64; 2]],
+        times: &[f64],
+    ) -> Result<(), McapLogError> {
+        const WHAT: &str = "log_plan";
+        if waypoints.is_empty() || waypoints.len() != times.len() {
+            return Err(self.invalid(
+                WHAT,
+                format!(
+                    "{} waypoints and {} times: need as many times as waypoints, at least one",
+                    waypoints.len(),
+                    times.len()
+                ),
+            ));
+        }
+        if !all_finite(waypoints.iter().flatten()) || !all_finite(times) {
+            return Err(self.invalid(WHAT, "waypoints and times must be finite".into()));
+        }
+        if times.windows(2).any(|w| w[1] < w[0]) {
+            return Err(self.invalid(WHAT, "times must not decrease".into()));
+        }
+        let (mut points, mut ts, mut knots) = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..waypoints.len() {
+            points.push(waypoints[i]);
+            ts.push(times[i]);
+            knots.push(1.0);
+            if let (Some(b), Some(tb)) = (waypoints.get(i + 1), times.get(i + 1)) {
+                let a = waypoints[i];
+                let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+                let n = (len / PLAN_SPACING).ceil().clamp(1.0, 200.0) as usize;
+                for j in 1..n {
+                    let s = j as f64 / n as f64;
+                    points.push([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]);
+                    ts.push(times[i] + s * (tb - times[i]));
+                    knots.push(0.0);
+                }
+            }
+        }
+        let extra: [(&str, &[f64]); 2] = [("t", &ts), ("knot", &knots)];
+        let cloud = Cloud {
+            points: &points,
+            rgba: PLAN_RGBA,
+            extra: &extra,
+        };
+        self.write_cloud(topics::PLAN, t, &cloud, WHAT)
+    }
+
+    /// Logs the expected centre path of each obstacle on
+    /// `/world/expected_paths/<name>` at `t = 0`.
+    pub fn log_expected_paths<S, P>(&mut self, paths: &[(S, P)]) -> Result<(), McapLogError>
+    where
+        S: AsRef<str>,
+        P: AsRef<[[f64; 2]]>,
+    {
+        const WHAT: &str = "log_expected_paths";
+        for (name, points) in paths {
+            let (name, points) = (name.as_ref(), points.as_ref());
+            if !all_finite(points.iter().flatten()) {
+                return Err(self.invalid(WHAT, format!("the path of {name:?} is not finite")));
+            }
+            let cloud = Cloud {
+                points,
+                rgba: PATH_RGBA,
+                extra: &[],
+            };
+            self.write_cloud(&child(topics::EXPECTED_PATHS, name), 0.0, &cloud, WHAT)?;
+        }
+        Ok(())
+    }
+
+    /// Logs one simulation step at time `t`: the outlines of the ego and of
+    /// every vehicle ([`Footprint::outline`]: the first point is the
+    /// front-left corner, the second lies behind it on the left edge, so a
+    /// reader recovers the footprint exactly), and per obstacle `i` its risk
+    /// bound and footprint clearance (NaN for "not available"), named after
+    /// `vehicles[i]` (`obstacle<i>` past the end of `vehicles`), and Δ.
+    ///
+    /// A step starts a new chunk once the current one holds
+    /// about 64 KiB, so chunks hold whole steps.
+    pub fn log_step<S: AsRef<str>>(
+        &mut self,
+        t: f64,
+        ego: Footprint,
+        vehicles: &[(S, Footprint)],
+        risk_bounds: &[f64],
+        clearances: &[f64],
+    ) -> Result<(), McapLogError> {
+        const WHAT: &str = "log_step";
+        if self.pending >= CHUNK_SIZE {
+            self.end_chunk(WHAT)?;
+        }
+        if !ego.is_valid() {
+            return Err(self.invalid(WHAT, format!("ego footprint {ego:?} is not finite")));
+        }
+        if let Some((name, f)) = vehicles.iter().find(|(_, f)| !f.is_valid()) {
+            return Err(self.invalid(
+                WHAT,
+                format!("footprint of {:?} {f:?} is not finite", name.as_ref()),
+            ));
+        }
+        let outline = ego.outline(OUTLINE_SPACING);
+        let cloud = Cloud {
+            points: &outline,
+            rgba: EGO_RGBA,
+            extra: &[],
+        };
+        self.write_cloud(topics::EGO, t, &cloud, WHAT)?;
+        for (name, f) in vehicles {
+            let outline = f.outline(OUTLINE_SPACING);
+            let cloud = Cloud {
+                points: &outline,
+                rgba: VEHICLE_RGBA,
+                extra: &[],
+            };
+            self.write_cloud(&child(topics::VEHICLES, name.as_ref()), t, &cloud, WHAT)?;
+        }
+        let name = |i: usize| {
+            vehicles
+                .get(i)
+                .map(|(n, _)| n.as_ref().to_string())
+                .unwrap_or_else(|| format!("obstacle{i}"))
+        };
+        for (i, &r) in risk_bounds.iter().enumerate() {
+            self.write_scalar(&child(topics::RISK_BOUND, &name(i)), t, r, WHAT)?;
+        }
+        for (i, &c) in clearances.iter().enumerate() {
+            self.write_scalar(&child(topics::CLEARANCE, &name(i)), t, c, WHAT)?;
+        }
+        self.write_scalar(topics::DELTA, t, self.delta, WHAT)
+    }
+
+    /// Logs samples of the Δ-contour of `obstacle` at time `t` on
+    /// `/world/contours/<obstacle>`.
+    pub fn log_contour(
+        &mut self,
+        t: f64,
+        obstacle: &str,
+        points: &[[f64; 2]],
+    ) -> Result<(), McapLogError> {
+        const WHAT: &str = "log_contour";
+        if !all_finite(points.iter().flatten()) {
+            return Err(self.invalid(WHAT, format!("contour of {obstacle:?} is not finite")));
+        }
+        let cloud = Cloud {
+            points,
+            rgba: CONTOUR_RGBA,
+            extra: &[],
+        };
+        self.write_cloud(&child(topics::CONTOURS, obstacle), t, &cloud, WHAT)
+    }
+
+    /// Logs an event (plan result, collision, fallback …) on `/events`.
+    pub fn log_event(&mut self, t: f64, level: Level, text: &str) -> Result<(), McapLogError> {
+        const WHAT: &str = "log_event";
+        let (ns, stamp) = self.stamp(t, WHAT)?;
+        let msg = Log {
+            timestamp: Some(stamp),
+            level: level.foxglove() as i32,
+            message: text.to_string(),
+            name: "deltalane".into(),
+            file: String::new(),
+            line: 0,
+        };
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        msg.encode(&mut buf).expect("a Vec grows as needed");
+        let r = self.write(topics::EVENTS, Kind::Log, ns, &buf, WHAT);
+        self.buf = buf;
+        r
+    }
+
+    /// Writes the last chunk, the summary (schemas, channels, statistics,
+    /// indexes) and the footer, and closes the file. Later calls do nothing.
+    pub fn finish(&mut self) -> Result<(), McapLogError> {
+        let Some(mut mcap) = self.mcap.take() else {
+            return Ok(());
+        };
+        mcap.finish().map_err(|e| McapLogError::Mcap {
+            path: self.path.clone(),
+            what: "finish",
+            source: e,
+        })?;
+        let file = mcap
+            .into_inner()
+            .into_inner()
+            .map_err(|e| McapLogError::Io {
+                path: self.path.clone(),
+                what: "finish: flushing",
+                source: e.into_error(),
+            })?;
+        drop(file);
+        Ok(())
+    }
+
+    fn invalid(&self, what: &'static str, problem: String) -> McapLogError {
+        McapLogError::Invalid {
+            path: self.path.clone(),
+            what,
+            problem,
+        }
+    }
+
+    fn parts(
+        &mut self,
+        what: &'static str,
+    ) -> Result<(&mut mcap::Writer<BufWriter<File>>, &Path), McapLogError> {
+        match self.mcap.as_mut() {
+            Some(m) => Ok((m, &self.path)),
+            None => Err(McapLogError::Finished {
+                path: self.path.clone(),
+                what,
+            }),
+        }
+    }
+
+    /// Log time \[ns\] and message timestamp of simulation time `t`.
+    fn stamp(&self, t: f64, what: &'static str) -> Result<(u64, Timestamp), McapLogError> {
+        if !(t >= 0.0 && t < u32::MAX as f64) {
+            return Err(self.invalid(what, format!("time t = {t} must be finite and ≥ 0")));
+        }
+        let ns = (t * 1e9).round() as u64;
+        let stamp = Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32);
+        Ok((ns, stamp))
+    }
+
+    fn write_cloud(
+        &mut self,
+        topic: &str,
+        t: f64,
+        cloud: &Cloud,
+        what: &'static str,
+    ) -> Result<(), McapLogError> {
+        let (ns, stamp) = self.stamp(t, what)?;
+        let msg: PointCloud = cloud.message(stamp);
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        msg.encode(&mut buf).expect("a Vec grows as needed");
+        let r = self.write(topic, Kind::PointCloud, ns, &buf, what);
+        self.buf = buf;
+        r
+    }
+
+    fn write_scalar(
+        &mut self,
+        topic: &str,
+        t: f64,
+        value: f64,
+        what: &'static str,
+    ) -> Result<(), McapLogError> {
+        let (ns, _) = self.stamp(t, what)?;
+        let mut buf = std::mem::take(&mut self.buf);
+        cdr::float64_multi_array("value", &[value], &mut buf);
+        let r = self.write(topic, Kind::Scalars, ns, &buf, what);
+        self.buf = buf;
+        r
+    }
+
+    /// Writes one message, adding its schema and channel on first use.
+    fn write(
+        &mut self,
+        topic: &str,
+        kind: Kind,
+        log_time: u64,
+        data: &[u8],
+        what: &'static str,
+    ) -> Result<(), McapLogError> {
+        let channel_id = match self.channels.get(topic) {
+            Some(&id) => id,
+            None => self.add_channel(topic, kind, what)?,
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        let (mcap, path) = self.parts(what)?;
+        mcap.write_to_known_channel(&header, data)
+            .map_err(|e| McapLogError::Mcap {
+                path: path.to_path_buf(),
+                what,
+                source: e,
+            })?;
+        self.pending += data.len() as u64 + RECORD_OVERHEAD;
+        if self.pending >= 4 * CHUNK_SIZE {
+            // A caller that logs no steps still gets bounded chunks.
+            self.end_chunk(what)?;
+        }
+        Ok(())
+    }
+
+    /// Closes the current chunk and flushes it to the file.
+    fn end_chunk(&mut self, what: &'static str) -> Result<(), McapLogError> {
+        let (mcap, path) = self.parts(what)?;
+        mcap.flush().map_err(|e| McapLogError::Mcap {
+            path: path.to_path_buf(),
+            what,
+            source: e,
+        })?;
+        self.pending = 0;
+        Ok(())
+    }
+
+    fn add_channel(
+        &mut self,
+        topic: &str,
+        kind: Kind,
+        what: &'static str,
+    ) -> Result<u16, McapLogError> {
+        let (name, encoding, schema, message_encoding): (String, String, Vec<u8>, String) =
+            match kind {
+                Kind::PointCloud => foxglove_schema::<PointCloud>(),
+                Kind::Log => foxglove_schema::<Log>(),
+                Kind::Scalars => (
+                    cdr::SCHEMA_NAME.into(),
+                    cdr::SCHEMA_ENCODING.into(),
+                    cdr::SCHEMA_TEXT.as_bytes().to_vec(),
+                    cdr::MESSAGE_ENCODING.into(),
+                ),
+                Kind::Json => (
+                    "deltalane.EpisodeMeta".into(),
+                    "jsonschema".into(),
+                    META_JSON_SCHEMA.as_bytes().to_vec(),
+                    "json".into(),
+                ),
+            };
+        let known = self.schemas.get(&kind).copied();
+        let (mcap, path) = self.parts(what)?;
+        let err = |e| McapLogError::Mcap {
+            path: path.to_path_buf(),
+            what,
+            source: e,
+        };
+        let schema_id = match known {
+            Some(id) => id,
+            None => mcap.add_schema(&name, &encoding, &schema).map_err(err)?,
+        };
+        let id = mcap
+            .add_channel(schema_id, topic, &message_encoding, &Default::default())
+            .map_err(err)?;
+        self.schemas.insert(kind, schema_id);
+        self.channels.insert(topic.to_string(), id);
+        Ok(id)
+    }
+}
+
+impl Drop for EpisodeWriter {
+    fn drop(&mut self) {
+        let _ = self.finish();
+    }
+}
+
+/// Name, encoding and data of a Foxglove schema, and its message encoding.
+fn foxglove_schema<T: Encode>() -> (String, String, Vec<u8>, String) {
+    let s = T::get_schema().expect("Foxglove's well-known types have schemas");
+    (
+        s.name,
+        s.encoding,
+        s.data.into_owned(),
+        T::get_message_encoding(),
+    )
+}
+
+fn all_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> bool {
+    values.into_iter().all(|v| v.is_finite())
+}

@@ -1,0 +1,248 @@
+"""``deltalane run``: the Monte Carlo campaign in real highway-env (no mocks, fixed seeds).
+
+One campaign of 150 episodes per planner (sos, mean, mobil; scripted vehicles,
+ideal tracking, 2 worker processes) is shared by the tests of this module.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import deltalane
+import numpy as np
+import pytest
+from deltalane.cli import main
+from deltalane.harness import read_jsonl, summarise
+from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv, episode_dict, play
+from deltalane.harness.output import new_run_dir
+from deltalane.replay import read_episode
+from deltalane.sim import LaneChangeEnv, run_episode
+
+HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
+EPISODES, SEED, DELTA = 150, 5, 0.05
+PLANNERS = ["sos", "mean", "mobil"]
+TIMING = {"wall_time", "planning_time"}  # wall-clock fields: they may differ between identical runs
+ROW_FIELDS = {
+    "scenario", "seed", "k", "eta", "planner", "delta", "vehicles_mode", "tracking", "plan_status",
+    "plan_length", "planning_time", "fallback", "fallback_reason", "sim_collision", "sim_collision_time",
+    "sim_collision_vehicle", "sim_collision_kind", "sim_without_model", "footprint_overlap_any",
+    "overlap_steps", "first_overlap_time", "min_clearance", "model_collision", "model_collision_vehicle",
+    "model_collision_steps", "containment_violations", "max_tracking_error", "steps", "instants",
+    "final_lane", "goal_reached", "log", "wall_time",
+}  # fmt: skip
+
+
+def run_args(out: Path, *extra: str) -> list[str]:
+    return ["run", str(HIGHWAY), "--seed", str(SEED), "--out", str(out), "--no-progress", *extra]
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    out = tmp_path_factory.mktemp("harness") / "run"
+    argv = run_args(out, "--episodes", str(EPISODES), "--planner", *PLANNERS, "--workers", "2", "--no-logs")
+    started = time.perf_counter()
+    code = main(argv)
+    return {"code": code, "out": out, "seconds": time.perf_counter() - started}
+
+
+@pytest.fixture(scope="module")
+def rows(campaign: dict) -> list[dict]:
+    return read_jsonl(campaign["out"] / "episodes.jsonl")
+
+
+@pytest.fixture(scope="module")
+def summary(campaign: dict) -> dict:
+    return json.loads((campaign["out"] / "summary.json").read_text())
+
+
+def test_a_run_writes_its_files_with_the_documented_fields(
+    campaign: dict, rows: list[dict], summary: dict
+) -> None:
+    assert campaign["code"] == 0
+    out = campaign["out"]
+    run = json.loads((out / "run.json").read_text())
+    assert run["planners"] == PLANNERS and run["seed"] == SEED and run["delta"] == DELTA
+    assert set(run["plans"]) == {"sos", "mean"} and run["plans"]["sos"]["status"] == "Certified"
+    assert len(rows) == EPISODES * len(PLANNERS)
+    sc = deltalane.load_scenario(HIGHWAY)
+    names = [p["name"] for p in sc.params()]
+    for r in rows:
+        assert set(r) == ROW_FIELDS
+        assert r["seed"] == SEED and r["delta"] == DELTA and r["log"] is None
+        assert r["vehicles_mode"] == "scripted" and r["instants"] == r["steps"] + 1 == 61
+        assert list(r["eta"]) == names
+    # ordered by (planner, k); planner p's episode k plays sample k of the seed: identical traffic for all
+    assert [(r["planner"], r["k"]) for r in rows] == [(p, k) for p in PLANNERS for k in range(EPISODES)]
+    by_k = {}
+    for r in rows:
+        by_k.setdefault(r["k"], []).append(r["eta"])
+    assert all(etas[0] == e for etas in by_k.values() for e in etas)
+    assert rows[0]["eta"] == sc.sample(SEED, 0)["eta"]
+    sos = [r for r in rows if r["planner"] == "sos"]
+    assert {(r["plan_status"], r["fallback"], r["tracking"]) for r in sos} == {("Certified", False, "ideal")}
+    mobil = [r for r in rows if r["planner"] == "mobil"]
+    assert {(r["plan_status"], r["fallback"], r["tracking"], r["planning_time"]) for r in mobil} == {
+        ("Online", False, "mobil", None)
+    }
+    assert summary["episodes_done"] == len(rows) and summary["complete"] and not summary["interrupted"]
+    assert list(summary["planners"]) == PLANNERS
+    for s in summary["planners"].values():
+        assert {"collision", "per_instant", "overlap_episodes", "model_collision", "plan_success"} <= set(s)
+        assert {"fallbacks", "containment_violations", "timing", "plan_status", "episodes", "delta"} <= set(s)
+        assert set(s["timing"]["episode_wall_time_s"]) == {"p50", "p90", "p99"}
+
+
+def test_sos_bounds_the_per_instant_rate_by_delta(summary: dict) -> None:
+    sos = summary["planners"]["sos"]
+    assert sos["delta"] == DELTA and sos["episodes"] == EPISODES
+    # the per-instant rate: episode-instants with footprint overlap, Clopper–Pearson at 95 %
+    assert sos["per_instant"]["n"] == EPISODES * 61
+    assert sos["per_instant"]["ci"][1] <= DELTA and sos["per_instant"]["upper_le_delta"]
+    # instants of an episode are correlated; the rate of episodes with any overlap bounds the
+    # time-averaged per-instant rate without assuming them independent: its upper bound is ≤ Δ too
+    assert sos["overlap_episodes"]["ci"][1] <= DELTA
+    assert sos["containment_violations"] == 0 and sos["sim_without_model"] == 0
+
+
+def _fisher_greater(a: int, n1: int, b: int, n2: int) -> float:
+    """One-sided Fisher exact test: P(≥ a of the a + b events fall in the first group of n1)."""
+    total, events = n1 + n2, a + b
+    den = math.comb(total, n1)
+    return (
+        sum(math.comb(events, x) * math.comb(total - events, n1 - x) for x in range(a, min(events, n1) + 1))
+        / den
+    )
+
+
+def test_mean_collides_more_often_than_sos(summary: dict) -> None:
+    sos, mean = summary["planners"]["sos"]["collision"], summary["planners"]["mean"]["collision"]
+    assert mean["count"] > sos["count"]
+    # not by chance: one-sided Fisher exact test on the two collision counts at the 1 % level
+    assert _fisher_greater(mean["count"], mean["n"], sos["count"], sos["n"]) < 0.01
+    assert mean["ci"][0] > 0.0
+    assert summary["planners"]["mean"]["containment_violations"] == 0
+
+
+def test_summary_equals_what_episodes_jsonl_gives(rows: list[dict], summary: dict) -> None:
+    assert summarise(rows, PLANNERS, DELTA) == summary["planners"]
+    for p in PLANNERS:
+        mine = [r for r in rows if r["planner"] == p]
+        s = summary["planners"][p]
+        n = len(mine)
+        crashes = sum(r["sim_collision"] for r in mine)
+        overlaps, instants = sum(r["overlap_steps"] for r in mine), sum(r["instants"] for r in mine)
+        assert s["collision"]["count"] == crashes and s["collision"]["rate"] == crashes / n
+        assert s["collision"]["ci"] == list(deltalane._core.clopper_pearson_interval(crashes, n, 0.95))
+        assert s["per_instant"]["count"] == overlaps and s["per_instant"]["n"] == instants
+        assert s["per_instant"]["ci"] == list(
+            deltalane._core.clopper_pearson_interval(overlaps, instants, 0.95)
+        )
+        assert s["model_collision"]["count"] == sum(r["model_collision"] for r in mine)
+        assert s["plan_success"]["rate"] == sum(not r["fallback"] for r in mine) / n
+        assert s["fallbacks"] == sum(r["fallback"] for r in mine)
+        assert s["containment_violations"] == sum(r["containment_violations"] for r in mine)
+        walls = [r["wall_time"] for r in mine]
+        assert s["timing"]["episode_wall_time_s"]["p90"] == pytest.approx(float(np.percentile(walls, 90)))
+
+
+def test_rows_do_not_depend_on_the_number_of_workers(tmp_path: Path, rows: list[dict]) -> None:
+    k = 12
+    assert (
+        main(run_args(tmp_path / "one", "--episodes", str(k), "--planner", *PLANNERS, "--workers", "1")) == 0
+    )
+    single = read_jsonl(tmp_path / "one" / "episodes.jsonl")
+    ignore = TIMING | {"log"}  # that run writes MCAP logs, the shared one does not
+    strip = [{f: v for f, v in r.items() if f not in ignore} for r in single]
+    assert strip == [{f: v for f, v in r.items() if f not in ignore} for r in rows if r["k"] < k]
+    # the per-episode MCAP logs of that run read back with the episode's steps and events
+    for r in single:
+        ep = read_episode(tmp_path / "one" / r["log"])
+        assert ep.complete and len(ep.ego) == r["instants"] and set(ep.vehicles) == set(r["min_clearance"])
+        assert ep.meta["planner"] == r["planner"] and ep.meta["seed"] == SEED and ep.meta["sample"] == r["k"]
+        crash = [e for e in ep.events if e.text.startswith("simulator collision")]
+        assert len(crash) == int(r["sim_collision"])
+        if crash:
+            assert crash[0].t == pytest.approx(r["sim_collision_time"])
+
+
+def test_an_existing_run_folder_is_never_overwritten(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "run"
+    argv = run_args(out, "--episodes", "2", "--workers", "1", "--no-logs")
+    assert main(argv) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert main(argv) == 0
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert len(read_jsonl(tmp_path / "run-2" / "episodes.jsonl")) == 2
+    monkeypatch.chdir(tmp_path)  # the default folder: logs/<scenario>-<time>, suffixed when taken
+    now = time.time()
+    first, second = new_run_dir(None, "highway", now), new_run_dir(None, "highway", now)
+    assert first.parent == Path("logs") and first.name == "highway-" + time.strftime(
+        "%Y%m%d-%H%M%S", time.localtime(now)
+    )
+    assert second == first.with_name(first.name + "-2") and second.is_dir()
+
+
+def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for extra, named in (
+        (["--delta", "1.5"], "--delta=1.5"),
+        (["--planner", "astar"], "--planner='astar'"),
+        (["--episodes", "0"], "--episodes=0"),
+        (["--workers", "0"], "--workers=0"),
+        (["--vehicles", "ghost"], "--vehicles='ghost'"),
+        (["--tracking", "psychic"], "--tracking='psychic'"),
+    ):
+        assert main(run_args(tmp_path / "bad", *extra)) == 2
+        assert named in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
+    assert main(["run", str(HIGHWAY.parent / "example_a.toml"), "--out", str(tmp_path / "bad")]) == 2
+    assert "needs a [road]" in capsys.readouterr().err
+
+
+def test_mobil_is_highway_envs_driver_in_the_same_loop() -> None:
+    sc = deltalane.load_scenario(HIGHWAY)
+    plan = deltalane.plan(sc, planner="sos")
+    trace, info = play(LaneChangeEnv(sc, plan=plan), 3, 4)
+    mine = episode_dict(
+        sc, trace, info, seed=3, k=4, vehicles="scripted", tracking="ideal", planner="sos",
+        plan_status=plan.status, plan_length=plan.length, planning_time=plan.solve_time_s,
+    )  # fmt: skip
+    assert mine == run_episode(sc, plan, 3, 4)  # the baseline's summary is run_episode's
+    env = MobilLaneChangeEnv(sc)
+    env.reset(seed=3, options={"sample": 4})
+    assert isinstance(env.vehicle, MobilEgo) and env.road.vehicles[0] is env.vehicle
+    assert (env.vehicle.LENGTH, env.vehicle.WIDTH, env.vehicle.route) == (5.0, 2.0, [("0", "1", 1)])
+
+
+def test_ctrl_c_keeps_the_finished_episodes(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    cmd = [
+        sys.executable,
+        "-m",
+        "deltalane.cli",
+        *run_args(out, "--episodes", "5000", "--workers", "2", "--no-logs"),
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    episodes = out / "episodes.jsonl"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (
+        episodes.exists() and len(episodes.read_text().splitlines()) >= 5
+    ):
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    kept = read_jsonl(episodes)
+    summary = json.loads((out / "summary.json").read_text())
+    assert 5 <= len(kept) < 5000 and summary["interrupted"] and not summary["complete"]
+    assert summary["episodes_done"] == summary["planners"]["sos"]["episodes"] == len(kept)
+    assert [r["k"] for r in kept] == list(range(len(kept)))  # the tasks run in order: no gaps
+    assert f"interrupted: {len(kept)} of 5000 episodes done" in stdout
+    assert "Traceback" not in stderr
+    assert os.path.getsize(episodes) > 0

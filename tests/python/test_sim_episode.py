@@ -1,0 +1,140 @@
+"""run_episode: one sampled highway-env episode as a plain, deterministic dict."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import deltalane
+import pytest
+from deltalane.sim import run_episode
+
+HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
+
+
+@pytest.fixture(scope="module")
+def scenario() -> deltalane.Scenario:
+    return deltalane.load_scenario(HIGHWAY)
+
+
+@pytest.fixture(scope="module")
+def sos_plan(scenario: deltalane.Scenario) -> deltalane.Plan:
+    plan = deltalane.plan(scenario, planner="sos")
+    assert plan.status == "Certified", plan.message
+    return plan
+
+
+@pytest.fixture(scope="module")
+def mean_plan(scenario: deltalane.Scenario) -> deltalane.Plan:
+    plan = deltalane.plan(scenario, planner="mean")
+    assert plan.accepted_by_planner and not plan.certified
+    return plan
+
+
+def test_same_inputs_give_the_same_dict(scenario: deltalane.Scenario, sos_plan: deltalane.Plan) -> None:
+    first = run_episode(scenario, sos_plan, seed=12, k=3)
+    run_episode(HIGHWAY, sos_plan, seed=12, k=4, tracking="controller")  # something else in between
+    again = run_episode(HIGHWAY, sos_plan, seed=12, k=3)
+    assert first == again
+    assert json.dumps(first, allow_nan=False) == json.dumps(again, allow_nan=False)
+    other = run_episode(scenario, sos_plan, seed=12, k=5)
+    assert other["eta"] != first["eta"] and other["trace"] != first["trace"]
+
+
+def test_summary_matches_its_trace(scenario: deltalane.Scenario, sos_plan: deltalane.Plan) -> None:
+    r = run_episode(scenario, sos_plan, seed=1, k=0)
+    assert (r["seed"], r["k"], r["eta"]) == (1, 0, scenario.sample(1, 0)["eta"])
+    assert (r["planner"], r["plan_status"], r["fallback"]) == ("sos", "Certified", False)
+    assert r["plan_length"] == sos_plan.length and r["planning_time"] == sos_plan.solve_time_s
+    assert r["steps"] == 60 and len(r["trace"]) == 61
+    assert r["trace"][0]["t"] == scenario.t0 and r["trace"][-1]["t"] == pytest.approx(scenario.tf)
+    names = [v["name"] for v in scenario.sample(1, 0)["vehicles"]]
+    assert list(r["min_clearance"]) == names
+    for name in names:
+        rows = [v for row in r["trace"] for v in row["vehicles"] if v["name"] == name]
+        assert len(rows) == 61
+        assert r["min_clearance"][name] == min(v["clearance"] for v in rows) > 0.0
+        assert {"x", "y", "length", "width", "clearance", "overlap", "model_inside"} <= set(rows[0])
+    assert {"x", "y", "heading", "speed"} <= set(r["trace"][0]["ego"])
+    assert not r["sim_collision"] and r["sim_collision_time"] is None and r["sim_collision_vehicle"] is None
+    assert not r["footprint_overlap_any"] and r["containment_violations"] == 0
+    assert r["max_tracking_error"] == 0.0
+
+
+def test_plans_that_must_not_be_followed_fall_back_to_the_lane(
+    scenario: deltalane.Scenario, mean_plan: deltalane.Plan
+) -> None:
+    followed = run_episode(scenario, mean_plan, seed=0, k=0)
+    assert not followed["fallback"] and followed["trace"][-1]["ego"]["y"] == pytest.approx(4.0, abs=1e-6)
+    strict = run_episode(scenario, mean_plan, seed=0, k=0, config={"baselines_need_certificate": True})
+    nothing = run_episode(scenario, None, seed=0, k=0)
+    for r, reason in ((strict, "mean plan not certified: NotCertified"), (nothing, "no plan")):
+        assert r["fallback"] and r["fallback_reason"] == reason
+        speed = scenario.ego()["speed"]
+        for row in r["trace"]:
+            assert row["ego"]["y"] == 0.0 and row["ego"]["heading"] == 0.0
+            assert row["ego"]["x"] == pytest.approx(speed * (row["t"] - scenario.t0), abs=1e-9)
+    assert nothing["planner"] is None and nothing["plan_status"] is None
+
+
+def test_footprint_overlap_implies_model_containment(
+    scenario: deltalane.Scenario, mean_plan: deltalane.Plan
+) -> None:
+    """48 sampled episodes of the mean plan (no risk bound: it collides now and then), scripted and ideal."""
+    overlapping = crashes = 0
+    for k in range(48):
+        r = run_episode(scenario, mean_plan, seed=0, k=k)
+        assert r["containment_violations"] == 0, (
+            k,
+            [row["violations"] for row in r["trace"] if row["violations"]],
+        )
+        for row in r["trace"]:
+            for v in row["vehicles"]:
+                assert not v["overlap"] or v["model_inside"]
+        if r["footprint_overlap_any"]:
+            overlapping += 1
+            assert r["model_collision"] and r["min_clearance"][r["model_collision_vehicle"]] == 0.0
+            # highway-env tests every pair each step: an overlap is a crash by then.
+            assert r["sim_collision"] and r["sim_collision_time"] <= r["first_overlap_time"]
+        if r["sim_collision"]:
+            crashes += 1
+            assert r["sim_collision_kind"] in ("intersecting", "predicted")
+            assert r["sim_collision_vehicle"] in r["min_clearance"]
+            assert not r["sim_without_model"]
+    assert overlapping >= 1 and crashes >= overlapping  # the check above was exercised
+
+
+def test_idm_vehicles_depart_from_the_model(scenario: deltalane.Scenario, sos_plan: deltalane.Plan) -> None:
+    scripted = run_episode(scenario, sos_plan, seed=2, k=1, vehicles="scripted")
+    idm = run_episode(scenario, sos_plan, seed=2, k=1, vehicles="idm")
+    assert idm["eta"] == scripted["eta"] and idm["vehicles_mode"] == "idm"
+    assert idm["trace"][0]["vehicles"] == scripted["trace"][0]["vehicles"]  # same start
+
+    def final(r: dict, name: str) -> dict:
+        return next(v for v in r["trace"][-1]["vehicles"] if v["name"] == name)
+
+    # The follower (26 m/s) closes on the vehicle ahead (24 m/s): IDM brakes, the script does not.
+    assert final(idm, "follower")["x"] < final(scripted, "follower")["x"] - 0.5
+    assert final(idm, "follower")["speed"] < 26.0 == final(scripted, "follower")["speed"]
+
+
+def test_controller_tracking_error_is_recorded(
+    scenario: deltalane.Scenario, sos_plan: deltalane.Plan
+) -> None:
+    r = run_episode(scenario, sos_plan, seed=0, k=0, tracking="controller")
+    errors = [row["ego"]["tracking_error"] for row in r["trace"]]
+    assert errors[0] == pytest.approx(0.0, abs=1e-12) and r["max_tracking_error"] == max(errors) > 0.5
+    for row in r["trace"]:
+        ref = row["ego"]["reference"]
+        assert ref == pytest.approx(list(sos_plan.position(row["t"])), abs=1e-12)
+        assert row["ego"]["tracking_error"] == pytest.approx(
+            math.hypot(row["ego"]["x"] - ref[0], row["ego"]["y"] - ref[1]), abs=1e-12
+        )
+
+
+def test_bad_modes_are_named(scenario: deltalane.Scenario) -> None:
+    with pytest.raises(deltalane.DeltalaneError, match="vehicles='scripted '"):
+        run_episode(scenario, None, 0, 0, vehicles="scripted ")
+    with pytest.raises(deltalane.DeltalaneError, match="tracking='pid'.*'ideal', 'controller'"):
+        run_episode(scenario, None, 0, 0, tracking="pid")
