@@ -118,3 +118,31 @@ fn points_outside_each_contour_have_risk_at_most_delta() {
         }
     }
 }
+
+/// The drawn/logged contour points lie on the contour's boundary: in the
+/// contour (risk ≤ Δ) there, out of it 0.1 % closer to the expected centre.
+#[test]
+fn boundary_points_lie_on_the_contour() {
+    for (file, t) in [
+        ("example_a.toml", 0.0),
+        ("example_b.toml", 0.5),
+        ("highway_lane_change.toml", 2.0),
+    ] {
+        let sc = scenario(file);
+        let c = RiskContour::of(&sc.obstacles[0], &sc.dists());
+        let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
+        let pts = c.boundary(t, 24);
+        assert_eq!(pts.len(), 24, "{file}");
+        for p in pts {
+            assert!(c.contains(p, t), "{file}: {p:?}");
+            let q = [
+                centre[0] + 0.999 * (p[0] - centre[0]),
+                centre[1] + 0.999 * (p[1] - centre[1]),
+            ];
+            assert!(
+                !c.contains(q, t),
+                "{file}: {q:?} should be inside the risky region"
+            );
+        }
+    }
+}

@@ -121,3 +121,40 @@ pub fn expected_centre(mean: &Poly, t: f64) -> [f64; 2] {
     }
     x
 }
+
+impl RiskContour {
+    /// Points on the boundary of the inner Δ-contour at time `t`, one per ray
+    /// from the expected centre (`rays` equally spaced directions): along each
+    /// ray the first radius where the point is back in the contour (risk ≤ Δ),
+    /// found by doubling then bisection to 1e-6 of the radius. For drawing and
+    /// logging; the planner never uses it.
+    pub fn boundary(&self, t: f64, rays: usize) -> Vec<[f64; 2]> {
+        let c = expected_centre(&self.moments.mean, t);
+        (0..rays)
+            .filter_map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / rays as f64;
+                let d = [a.cos(), a.sin()];
+                let at = |r: f64| [c[0] + r * d[0], c[1] + r * d[1]];
+                let (mut lo, mut hi) = (0.0, 1.0);
+                let mut doublings = 0;
+                while !self.contains(at(hi), t) {
+                    lo = hi;
+                    hi *= 2.0;
+                    doublings += 1;
+                    if doublings > 60 {
+                        return None;
+                    }
+                }
+                while hi - lo > 1e-6 * hi {
+                    let mid = 0.5 * (lo + hi);
+                    if self.contains(at(mid), t) {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                Some(at(hi))
+            })
+            .collect()
+    }
+}

@@ -309,6 +309,23 @@ impl PyScenario {
                 .collect())
         })
     }
+    /// Points on the boundary of obstacle `obstacle`'s inner Δ-contour at
+    /// time `t` (at its own Δ unless `delta` is given), one per ray from the
+    /// expected centre.
+    #[pyo3(signature = (obstacle, t, delta = None, rays = 32))]
+    fn contour_points(
+        &self,
+        obstacle: usize,
+        t: f64,
+        delta: Option<f64>,
+        rays: usize,
+    ) -> PyResult<Vec<[f64; 2]>> {
+        guard("contour_points", || {
+            Ok(self
+                .contour(obstacle, delta)?
+                .boundary(t, rays.clamp(3, 4096)))
+        })
+    }
     /// Sample `k` of the uncertain parameters for `seed` (the same
     /// counter-based draw as the Monte Carlo validator): `{"eta": {name: value},
     /// "vehicles": [{"name", "lane", "x1", "x2", "speed", "length", "width"}]}`

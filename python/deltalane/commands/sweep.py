@@ -45,6 +45,14 @@ def add(sub) -> None:
     )
     p.add_argument("--grid", type=int, default=101, help="grid times of the pointwise curves (default 101)")
     p.add_argument("--out", required=True, help="output folder for calibration.{csv,json,png}")
+    sim = p.add_argument_group("through the simulator (--sim)")
+    sim.add_argument(
+        "--sim", action="store_true", help="run highway-env campaigns instead of the model-level validator"
+    )
+    sim.add_argument("--episodes", type=int, default=200, help="episodes per planner and Δ (default 200)")
+    sim.add_argument("--vehicles", default="scripted", help="scripted (default) or idm")
+    sim.add_argument("--tracking", default="ideal", help="ideal (default) or controller")
+    sim.add_argument("--workers", type=int, help="worker processes (default: chosen from the episodes)")
     p.set_defaults(func=run)
 
 
@@ -74,6 +82,8 @@ def table(sweep: Sweep) -> str:
 def run(args) -> int:
     sc = as_scenario(args.scenario)
     names = [n.strip() for group in (args.planner or ["sos"]) for n in group.split(",") if n.strip()]
+    if args.sim:
+        return run_sim(args, sc, names)
     sweep = run_sweep(
         sc,
         deltas=args.deltas,
@@ -96,3 +106,41 @@ def run(args) -> int:
     for r in sweep.broken():
         print(f"warning: {r.planner} at Δ = {r.delta:g} is Certified but its pointwise risk bound exceeds Δ")
     return 1 if sweep.broken() else 0
+
+
+def run_sim(args, sc, names: list[str]) -> int:
+    """``--sim``: one highway-env campaign per Δ; per-instant and per-episode rates against Δ."""
+    from deltalane.sim_sweep import run_sim_sweep
+
+    out = Path(args.out)
+    sweep = run_sim_sweep(
+        args.scenario,
+        deltas=args.deltas,
+        planners=names,
+        episodes=args.episodes,
+        seed=args.seed,
+        vehicles=args.vehicles,
+        tracking=args.tracking,
+        workers=args.workers,
+        out=out,
+        progress=True,
+    )
+    print(
+        table(sweep)
+        .replace("pointwise max [CI]", "per-instant [CI]  ")
+        .replace("trajectory risk [CI]", "per-episode [CI]    ")
+    )
+    write_atomic(out / "calibration.csv", sweep.to_csv())
+    write_atomic(out / "calibration.json", sweep.to_json())
+    calibration_figure(
+        sweep.rows,
+        out / "calibration.png",
+        title=f"{sc.name} in highway-env: circles per-instant, squares per-episode, {args.episodes} episodes",
+    )
+    print(f"wrote {out / 'calibration.csv'}, {out / 'calibration.json'}, {out / 'calibration.png'}")
+    broken = [r for r in sweep.rows if r.status == "Certified" and not r.bound_ok]
+    for r in broken:
+        print(
+            f"warning: {r.planner} at Δ = {r.delta:g} is Certified but its per-instant upper bound exceeds Δ"
+        )
+    return 1 if broken else 0

@@ -21,6 +21,10 @@ from deltalane._core import EpisodeWriter, Plan, Scenario
 __all__ = ["EpisodeLogger", "write_episode_log"]
 
 
+CONTOUR_RAYS = 24
+"""Points per logged Δ-contour (one per ray from the obstacle's expected centre)."""
+
+
 def _certificate_summary(plan: Plan | None) -> str:
     if plan is None:
         return ""
@@ -101,10 +105,12 @@ class EpisodeLogger:
                     [float(sc.risk_bound(j, x1, x2, t)[0]) for j in self.vehicle_obstacles],
                     [v["clearance"] for v in row["vehicles"]],
                 )
+                for name, j in zip(names, self.vehicle_obstacles, strict=True):
+                    w.log_contour(t, name, sc.contour_points(j, t, delta, CONTOUR_RAYS))
                 if row["inside"] and not model_seen:
                     model_seen = True
                     w.log_event(
-                        t, "warning", f"model collision: the ego's centre is inside {row['inside'][0]}"
+                        t, "warning", f"model set entered: the ego's centre is inside {row['inside'][0]}"
                     )
                 for name in row["violations"]:
                     w.log_event(
