@@ -79,6 +79,14 @@ def table(sweep: Sweep) -> str:
     return "\n".join(lines)
 
 
+def write_outputs(sweep: Sweep, out: Path, title: str) -> None:
+    """Writes ``calibration.{csv,json,png}`` into ``out`` (each atomically)."""
+    write_atomic(out / "calibration.csv", sweep.to_csv())
+    write_atomic(out / "calibration.json", sweep.to_json())
+    calibration_figure(sweep.rows, out / "calibration.png", title=title)
+    print(f"wrote {out / 'calibration.csv'}, {out / 'calibration.json'}, {out / 'calibration.png'}")
+
+
 def run(args) -> int:
     sc = as_scenario(args.scenario)
     names = [n.strip() for group in (args.planner or ["sos"]) for n in group.split(",") if n.strip()]
@@ -95,14 +103,8 @@ def run(args) -> int:
         segments=args.segments,
         progress=True,
     )
-    out = Path(args.out)
     print(table(sweep))
-    write_atomic(out / "calibration.csv", sweep.to_csv())
-    write_atomic(out / "calibration.json", sweep.to_json())
-    calibration_figure(
-        sweep.rows, out / "calibration.png", title=f"{sc.name}: calibration, {args.samples} samples"
-    )
-    print(f"wrote {out / 'calibration.csv'}, {out / 'calibration.json'}, {out / 'calibration.png'}")
+    write_outputs(sweep, Path(args.out), f"{sc.name}: calibration, {args.samples} samples")
     for r in sweep.broken():
         print(f"warning: {r.planner} at Δ = {r.delta:g} is Certified but its pointwise risk bound exceeds Δ")
     return 1 if sweep.broken() else 0
@@ -130,14 +132,11 @@ def run_sim(args, sc, names: list[str]) -> int:
         .replace("pointwise max [CI]", "per-instant [CI]  ")
         .replace("trajectory risk [CI]", "per-episode [CI]    ")
     )
-    write_atomic(out / "calibration.csv", sweep.to_csv())
-    write_atomic(out / "calibration.json", sweep.to_json())
-    calibration_figure(
-        sweep.rows,
-        out / "calibration.png",
-        title=f"{sc.name} in highway-env: circles per-instant, squares per-episode, {args.episodes} episodes",
+    write_outputs(
+        sweep,
+        out,
+        f"{sc.name} in highway-env: circles per-instant, squares per-episode, {args.episodes} episodes",
     )
-    print(f"wrote {out / 'calibration.csv'}, {out / 'calibration.json'}, {out / 'calibration.png'}")
     broken = [r for r in sweep.rows if r.status == "Certified" and not r.bound_ok]
     for r in broken:
         print(
