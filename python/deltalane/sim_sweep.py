@@ -36,8 +36,11 @@ def run_sim_sweep(
     workers: int | None = None,
     out: str | PathLike[str] = "logs/sim-sweep",
     progress: bool = False,
+    executor: str = "local",
+    address: str | None = None,
 ) -> Sweep:
-    """Runs one campaign per Δ into ``out/runs/delta-<Δ>/`` (without per-episode logs)."""
+    """Runs one campaign per Δ into ``out/runs/delta-<Δ>/`` (without per-episode logs), on the
+    ``local`` worker pool or on Ray (``executor="ray"``, ``address`` of a cluster or None)."""
     from deltalane.harness import Campaign, run_campaign
 
     sc = as_scenario(scenario)
@@ -57,6 +60,8 @@ def run_sim_sweep(
                 out=Path(out) / "runs" / f"delta-{d:g}",
                 logs=False,
                 progress=False,
+                executor=executor,
+                address=address,
             )
         )
         for name, s in result.summary["planners"].items():

@@ -15,7 +15,7 @@ def add(sub) -> None:
         "(the same samples for every planner) and writes episodes.jsonl, summary.json and one MCAP log "
         "per episode into the run folder.",
     )
-    p.add_argument("scenario", help="scenario TOML file (with a [road])")
+    p.add_argument("scenario", nargs="?", help="scenario TOML file (with a [road]); not with --resume")
     p.add_argument("--episodes", type=int, default=100, help="episodes per planner (default 100)")
     p.add_argument(
         "--delta", type=float, help="risk bound Δ to plan with and compare to (default: the scenario's)"
@@ -33,15 +33,43 @@ def add(sub) -> None:
     p.add_argument(
         "--workers", type=int, help="worker processes (default: one per 200 episodes, at most the CPU count)"
     )
+    p.add_argument(
+        "--executor", help="local (default: this process or a process pool) or ray (Ray tasks in batches)"
+    )
+    p.add_argument(
+        "--address", help="with --executor ray: the Ray cluster to connect to (default: start a local one)"
+    )
     p.add_argument("--out", help="run folder (default logs/<scenario>-<YYYYmmdd-HHMMSS>; never overwritten)")
     p.add_argument("--no-logs", action="store_true", help="do not write the per-episode MCAP logs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--resume",
+        metavar="RUN_DIR",
+        help="complete the interrupted run in RUN_DIR (its run.json settings; --workers, --executor and "
+        "--address may be changed), without redoing its finished episodes",
+    )
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    from deltalane import DeltalaneError
     from deltalane.harness import Campaign, format_table, run_campaign
 
+    if args.resume is not None:
+        from deltalane.harness.resume import resume_campaign
+
+        if args.scenario is not None:
+            raise DeltalaneError("--resume: give the run folder only, not a scenario (run.json has it)")
+        result = resume_campaign(
+            args.resume,
+            progress=not args.no_progress,
+            workers=args.workers,
+            executor=args.executor,
+            address=args.address,
+        )
+        return _report(result, format_table)
+    if args.scenario is None:
+        raise DeltalaneError("deltalane run: expected a scenario TOML file (or --resume RUN_DIR)")
     campaign = Campaign(
         scenario=args.scenario,
         episodes=args.episodes,
@@ -54,8 +82,13 @@ def run(args) -> int:
         out=args.out,
         logs=not args.no_logs,
         progress=not args.no_progress,
+        executor=args.executor or "local",
+        address=args.address,
     )
-    result = run_campaign(campaign)
+    return _report(run_campaign(campaign), format_table)
+
+
+def _report(result, format_table) -> int:
     summary = result.summary
     print(format_table(summary["planners"], summary["confidence"]))
     print(f"wrote {result.run_dir / 'episodes.jsonl'} and {result.run_dir / 'summary.json'}")

@@ -53,6 +53,8 @@ def add(sub) -> None:
     sim.add_argument("--vehicles", default="scripted", help="scripted (default) or idm")
     sim.add_argument("--tracking", default="ideal", help="ideal (default) or controller")
     sim.add_argument("--workers", type=int, help="worker processes (default: chosen from the episodes)")
+    sim.add_argument("--executor", default="local", help="local (default) or ray")
+    sim.add_argument("--address", help="with --executor ray: the address of an existing Ray cluster")
     p.set_defaults(func=run)
 
 
@@ -126,6 +128,8 @@ def run_sim(args, sc, names: list[str]) -> int:
         workers=args.workers,
         out=out,
         progress=True,
+        executor=args.executor,
+        address=args.address,
     )
     print(
         table(sweep)

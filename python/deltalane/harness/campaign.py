@@ -10,6 +10,7 @@ the planners are compared on identical traffic. See
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import multiprocessing
@@ -71,6 +72,9 @@ class Campaign:
     :param logs: write one MCAP log per episode under ``<run>/episodes/``.
     :param confidence: of the Clopper–Pearson intervals.
     :param progress: show a progress bar on stderr.
+    :param executor: ``local`` (this process or a process pool) | ``ray`` (Ray tasks in batches, see
+        :mod:`deltalane.harness.ray_executor`; ``workers`` CPUs for a local Ray runtime).
+    :param address: with ``ray``: the cluster to connect to; None: start a local Ray runtime.
     """
 
     scenario: str | os.PathLike[str]
@@ -85,6 +89,12 @@ class Campaign:
     logs: bool = True
     confidence: float = 0.95
     progress: bool = True
+    executor: str = "local"
+    address: str | None = None
+
+
+EXECUTORS = ("local", "ray")
+"""The executors of ``deltalane run --executor``."""
 
 
 @dataclass
@@ -123,6 +133,13 @@ def _check(c: Campaign) -> list[str]:
     ):
         if value not in allowed:
             raise DeltalaneError(f"{name}={value!r}: expected one of {', '.join(allowed)}")
+    if c.executor not in EXECUTORS:
+        raise DeltalaneError(f"--executor={c.executor!r}: expected one of {', '.join(EXECUTORS)}")
+    if c.address is not None:
+        if c.executor != "ray":
+            raise DeltalaneError(f"--address={c.address!r}: only with --executor ray")
+        if not isinstance(c.address, str) or not c.address.strip():
+            raise DeltalaneError(f"--address={c.address!r}: expected a Ray cluster address (host:port)")
     if not c.planners:
         raise DeltalaneError("--planner: expected at least one planner")
     have = available_planners()
@@ -162,6 +179,8 @@ def _run_doc(
         "tracking": c.tracking,
         "seed": c.seed,
         "workers": workers,
+        "executor": c.executor,
+        "address": c.address,
         "logs": c.logs,
         "confidence": c.confidence,
         "plans": {p: json.loads(plan.to_json(certificate=False)) for p, plan in plans.items()},
@@ -208,6 +227,25 @@ def _run_in_process(
         record(runner.run(planner, k))
 
 
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "RAYON_NUM_THREADS")
+"""Set to 1 in worker processes: one episode per process, and K processes already fill K cores."""
+
+
+@contextlib.contextmanager
+def single_threaded_children():
+    """Spawned children inherit one thread per numerical library (restored afterwards here)."""
+    saved = {v: os.environ.get(v) for v in THREAD_VARIABLES}
+    os.environ.update({v: "1" for v in THREAD_VARIABLES})
+    try:
+        yield
+    finally:
+        for v, old in saved.items():
+            if old is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = old
+
+
 def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], record: Callable) -> None:
     """Runs ``tasks`` in ``workers`` spawned processes, in order, with at most two tasks per worker
     in flight, so an interrupted run has done a prefix of the tasks (plus those in flight).
@@ -217,7 +255,10 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
     """
     context = multiprocessing.get_context("spawn")
     window = 2 * workers
-    with ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker, initargs=(spec,)) as pool:
+    with (
+        single_threaded_children(),
+        ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker, initargs=(spec,)) as pool,
+    ):
         pending = iter(tasks)
         running: set[Future] = set()
         try:
@@ -292,8 +333,10 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
         )
     tasks = [(p, k) for k in range(c.episodes) for p in names]  # by k: an interrupted run stays balanced
     workers = min(c.workers or default_workers(len(tasks)), len(tasks))
-    if workers > 1 and not scenario.path:
-        raise DeltalaneError("--workers > 1 needs a scenario loaded from a file (workers load it by path)")
+    if (workers > 1 or c.executor == "ray") and not scenario.path:
+        raise DeltalaneError(
+            "--workers > 1 and --executor ray need a scenario loaded from a file (workers load it by path)"
+        )
     delta = float(c.delta if c.delta is not None else scenario.delta)
     plans = _plan_all(scenario, names, delta)
     for name, p in plans.items():
@@ -341,7 +384,11 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
     )
     interrupted = False
     try:
-        if workers == 1:
+        if c.executor == "ray":
+            from deltalane.harness.ray_executor import run_on_ray  # imports Ray: only when asked
+
+            run_on_ray(spec, workers, tasks, record, address=c.address)
+        elif workers == 1:
             _run_in_process(spec, plans, tasks, record)
         else:
             _run_in_pool(spec, workers, tasks, record)
