@@ -348,7 +348,17 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
     run_dir = new_run_dir(c.out, scenario.name)
     echo(f"run folder {run_dir}")
     write_json_atomic(run_dir / "run.json", _run_doc(c, scenario, names, delta, plans, workers))
-    spec = RunSpec(
+    spec = run_spec(c, scenario, delta, plans, run_dir)
+    summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks))
+    record = _Recorder(
+        run_dir, summary_of, _Progress(len(tasks), names, scenario.name, c.confidence, c.progress)
+    )
+    return execute(c, spec, plans, workers, tasks, record, names, run_dir)
+
+
+def run_spec(c: Campaign, scenario: Any, delta: float, plans: dict[str, Plan], run_dir: Path) -> RunSpec:
+    """What every worker needs to play episodes of this run."""
+    return RunSpec(
         scenario_path=str(scenario.path),
         scenario_hash=scenario.hash,
         delta=delta,
@@ -358,6 +368,13 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
         plans=tuple(PlanRecord.of(p) for p in plans.values()),
         run_dir=str(run_dir) if c.logs else None,
     )
+
+
+def summary_maker(
+    c: Campaign, scenario: Any, names: list[str], delta: float, workers: int, total: int, **extra: Any
+) -> Callable[[list[dict[str, Any]], bool], dict[str, Any]]:
+    """The ``summary.json`` document of the rows so far (``extra`` keys are added as they are);
+    ``wall_time_s`` counts from this call."""
     started = time.perf_counter()
 
     def summary_of(rows: list[dict[str, Any]], interrupted: bool) -> dict[str, Any]:
@@ -373,18 +390,32 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
             "workers": workers,
             "episodes_requested": c.episodes,
             "episodes_done": len(rows),
-            "complete": len(rows) == len(tasks),
+            "complete": len(rows) == total,
             "interrupted": interrupted,
             "wall_time_s": time.perf_counter() - started,
+            **extra,
             "planners": summarise(rows, names, delta, c.confidence),
         }
 
-    record = _Recorder(
-        run_dir, summary_of, _Progress(len(tasks), names, scenario.name, c.confidence, c.progress)
-    )
+    return summary_of
+
+
+def execute(
+    c: Campaign,
+    spec: RunSpec,
+    plans: dict[str, Plan],
+    workers: int,
+    tasks: list[tuple[str, int]],
+    record: _Recorder,
+    names: list[str],
+    run_dir: Path,
+) -> CampaignResult:
+    """Runs ``tasks`` on the chosen executor, recording every row; Ctrl-C ends it cleanly."""
     interrupted = False
     try:
-        if c.executor == "ray":
+        if not tasks:
+            pass
+        elif c.executor == "ray":
             from deltalane.harness.ray_executor import run_on_ray  # imports Ray: only when asked
 
             run_on_ray(spec, workers, tasks, record, address=c.address)

@@ -27,12 +27,11 @@ from deltalane.harness.campaign import (
     _plan_all,
     _Progress,
     _Recorder,
-    _run_in_pool,
-    _run_in_process,
+    execute,
+    run_spec,
+    summary_maker,
 )
 from deltalane.harness.output import read_jsonl, write_json_atomic, write_jsonl_atomic
-from deltalane.harness.summary import summarise
-from deltalane.harness.workers import PlanRecord, RunSpec
 from deltalane.planning import as_scenario
 
 __all__ = ["resume_campaign"]
@@ -104,57 +103,12 @@ def resume_campaign(
         {"at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "workers": workers, "executor": c.executor}
     )
     write_json_atomic(run_dir / "run.json", doc)
-    spec = RunSpec(
-        scenario_path=str(scenario.path),
-        scenario_hash=scenario.hash,
-        delta=delta,
-        seed=c.seed,
-        vehicles=c.vehicles,
-        tracking=c.tracking,
-        plans=tuple(PlanRecord.of(p) for p in plans.values()),
-        run_dir=str(run_dir) if c.logs else None,
-    )
-    started = time.perf_counter()
-
-    def summary_of(rows: list[dict[str, Any]], interrupted: bool) -> dict[str, Any]:
-        return {
-            "scenario": scenario.name,
-            "scenario_path": str(scenario.path),
-            "scenario_hash": scenario.hash,
-            "delta": delta,
-            "confidence": c.confidence,
-            "seed": c.seed,
-            "vehicles": c.vehicles,
-            "tracking": c.tracking,
-            "workers": workers,
-            "episodes_requested": c.episodes,
-            "episodes_done": len(rows),
-            "complete": len(rows) == len(all_tasks),
-            "interrupted": interrupted,
-            "wall_time_s": time.perf_counter() - started,  # of this session
-            "resumed": True,
-            "planners": summarise(rows, names, delta, c.confidence),
-        }
-
+    spec = run_spec(c, scenario, delta, plans, run_dir)
+    # wall_time_s counts this session only.
+    summary_of = summary_maker(c, scenario, names, delta, workers, len(all_tasks), resumed=True)
     bar = _Progress(len(all_tasks), names, scenario.name, c.confidence, c.progress)
     record = _Recorder(run_dir, summary_of, bar)
     for row in prior:
         record.rows.append(row)
         bar.update(row)
-    interrupted = False
-    try:
-        if not tasks:
-            pass
-        elif c.executor == "ray":
-            from deltalane.harness.ray_executor import run_on_ray  # imports Ray: only when asked
-
-            run_on_ray(spec, workers, tasks, record, address=c.address)
-        elif workers == 1:
-            _run_in_process(spec, plans, tasks, record)
-        else:
-            _run_in_pool(spec, workers, tasks, record)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        rows, summary = record.finish({p: i for i, p in enumerate(names)}, interrupted)
-    return CampaignResult(run_dir, summary, rows, interrupted)
+    return execute(c, spec, plans, workers, tasks, record, names, run_dir)
