@@ -20,10 +20,11 @@ import numpy as np
 import pytest
 from deltalane.cli import main
 from deltalane.harness import read_jsonl, summarise
-from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv, episode_dict, play
+from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv
 from deltalane.harness.output import new_run_dir
 from deltalane.replay import read_episode
 from deltalane.sim import LaneChangeEnv, run_episode
+from deltalane.sim.episode import episode_dict, play
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 EPISODES, SEED, DELTA = 150, 5, 0.05

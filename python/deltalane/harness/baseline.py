@@ -19,13 +19,12 @@ they want to stop, and MOBIL would never find a lane change safe).
 
 :class:`MobilLaneChangeEnv` is :class:`~deltalane.sim.env.LaneChangeEnv` with
 that ego; :func:`run_mobil_episode` plays one episode and returns the same dict
-as :func:`deltalane.sim.run_episode` (:func:`play` and :func:`episode_dict`
-reproduce its summary for any such environment).
+as :func:`deltalane.sim.run_episode`, through the same :func:`~deltalane.sim.episode.play`
+and :func:`~deltalane.sim.episode.episode_dict`.
 """
 
 from __future__ import annotations
 
-import math
 from os import PathLike
 from typing import Any
 
@@ -35,6 +34,7 @@ from highway_env.vehicle.behavior import IDMVehicle
 from deltalane._core import Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
+from deltalane.sim.episode import episode_dict, play
 from deltalane.sim.vehicles import ContactRecorder, resize
 
 __all__ = [
@@ -42,9 +42,7 @@ __all__ = [
     "MOBIL_STATUS",
     "MobilEgo",
     "MobilLaneChangeEnv",
-    "episode_dict",
     "goal_lane",
-    "play",
     "run_mobil_episode",
 ]
 
@@ -136,87 +134,6 @@ class MobilLaneChangeEnv(LaneChangeEnv):
         self.fallback_reason = None
         self.reference = _Driven(ego)
         self.measurement = self._measure()
-
-
-def _trace_row(info: dict[str, Any]) -> dict[str, Any]:
-    return {key: info[key] for key in ("t", "ego", "vehicles", "inside", "violations")}
-
-
-def play(env: LaneChangeEnv, seed: int, k: int) -> tuple[list[dict[str, Any]], dict[str, Any]]:
-    """Plays sample ``k`` of ``seed`` in ``env`` to the end: (trace rows, t0 included; the last ``info``)."""
-    _, info = env.reset(seed=seed, options={"sample": k})
-    rows = [_trace_row(info)]
-    done = False
-    while not done:
-        _, _, terminated, truncated, info = env.step(None)
-        rows.append(_trace_row(info))
-        done = terminated or truncated
-    return rows, info
-
-
-def episode_dict(
-    scenario: Scenario,
-    rows: list[dict[str, Any]],
-    info: dict[str, Any],
-    *,
-    seed: int,
-    k: int,
-    vehicles: str,
-    tracking: str,
-    planner: str | None,
-    plan_status: str | None,
-    plan_length: float | None,
-    planning_time: float | None,
-) -> dict[str, Any]:
-    """The summary of a played episode, key for key as :func:`deltalane.sim.run_episode` makes it."""
-    names = [v["name"] for v in rows[0]["vehicles"]]
-    min_clearance = {n: math.inf for n in names}
-    overlap_steps = model_steps = violations = 0
-    first_overlap = model_vehicle = None
-    for row in rows:
-        hit = False
-        for v in row["vehicles"]:
-            min_clearance[v["name"]] = min(min_clearance[v["name"]], v["clearance"])
-            hit = hit or v["overlap"]
-        if hit:
-            overlap_steps += 1
-            if first_overlap is None:
-                first_overlap = row["t"]
-        if row["inside"]:
-            model_steps += 1
-            model_vehicle = model_vehicle or row["inside"][0]
-        violations += len(row["violations"])
-    crashed = info["collision_time"] is not None
-    return {
-        "scenario": scenario.name,
-        "seed": int(seed),
-        "k": int(k),
-        "eta": dict(info["eta"]),
-        "vehicles_mode": vehicles,
-        "tracking": tracking,
-        "planner": planner,
-        "plan_status": plan_status,
-        "plan_length": plan_length,
-        "planning_time": planning_time,
-        "fallback": info["fallback"],
-        "fallback_reason": info["fallback_reason"],
-        "sim_collision": crashed,
-        "sim_collision_time": info["collision_time"],
-        "sim_collision_vehicle": info["collision_vehicle"],
-        "sim_collision_kind": info["collision_kind"],
-        "sim_without_model": crashed and model_steps == 0,
-        "footprint_overlap_any": overlap_steps > 0,
-        "overlap_steps": overlap_steps,
-        "first_overlap_time": first_overlap,
-        "min_clearance": {n: (c if math.isfinite(c) else None) for n, c in min_clearance.items()},
-        "model_collision": model_steps > 0,
-        "model_collision_vehicle": model_vehicle,
-        "model_collision_steps": model_steps,
-        "containment_violations": violations,
-        "max_tracking_error": max(row["ego"]["tracking_error"] for row in rows),
-        "steps": len(rows) - 1,
-        "trace": rows,
-    }
 
 
 def run_mobil_episode(

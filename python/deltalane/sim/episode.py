@@ -15,7 +15,7 @@ from deltalane._core import Plan, Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
 
-__all__ = ["run_episode"]
+__all__ = ["episode_dict", "play", "run_episode"]
 
 
 def _trace_row(info: dict[str, Any]) -> dict[str, Any]:
@@ -63,16 +63,52 @@ def run_episode(
     sc = as_scenario(scenario)
     env = LaneChangeEnv(sc, plan=plan, vehicles=vehicles, tracking=tracking, config=config)
     try:
-        _, info = env.reset(seed=seed, options={"sample": k})
-        rows = [_trace_row(info)]
-        done = False
-        while not done:
-            _, _, terminated, truncated, info = env.step(None)
-            rows.append(_trace_row(info))
-            done = terminated or truncated
+        rows, info = play(env, seed, k)
     finally:
         env.close()
+    return episode_dict(
+        sc,
+        rows,
+        info,
+        seed=seed,
+        k=k,
+        vehicles=vehicles,
+        tracking=tracking,
+        planner=plan.planner if plan is not None else None,
+        plan_status=plan.status if plan is not None else None,
+        plan_length=float(plan.length) if plan is not None else None,
+        planning_time=float(plan.solve_time_s) if plan is not None else None,
+    )
 
+
+def play(env: LaneChangeEnv, seed: int, k: int) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Plays sample ``k`` of ``seed`` in ``env`` to the end: (trace rows, t0 included; the last ``info``)."""
+    _, info = env.reset(seed=seed, options={"sample": k})
+    rows = [_trace_row(info)]
+    done = False
+    while not done:
+        _, _, terminated, truncated, info = env.step(None)
+        rows.append(_trace_row(info))
+        done = terminated or truncated
+    return rows, info
+
+
+def episode_dict(
+    scenario: Scenario,
+    rows: list[dict[str, Any]],
+    info: dict[str, Any],
+    *,
+    seed: int,
+    k: int,
+    vehicles: str,
+    tracking: str,
+    planner: str | None,
+    plan_status: str | None,
+    plan_length: float | None,
+    planning_time: float | None,
+) -> dict[str, Any]:
+    """The summary of a played episode (the keys documented in :func:`run_episode`), for any
+    :class:`LaneChangeEnv`, whatever drives its ego."""
     names = [v["name"] for v in rows[0]["vehicles"]]
     min_clearance = {n: math.inf for n in names}
     overlap_steps = model_steps = violations = 0
@@ -90,25 +126,25 @@ def run_episode(
             model_steps += 1
             model_vehicle = model_vehicle or row["inside"][0]
         violations += len(row["violations"])
-
+    crashed = info["collision_time"] is not None
     return {
-        "scenario": sc.name,
+        "scenario": scenario.name,
         "seed": int(seed),
         "k": int(k),
         "eta": dict(info["eta"]),
         "vehicles_mode": vehicles,
         "tracking": tracking,
-        "planner": plan.planner if plan is not None else None,
-        "plan_status": plan.status if plan is not None else None,
-        "plan_length": float(plan.length) if plan is not None else None,
-        "planning_time": float(plan.solve_time_s) if plan is not None else None,
+        "planner": planner,
+        "plan_status": plan_status,
+        "plan_length": plan_length,
+        "planning_time": planning_time,
         "fallback": info["fallback"],
         "fallback_reason": info["fallback_reason"],
-        "sim_collision": info["collision_time"] is not None,
+        "sim_collision": crashed,
         "sim_collision_time": info["collision_time"],
         "sim_collision_vehicle": info["collision_vehicle"],
         "sim_collision_kind": info["collision_kind"],
-        "sim_without_model": info["collision_time"] is not None and model_steps == 0,
+        "sim_without_model": crashed and model_steps == 0,
         "footprint_overlap_any": overlap_steps > 0,
         "overlap_steps": overlap_steps,
         "first_overlap_time": first_overlap,
