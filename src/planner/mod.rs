@@ -32,7 +32,7 @@ pub use plan::*;
 pub use scp::{Enforcement, ScpSettings};
 
 use crate::scenario::{Goal, Scenario};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{path_length, Trajectory};
 
 /// The planners.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -282,7 +282,7 @@ fn plan_scp(
         Ok(w) => w,
         Err(e) => return infeasible_limits(e),
     };
-    let lower_bound = length(&free);
+    let lower_bound = path_length(&free);
     let pb = scp::Problem::new(sc, constraints, times.clone(), &free);
     let shortcut = pb.violation(&free, enforcement, opts.scp.margin).0 == 0.0;
     let inits = if shortcut {
@@ -293,7 +293,12 @@ fn plan_scp(
             Err(e) => return infeasible_limits(e),
         };
         // Most promising starts first: least exact violation, then shortest.
-        let key = |w: &Vec<[f64; 2]>| (pb.violation(w, enforcement, opts.scp.margin).0, length(w));
+        let key = |w: &Vec<[f64; 2]>| {
+            (
+                pb.violation(w, enforcement, opts.scp.margin).0,
+                path_length(w),
+            )
+        };
         inits.sort_by(|a, b| {
             let (ka, kb) = (key(a), key(b));
             ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
@@ -325,7 +330,7 @@ fn plan_scp(
                 let (fb, fo) = (b.violation == 0.0, out.violation == 0.0);
                 match (fo, fb) {
                     (true, false) => true,
-                    (true, true) => length(&out.waypoints) < length(&b.waypoints) - 1e-12,
+                    (true, true) => path_length(&out.waypoints) < path_length(&b.waypoints) - 1e-12,
                     (false, false) => out.violation < b.violation,
                     (false, true) => false,
                 }
@@ -339,7 +344,7 @@ fn plan_scp(
         // most `extra_starts` more are tried after the first feasible one.
         if let Some(b) = &best {
             if b.violation == 0.0 {
-                if length(&b.waypoints) <= lower_bound * (1.0 + 1e-9) + 1e-12 || extra == 0 {
+                if path_length(&b.waypoints) <= lower_bound * (1.0 + 1e-9) + 1e-12 || extra == 0 {
                     break;
                 }
                 extra -= 1;
@@ -470,10 +475,4 @@ fn plan_rrt(sc: &Scenario, contours: &Contours, opts: &PlanOptions) -> Plan {
             None,
         ),
     }
-}
-
-fn length(w: &[[f64; 2]]) -> f64 {
-    w.windows(2)
-        .map(|p| ((p[1][0] - p[0][0]).powi(2) + (p[1][1] - p[0][1]).powi(2)).sqrt())
-        .sum()
 }

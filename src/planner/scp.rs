@@ -17,6 +17,7 @@ use super::limits::{add_length_objective, add_linear_constraints, wvar};
 use super::sos::add_interval_sos;
 use crate::poly::UPoly;
 use crate::scenario::Scenario;
+use crate::trajectory::path_length;
 
 /// How the constraints are enforced inside each piece.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -224,12 +225,6 @@ fn sample_taus(k: usize) -> impl Iterator<Item = f64> {
     (0..k).map(move |j| j as f64 / (k - 1) as f64)
 }
 
-fn length(w: &[[f64; 2]]) -> f64 {
-    w.windows(2)
-        .map(|p| ((p[1][0] - p[0][0]).powi(2) + (p[1][1] - p[0][1]).powi(2)).sqrt())
-        .sum()
-}
-
 /// One convex subproblem around `wk`. Returns the new waypoints and the model value.
 fn subproblem(
     pb: &Problem,
@@ -337,7 +332,8 @@ pub fn run(
     let mu_max = mu * set.max_penalty_growth;
     let mut rho = set.trust_radius * l;
     let tol = set.tolerance * l;
-    let merit = |w: &[[f64; 2]], mu: f64| length(w) + mu * pb.violation(w, enforcement, margin).0;
+    let merit =
+        |w: &[[f64; 2]], mu: f64| path_length(w) + mu * pb.violation(w, enforcement, margin).0;
     let mut phi = merit(&w, mu);
     let mut converged = false;
     let mut solver_error = None;

@@ -48,10 +48,7 @@ impl Trajectory {
 
     /// Path length `∫ ‖ẋ‖ dt` (seed eq. (5a)).
     pub fn length(&self) -> f64 {
-        self.waypoints
-            .windows(2)
-            .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
-            .sum()
+        path_length(&self.waypoints)
     }
 
     /// Piece `i` in local time `τ ∈ [0, 1]`: the substitutions
@@ -71,6 +68,15 @@ impl Trajectory {
     pub fn compose_piece(&self, g: &Poly, i: usize) -> UPoly {
         compose_upoly(g, &self.piece_local(i))
     }
+}
+
+/// Length of the polyline through `waypoints` (seed eq. (5a) for a
+/// piecewise-linear trajectory, whatever its timing).
+pub fn path_length(waypoints: &[[f64; 2]]) -> f64 {
+    waypoints
+        .windows(2)
+        .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
+        .sum()
 }
 
 /// Substitutes univariate polynomials for `x1, x2, t` in `g` (other
