@@ -112,10 +112,7 @@ pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
 
 /// Equal knot times for the scenario's number of pieces.
 pub fn knot_times(sc: &Scenario) -> Vec<f64> {
-    let s = sc.planner.segments;
-    (0..=s)
-        .map(|i| sc.t0 + (sc.tf - sc.t0) * i as f64 / s as f64)
-        .collect()
+    crate::trajectory::uniform_times(sc.t0, sc.tf, sc.planner.segments)
 }
 
 /// Deterministic starting trajectories: the straight line, and two detours

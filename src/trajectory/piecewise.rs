@@ -12,10 +12,7 @@ pub struct Trajectory {
 impl Trajectory {
     /// Equal pieces on `[t0, tf]` through `waypoints` (s + 1 of them).
     pub fn uniform(t0: f64, tf: f64, waypoints: Vec<[f64; 2]>) -> Self {
-        let s = waypoints.len() - 1;
-        let times = (0..=s)
-            .map(|i| t0 + (tf - t0) * i as f64 / s as f64)
-            .collect();
+        let times = uniform_times(t0, tf, waypoints.len().saturating_sub(1).max(1));
         Self { times, waypoints }
     }
 
@@ -68,6 +65,13 @@ impl Trajectory {
     pub fn compose_piece(&self, g: &Poly, i: usize) -> UPoly {
         compose_upoly(g, &self.piece_local(i))
     }
+}
+
+/// The knot times of `s` equal pieces on `[t0, tf]` (seed eq. (6)).
+pub fn uniform_times(t0: f64, tf: f64, s: usize) -> Vec<f64> {
+    (0..=s)
+        .map(|i| t0 + (tf - t0) * i as f64 / s as f64)
+        .collect()
 }
 
 /// Length of the polyline through `waypoints` (seed eq. (5a) for a
