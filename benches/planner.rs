@@ -2,9 +2,11 @@
 //! change with s = 8 and the highway scenario (criterion medians go to
 //! BENCHMARKS.md).
 
+use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use deltalane::contour::{boundary_points, RiskContour};
 use deltalane::planner::{plan, PlanOptions, PlannerKind};
 use deltalane::scenario::Scenario;
 
@@ -38,5 +40,27 @@ fn planning(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, planning);
+/// The 24-ray contour of each highway vehicle at t = 2 s and Δ = 0.05, as
+/// logged by the episode harness (`Scenario.contour_points`).
+fn contour_points(c: &mut Criterion) {
+    let sc = load("highway_lane_change.toml", None);
+    let dists = sc.dists();
+    let mut g = c.benchmark_group("contour_points");
+    for ob in &sc.obstacles {
+        let rc = RiskContour::of(ob, &dists);
+        g.bench_function(format!("highway_{}_24", ob.name), |b| {
+            b.iter(|| {
+                black_box(boundary_points(
+                    &rc.moments,
+                    black_box(0.05),
+                    black_box(2.0),
+                    24,
+                ))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, planning, contour_points);
 criterion_main!(benches);

@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use deltalane::contour::RiskContour;
+use deltalane::contour::{boundary_points, RiskContour};
+use deltalane::obstacle::MomentPolys;
 use deltalane::poly::Poly;
 use deltalane::scenario::Scenario;
 use deltalane::uncertainty::CounterSampler;
@@ -144,5 +145,123 @@ fn boundary_points_lie_on_the_contour() {
                 "{file}: {q:?} should be inside the risky region"
             );
         }
+    }
+}
+
+/// Reference for `boundary`: the first contained radius along the ray from
+/// `centre` in direction `dir`, by doubling then bisection on
+/// `RiskContour::contains` (the previous implementation, bisected to 1e-13
+/// of the radius instead of 1e-6); `None` after 60 doublings.
+fn bisected_radius(c: &RiskContour, centre: [f64; 2], dir: [f64; 2], t: f64) -> Option<f64> {
+    let at = |r: f64| [centre[0] + r * dir[0], centre[1] + r * dir[1]];
+    if c.contains(centre, t) {
+        return Some(0.0);
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let mut doublings = 0;
+    while !c.contains(at(hi), t) {
+        lo = hi;
+        hi *= 2.0;
+        doublings += 1;
+        if doublings > 60 {
+            return None;
+        }
+    }
+    while hi - lo > 1e-13 * hi {
+        let mid = 0.5 * (lo + hi);
+        if c.contains(at(mid), t) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
+/// The exact boundary points agree with doubling-and-bisection on
+/// `contains` to 1e-6 of the radius, ray by ray, and are in the contour, for
+/// every obstacle of every scenario with obstacles, at several times and Δ;
+/// the free function taking the moments gives the same points as
+/// `RiskContour::boundary`.
+#[test]
+fn boundary_points_match_bisection_on_contains() {
+    let rays = 24;
+    let mut compared = 0;
+    for file in [
+        "example_a.toml",
+        "example_b.toml",
+        "example_c.toml",
+        "example_d.toml",
+        "lane_change.toml",
+        "lane_change_paper.toml",
+        "highway_lane_change.toml",
+    ] {
+        let sc = scenario(file);
+        assert!(!sc.obstacles.is_empty(), "{file}");
+        let dists = sc.dists();
+        let (t0, tf) = (sc.t0, sc.tf);
+        for ob in &sc.obstacles {
+            for &delta in &[0.01, 0.05, 0.3] {
+                let c = RiskContour::of(ob, &dists).at_delta(delta);
+                for s in [0.0, 0.3, 0.5, 1.0] {
+                    let t = t0 + s * (tf - t0);
+                    let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
+                    let pts = boundary_points(&c.moments, delta, t, rays);
+                    assert_eq!(pts, c.boundary(t, rays), "{file} {}", ob.name);
+                    let expected: Vec<(f64, [f64; 2])> = (0..rays)
+                        .filter_map(|k| {
+                            let a = std::f64::consts::TAU * k as f64 / rays as f64;
+                            let dir = [a.cos(), a.sin()];
+                            bisected_radius(&c, centre, dir, t).map(|r| (r, dir))
+                        })
+                        .collect();
+                    let what = format!("{file} {} Δ={delta} t={t}", ob.name);
+                    assert_eq!(pts.len(), expected.len(), "{what}: rays with a point");
+                    for (p, (r, dir)) in pts.iter().zip(&expected) {
+                        let d = [p[0] - centre[0], p[1] - centre[1]];
+                        let rp = d[0] * dir[0] + d[1] * dir[1];
+                        let off = (d[0] * dir[1] - d[1] * dir[0]).abs();
+                        let tol = 1e-6 * r.max(1e-9);
+                        assert!(off <= tol, "{what}: {p:?} off the ray {dir:?}");
+                        assert!(c.contains(*p, t), "{what}: {p:?} not in the contour");
+                        assert!(
+                            (rp - r).abs() <= tol,
+                            "{what}: radius {rp} along {dir:?}, bisection gives {r}"
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 1000, "only {compared} points compared");
+}
+
+/// A ray along which the contour is never reached gives no point: here
+/// `E[P²]` grows faster than `E[P]²/(1−Δ)`, so `g2 < 0` wherever `E[P] ≤ 0`.
+#[test]
+fn rays_that_never_reach_the_contour_give_no_point() {
+    let x = |v| Poly::var(3, v);
+    let r2 = x(0).mul(&x(0)).add(&x(1).mul(&x(1)));
+    let mean = Poly::constant(3, 1.0).sub(&r2);
+    let second = mean.mul(&mean).add(&r2.mul(&r2).scale(10.0));
+    let moments = MomentPolys { mean, second };
+    assert!(boundary_points(&moments, 0.05, 0.0, 16).is_empty());
+    // With a small variance the same shape has a contour at every ray.
+    let second = moments
+        .mean
+        .mul(&moments.mean)
+        .add(&Poly::constant(3, 0.01));
+    let moments = MomentPolys { second, ..moments };
+    let pts = boundary_points(&moments, 0.05, 0.0, 16);
+    assert_eq!(pts.len(), 16);
+    // g2 = 0.05 E[P]² − 0.0095 ≥ 0 with E[P] = 1 − r² ≤ 0: E[P] ≤ −√0.19.
+    let m = -(0.95f64 * 0.01 / 0.05).sqrt();
+    let r = (1.0 - m).sqrt();
+    for p in pts {
+        assert!(
+            ((p[0] * p[0] + p[1] * p[1]).sqrt() - r).abs() < 1e-6 * r,
+            "{p:?}"
+        );
     }
 }

@@ -3,6 +3,8 @@
 //! where `Prob(P(x, t, η) ≥ 0) ≤ Δ`, from the Cantelli-type bound
 //! `Prob(P ≥ 0) ≤ Var[P] / (Var[P] + E[P]²)` when `E[P] < 0`.
 
+mod boundary;
 mod risk_contour;
 
+pub use boundary::*;
 pub use risk_contour::*;

@@ -1,5 +1,6 @@
 use rayon::prelude::*;
 
+use super::boundary_points;
 use crate::obstacle::{MomentPolys, Obstacle};
 use crate::poly::Poly;
 use crate::uncertainty::Distribution;
@@ -61,12 +62,28 @@ impl RiskContour {
     /// Cantelli bounds at many points and times in parallel
     /// (`xs`, `ys`, `ts` of equal length).
     pub fn cantelli_grid(&self, xs: &[f64], ys: &[f64], ts: &[f64]) -> Vec<f64> {
-        (0..xs.len())
-            .into_par_iter()
-            .map(|i| self.cantelli_bound([xs[i], ys[i]], ts[i]))
-            .collect()
+        // The moments no longer involve the parameters: evaluate them over (x1, x2, t) only.
+        let n = self.moments.mean.nvars();
+        let zeros = vec![0.0; n.saturating_sub(3)];
+        let (mean, second) = (
+            self.moments.mean.fix_tail(&zeros),
+            self.moments.second.fix_tail(&zeros),
+        );
+        let at = |i: usize| {
+            let v = [xs[i], ys[i], ts[i]];
+            let v = &v[..n.min(3)];
+            cantelli(mean.eval(v), second.eval(v))
+        };
+        if xs.len() < PARALLEL_FROM {
+            return (0..xs.len()).map(at).collect();
+        }
+        (0..xs.len()).into_par_iter().map(at).collect()
     }
 }
+
+/// Below this many points a grid is evaluated on the calling thread: waking
+/// the thread pool costs more than a few thousand evaluations.
+const PARALLEL_FROM: usize = 4096;
 
 /// `Var/(Var + E²)` from `E[P]` and `E[P²]`; 1 when `E[P] ≥ 0`.
 #[inline]
@@ -123,38 +140,13 @@ pub fn expected_centre(mean: &Poly, t: f64) -> [f64; 2] {
 }
 
 impl RiskContour {
-    /// Points on the boundary of the inner Δ-contour at time `t`, one per ray
-    /// from the expected centre (`rays` equally spaced directions): along each
-    /// ray the first radius where the point is back in the contour (risk ≤ Δ),
-    /// found by doubling then bisection to 1e-6 of the radius. For drawing and
-    /// logging; the planner never uses it.
+    /// Points on the boundary of the inner Δ-contour at time `t` (seed
+    /// eq. (8) / (10)), one per ray from the expected centre (`rays` equally
+    /// spaced directions): along each ray the first radius where the point is
+    /// back in the contour (risk ≤ Δ), from the real roots of the constraints
+    /// restricted to the ray ([`boundary_points`]). For drawing and logging;
+    /// the planner never uses it.
     pub fn boundary(&self, t: f64, rays: usize) -> Vec<[f64; 2]> {
-        let c = expected_centre(&self.moments.mean, t);
-        (0..rays)
-            .filter_map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / rays as f64;
-                let d = [a.cos(), a.sin()];
-                let at = |r: f64| [c[0] + r * d[0], c[1] + r * d[1]];
-                let (mut lo, mut hi) = (0.0, 1.0);
-                let mut doublings = 0;
-                while !self.contains(at(hi), t) {
-                    lo = hi;
-                    hi *= 2.0;
-                    doublings += 1;
-                    if doublings > 60 {
-                        return None;
-                    }
-                }
-                while hi - lo > 1e-6 * hi {
-                    let mid = 0.5 * (lo + hi);
-                    if self.contains(at(mid), t) {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                Some(at(hi))
-            })
-            .collect()
+        boundary_points(&self.moments, self.delta, t, rays)
     }
 }

@@ -208,6 +208,26 @@ impl Poly {
         out
     }
 
+    /// Replaces the last `values.len()` variables by the constants `values`,
+    /// giving a polynomial over the leading `nvars − values.len()` variables
+    /// (e.g. an obstacle's `P(x, t, η)` at a sampled η, over `(x1, x2, t)`).
+    pub fn fix_tail(&self, values: &[f64]) -> Poly {
+        assert!(values.len() <= self.nvars, "more values than variables");
+        let keep = self.nvars - values.len();
+        let mut out = Poly::zero(keep);
+        for (e, c) in &self.terms {
+            let k = values.iter().zip(&e[keep..]).fold(*c, |acc, (&v, &k)| {
+                if k == 0 {
+                    acc
+                } else {
+                    acc * v.powi(k as i32)
+                }
+            });
+            out.add_term(e[..keep].to_vec(), k);
+        }
+        out
+    }
+
     /// Expectation over independent parameters (seed §4.1): every factor
     /// `η_v^k` of a monomial is replaced by the raw moment `moments[v][k]`.
     /// `moments[v]` is empty for variables that are not random (kept as they are).
