@@ -20,7 +20,8 @@
 //! non-negativity on the piece is certified by sum of squares.
 //!
 //! The data flow, one module per stage:
-//! [`scenario`] → [`uncertainty`] and [`obstacle`] (moments) → [`contour`] → planner → Monte Carlo.
+//! [`scenario`] → [`uncertainty`] and [`obstacle`] (moments) → [`contour`] → planner → Monte Carlo → [`sim`] (per-step measurements of
+//! the highway-env loop) → [`mcap_log`].
 
 // Index loops follow the maths (coefficient k, axis a, piece i); negated
 // comparisons like `!(x > 0.0)` deliberately reject NaN as well.
@@ -37,6 +38,7 @@ pub mod obstacle;
 pub mod planner;
 pub mod poly;
 pub mod scenario;
+pub mod sim;
 pub mod trajectory;
 pub mod uncertainty;
 

@@ -2,6 +2,9 @@
 //! scenario, near-optimal lengths against closed forms, what the `grid`
 //! shortcut misses, tampered certificates, and quick infeasibility.
 
+mod common;
+use common::scenario;
+
 use std::path::Path;
 
 use deltalane::planner::{
@@ -9,15 +12,6 @@ use deltalane::planner::{
 };
 use deltalane::scenario::Scenario;
 use deltalane::trajectory::Trajectory;
-
-fn scenario(name: &str) -> Scenario {
-    Scenario::load(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenarios")
-            .join(name),
-    )
-    .unwrap()
-}
 
 fn sos(sc: &Scenario) -> deltalane::planner::Plan {
     plan(sc, PlannerKind::Sos, &PlanOptions::default())

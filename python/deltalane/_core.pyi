@@ -34,7 +34,11 @@ class Scenario:
         self, obstacle: int, x1: npt.NDArray[np.float64], x2: npt.NDArray[np.float64], t: float
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
     def risk_bound(
-        self, obstacle: int, x1: npt.NDArray[np.float64], x2: npt.NDArray[np.float64], t: float
+        self,
+        obstacle: int,
+        x1: npt.NDArray[np.float64],
+        x2: npt.NDArray[np.float64],
+        t: float | npt.NDArray[np.float64],
     ) -> npt.NDArray[np.float64]: ...
     def in_contour(
         self,
@@ -125,8 +129,27 @@ class EpisodeWriter:
         risk_bounds: list[float],
         clearances: list[float],
     ) -> None: ...
+    def log_steps(
+        self,
+        times: npt.NDArray[np.float64],
+        ego: npt.NDArray[np.float64],
+        names: list[str],
+        vehicles: npt.NDArray[np.float64],
+        risk_bounds: npt.NDArray[np.float64],
+        clearances: npt.NDArray[np.float64],
+        contours: npt.NDArray[np.float64] | None = None,
+    ) -> None: ...
     def log_contour(self, t: float, obstacle: str, points: list[tuple[float, float]]) -> None: ...
     def log_event(self, t: float, level: str, text: str) -> None: ...
     def finish(self) -> None: ...
     def __enter__(self) -> EpisodeWriter: ...
     def __exit__(self, *args: object) -> bool: ...
+
+def footprint_contact(a: Footprint, b: Footprint) -> tuple[bool, float]: ...
+
+class StepProbe:
+    vehicles: int
+    def __init__(self, scenario: Scenario, eta: list[float]) -> None: ...
+    def measure(
+        self, t: float, ego: Footprint, vehicles: list[Footprint]
+    ) -> tuple[list[bool], list[float], list[bool], list[int]]: ...

@@ -30,14 +30,13 @@
 
 mod cdr;
 mod error;
-mod footprint;
 mod meta;
 mod pointcloud;
 pub mod topics;
 mod writer;
 
+pub use crate::sim::Footprint;
 pub use error::McapLogError;
-pub use footprint::Footprint;
 pub use meta::{EpisodeMeta, RoadGeometry};
 pub use writer::{EpisodeWriter, Level};
 

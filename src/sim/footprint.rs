@@ -1,3 +1,6 @@
+//! A vehicle's rectangular footprint: the same rectangle as highway-env's
+//! `RoadObject.polygon()`, its corners and a sampled outline.
+
 /// A vehicle's rectangular footprint in the world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Footprint {

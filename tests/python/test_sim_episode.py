@@ -8,7 +8,8 @@ from pathlib import Path
 
 import deltalane
 import pytest
-from deltalane.sim import run_episode
+from deltalane.sim import LaneChangeEnv, run_episode
+from deltalane.sim.episode import _trace_row, play, play_episode
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 
@@ -138,3 +139,34 @@ def test_bad_modes_are_named(scenario: deltalane.Scenario) -> None:
         run_episode(scenario, None, 0, 0, vehicles="scripted ")
     with pytest.raises(deltalane.DeltalaneError, match="tracking='pid'.*'ideal', 'controller'"):
         run_episode(scenario, None, 0, 0, tracking="pid")
+
+
+@pytest.mark.parametrize("tracking", ["ideal", "controller"])
+def test_advance_takes_the_steps_that_step_takes(
+    scenario: deltalane.Scenario, mean_plan: deltalane.Plan, tracking: str
+) -> None:
+    """The harness's loop (advance) and gymnasium's (step(None)) play the same episode; a crash included."""
+    crashed = False
+    for k in (5, 6, 9):
+        env = LaneChangeEnv(scenario, plan=mean_plan, tracking=tracking)
+        _, info = env.reset(seed=0, options={"sample": k})
+        by_step, done = [_trace_row(info)], False
+        while not done:
+            _, _, terminated, truncated, info = env.step(None)
+            by_step.append(_trace_row(info))
+            done = terminated or truncated
+        rows, last = play(env, 0, k)
+        assert rows == by_step and last == info
+        crashed = crashed or last["crashed"]
+    assert crashed or tracking == "controller"  # with ideal tracking the mean plan hits a vehicle in sample 6
+
+
+def test_a_reused_environment_plays_as_a_fresh_one(
+    scenario: deltalane.Scenario, sos_plan: deltalane.Plan, mean_plan: deltalane.Plan
+) -> None:
+    """A campaign worker keeps one environment per planner and resets it for each episode."""
+    for plan, vehicles in ((sos_plan, "scripted"), (mean_plan, "idm")):
+        env = LaneChangeEnv(scenario, plan=plan, vehicles=vehicles)
+        for k in (4, 0, 4, 7):
+            fresh = run_episode(scenario, plan, seed=9, k=k, vehicles=vehicles)
+            assert play_episode(env, 9, k) == fresh

@@ -19,8 +19,8 @@ they want to stop, and MOBIL would never find a lane change safe).
 
 :class:`MobilLaneChangeEnv` is :class:`~deltalane.sim.env.LaneChangeEnv` with
 that ego; :func:`run_mobil_episode` plays one episode and returns the same dict
-as :func:`deltalane.sim.run_episode`, through the same :func:`~deltalane.sim.episode.play`
-and :func:`~deltalane.sim.episode.episode_dict`.
+as :func:`deltalane.sim.run_episode`, through the same
+:func:`~deltalane.sim.episode.play_episode`.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from highway_env.vehicle.behavior import IDMVehicle
 from deltalane._core import Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
-from deltalane.sim.episode import episode_dict, play
+from deltalane.sim.episode import play_episode
 from deltalane.sim.vehicles import ContactRecorder, resize
 
 __all__ = [
@@ -115,6 +115,15 @@ class MobilLaneChangeEnv(LaneChangeEnv):
             scenario, plan=None, vehicles=vehicles, tracking="ideal", config=config, render_mode=render_mode
         )
 
+    def episode_labels(self) -> dict[str, Any]:
+        return {
+            "tracking": MOBIL,
+            "planner": MOBIL,
+            "plan_status": MOBIL_STATUS,
+            "plan_length": None,
+            "planning_time": None,
+        }
+
     def _reset(self) -> None:
         super()._reset()  # builds the road, the sampled vehicles and a lane-keeping ego …
         sc = self.scenario
@@ -148,22 +157,8 @@ def run_mobil_episode(
     ``planner`` is ``"mobil"``, ``plan_status`` ``"Online"``, ``tracking``
     ``"mobil"``; ``plan_length`` and ``planning_time`` are None (no plan).
     """
-    sc = as_scenario(scenario)
-    env = MobilLaneChangeEnv(sc, vehicles=vehicles, config=config)
+    env = MobilLaneChangeEnv(as_scenario(scenario), vehicles=vehicles, config=config)
     try:
-        rows, info = play(env, seed, k)
+        return play_episode(env, seed, k)
     finally:
         env.close()
-    return episode_dict(
-        sc,
-        rows,
-        info,
-        seed=seed,
-        k=k,
-        vehicles=vehicles,
-        tracking=MOBIL,
-        planner=MOBIL,
-        plan_status=MOBIL_STATUS,
-        plan_length=None,
-        planning_time=None,
-    )

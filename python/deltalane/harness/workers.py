@@ -7,7 +7,8 @@ again, once, when it starts; its plans must equal the parent's exactly
 of that worker fails with a :class:`~deltalane.DeltalaneError`. An episode's
 row then depends only on (scenario, plan, seed, k, vehicles, tracking),
 whatever the worker: rows are identical for any number of workers (apart
-from the wall-clock ``wall_time``).
+from the wall-clock ``wall_time``). A worker keeps one environment per
+planner and resets it for each episode.
 
 Workers ignore SIGINT: Ctrl-C reaches the parent, which stops handing out
 episodes and lets the running ones finish.
@@ -23,10 +24,11 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError, Plan, Scenario, load_scenario
-from deltalane.harness.baseline import MOBIL, run_mobil_episode
+from deltalane.harness.baseline import MOBIL, MobilLaneChangeEnv
 from deltalane.harness.episode_log import EpisodeLogger
 from deltalane.planning import plan as make_plan
-from deltalane.sim import LaneChangeEnv, run_episode
+from deltalane.sim import LaneChangeEnv
+from deltalane.sim.episode import play_episode
 
 __all__ = ["EpisodeRunner", "PlanRecord", "RunSpec", "episode_row", "init_worker", "run_in_worker"]
 
@@ -160,12 +162,29 @@ class EpisodeRunner:
                 plans[name] = mine
         self.plans = plans
         self.run_dir = Path(spec.run_dir) if spec.run_dir else None
+        self._envs: dict[str, LaneChangeEnv] = {}
         self.logger = None
         if self.run_dir is not None:
             cfg = LaneChangeEnv.default_config()
             road = self.scenario.road() or {"length": 400.0}
             start = float(cfg["road_start"])
             self.logger = EpisodeLogger(self.scenario, (start, start + float(road["length"])))
+
+    def env(self, planner: str) -> LaneChangeEnv:
+        """This process's environment for ``planner``, made once and reused by its episodes."""
+        env = self._envs.get(planner)
+        if env is None:
+            spec = self.spec
+            if planner == MOBIL:
+                env = MobilLaneChangeEnv(self.scenario, vehicles=spec.vehicles)
+            elif planner in self.plans:
+                env = LaneChangeEnv(
+                    self.scenario, plan=self.plans[planner], vehicles=spec.vehicles, tracking=spec.tracking
+                )
+            else:
+                raise DeltalaneError(f"planner {planner!r} was not planned for this run")
+            self._envs[planner] = env
+        return env
 
     def log_path(self, planner: str, k: int) -> str:
         """The MCAP log of episode ``k`` of ``planner``, relative to the run folder."""
@@ -175,17 +194,9 @@ class EpisodeRunner:
         """Plays sample ``k`` of the run's seed with ``planner``; its ``episodes.jsonl`` row."""
         spec = self.spec
         start = time.perf_counter()
-        if planner == MOBIL:
-            episode = run_mobil_episode(self.scenario, spec.seed, k, vehicles=spec.vehicles)
-            plan, planning_time = None, None
-        else:
-            if planner not in self.plans:
-                raise DeltalaneError(f"planner {planner!r} was not planned for this run")
-            plan = self.plans[planner]
-            episode = run_episode(
-                self.scenario, plan, spec.seed, k, vehicles=spec.vehicles, tracking=spec.tracking
-            )
-            planning_time = self.records[planner].planning_time
+        episode = play_episode(self.env(planner), spec.seed, k)
+        plan = self.plans.get(planner)
+        planning_time = self.records[planner].planning_time if planner in self.records else None
         trace = episode.pop("trace")
         log = None
         if self.logger is not None and self.run_dir is not None:

@@ -117,7 +117,10 @@ class LaneChangeEnv(AbstractEnv):
         self.plan = plan
         self._seed = 0
         self._sample: int | None = None
-        self.vehicle_count = sum(1 for o in self.scenario.obstacles() if o.get("kind") == "vehicle")
+        obstacles = self.scenario.obstacles()
+        self.obstacle_names = [o["name"] for o in obstacles]
+        self.param_names = [p["name"] for p in self.scenario.params()]
+        self.vehicle_count = sum(1 for o in obstacles if o.get("kind") == "vehicle")
         self.others: list = []
         merged = dict(config or {})
         if vehicles is not None:
@@ -171,7 +174,15 @@ class LaneChangeEnv(AbstractEnv):
         return config
 
     def define_spaces(self) -> None:
-        """highway-env's spaces, with ``{"type": "Scene"}`` for :class:`SceneObservation`."""
+        """highway-env's spaces, with ``{"type": "Scene"}`` for :class:`SceneObservation`.
+
+        highway-env calls this at every ``reset``; the spaces are remade only
+        when the observation or action configuration has changed since.
+        """
+        key = repr((self.config["observation"], self.config["action"]))
+        if key == getattr(self, "_spaces_key", None):
+            return
+        self._spaces_key = key
         if self.config["observation"].get("type") != "Scene":
             super().define_spaces()
             return
@@ -225,7 +236,7 @@ class LaneChangeEnv(AbstractEnv):
         self.n_steps = max(1, round(duration * cfg["simulation_frequency"]))
         draw = sc.sample(self._seed, self._sample)
         self.eta = {name: float(v) for name, v in draw["eta"].items()}
-        self.probe = StepProbe(sc, [self.eta[p["name"]] for p in sc.params()])
+        self.probe = StepProbe(sc, [self.eta[name] for name in self.param_names], self.obstacle_names)
         road = sc.road()
         self.road = Road(
             network=lane_network(road["lanes"], road["lane_width"], cfg["road_start"], road["length"]),
@@ -281,7 +292,35 @@ class LaneChangeEnv(AbstractEnv):
             self.collision_kind = self.vehicle.contact_kind
         self.measurement = self._measure()
 
+    def advance(self) -> dict[str, Any]:
+        """One step as ``step(None)`` takes it — the same simulation step and measurements — without
+        the gymnasium bookkeeping (observation, reward, ``info``), for loops that only read the
+        measurements (:func:`deltalane.sim.episode.play`). Returns the step's measurements
+        (``ego``, ``vehicles``, ``inside``, ``violations``, as in ``info``)."""
+        if self.road is None or self.vehicle is None:
+            raise DeltalaneError("advance() before reset()")
+        self.time += 1 / self.config["policy_frequency"]
+        self._simulate(None)
+        return self.measurement
+
+    @property
+    def episode_over(self) -> bool:
+        """Whether the episode has ended (terminated or truncated)."""
+        return self._is_terminated() or self._is_truncated()
+
     # --- gymnasium hooks ------------------------------------------------------------------------------
+
+    def episode_labels(self) -> dict[str, Any]:
+        """What drives the ego, for the episode summary (:func:`deltalane.sim.episode.episode_dict`):
+        ``tracking``, ``planner``, ``plan_status``, ``plan_length`` [m], ``planning_time`` [s]."""
+        plan = self.plan
+        return {
+            "tracking": self.config["tracking"],
+            "planner": plan.planner if plan is not None else None,
+            "plan_status": plan.status if plan is not None else None,
+            "plan_length": float(plan.length) if plan is not None else None,
+            "planning_time": float(plan.solve_time_s) if plan is not None else None,
+        }
 
     def _reward(self, action: Any) -> float:
         return float(self.config["collision_reward"]) * float(self.vehicle.crashed)

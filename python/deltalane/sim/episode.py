@@ -15,7 +15,7 @@ from deltalane._core import Plan, Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
 
-__all__ = ["episode_dict", "play", "run_episode"]
+__all__ = ["episode_dict", "play", "play_episode", "run_episode"]
 
 
 def _trace_row(info: dict[str, Any]) -> dict[str, Any]:
@@ -60,37 +60,38 @@ def run_episode(
     length, width, crashed, overlap, clearance, model_inside}], ``inside``,
     ``violations``).
     """
-    sc = as_scenario(scenario)
-    env = LaneChangeEnv(sc, plan=plan, vehicles=vehicles, tracking=tracking, config=config)
+    env = LaneChangeEnv(as_scenario(scenario), plan=plan, vehicles=vehicles, tracking=tracking, config=config)
     try:
-        rows, info = play(env, seed, k)
+        return play_episode(env, seed, k)
     finally:
         env.close()
+
+
+def play_episode(env: LaneChangeEnv, seed: int, k: int) -> dict[str, Any]:
+    """Plays sample ``k`` of ``seed`` in ``env`` (any :class:`LaneChangeEnv`, reused from episode
+    to episode as a campaign worker does) and summarises it: the dict of :func:`run_episode`.
+
+    A reused environment gives the same dict as a fresh one: ``reset`` rebuilds
+    the road and the vehicles, and reseeds.
+    """
+    rows, info = play(env, seed, k)
     return episode_dict(
-        sc,
-        rows,
-        info,
-        seed=seed,
-        k=k,
-        vehicles=vehicles,
-        tracking=tracking,
-        planner=plan.planner if plan is not None else None,
-        plan_status=plan.status if plan is not None else None,
-        plan_length=float(plan.length) if plan is not None else None,
-        planning_time=float(plan.solve_time_s) if plan is not None else None,
+        env.scenario, rows, info, seed=seed, k=k, vehicles=env.config["vehicles"], **env.episode_labels()
     )
 
 
 def play(env: LaneChangeEnv, seed: int, k: int) -> tuple[list[dict[str, Any]], dict[str, Any]]:
-    """Plays sample ``k`` of ``seed`` in ``env`` to the end: (trace rows, t0 included; the last ``info``)."""
+    """Plays sample ``k`` of ``seed`` in ``env`` to the end: (trace rows, t0 included; the last ``info``).
+
+    Steps with :meth:`LaneChangeEnv.advance` (the simulation and measurements of
+    ``step(None)`` without observations and rewards nobody reads here).
+    """
     _, info = env.reset(seed=seed, options={"sample": k})
     rows = [_trace_row(info)]
-    done = False
-    while not done:
-        _, _, terminated, truncated, info = env.step(None)
-        rows.append(_trace_row(info))
-        done = terminated or truncated
-    return rows, info
+    while not env.episode_over:
+        measured = env.advance()
+        rows.append({"t": env.t, **measured})
+    return rows, env._info(None)
 
 
 def episode_dict(

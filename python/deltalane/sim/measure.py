@@ -2,10 +2,11 @@
 
 For the ego and each surrounding vehicle at time ``t`` [s]: footprint overlap
 and clearance [m] (:mod:`deltalane.sim.footprint`), and whether the ego's
-centre is inside the scenario's obstacle set for the sampled η
-(``Scenario.contains``). A step where the footprints overlap but the model
-says "outside" is a containment violation: with ``scripted`` vehicles and an
-ego within ``heading_max`` it is a bug of the model's containment.
+centre is inside the scenario's obstacle set for the sampled η. A step where
+the footprints overlap but the model says "outside" is a containment
+violation: with ``scripted`` vehicles and an ego within ``heading_max`` it is
+a bug of the model's containment. The computation is the crate's
+``sim::StepProbe`` (``deltalane._core.StepProbe``), one call per step.
 """
 
 from __future__ import annotations
@@ -13,15 +14,9 @@ from __future__ import annotations
 from typing import Any
 
 from deltalane._core import Scenario
-from deltalane.sim.footprint import Rect, overlap_and_clearance
+from deltalane._core import StepProbe as _Probe
 
-__all__ = ["StepProbe", "footprint_of"]
-
-
-def footprint_of(vehicle: Any) -> Rect:
-    """The rectangle of a highway-env vehicle (its ``polygon()``)."""
-    x, y = float(vehicle.position[0]), float(vehicle.position[1])
-    return Rect(x, y, float(vehicle.heading), float(vehicle.LENGTH), float(vehicle.WIDTH))
+__all__ = ["StepProbe"]
 
 
 class StepProbe:
@@ -30,57 +25,49 @@ class StepProbe:
     ``eta`` holds the parameter values in the order of ``scenario.params()``.
     Surrounding vehicle i is the i-th obstacle of kind ``vehicle``; the other
     obstacles (polynomial sets with no simulated body) only count for the
-    model-level outcome ``inside``.
+    model-level outcome ``inside``. ``names``: the obstacles' names, if the
+    caller has them already (``Scenario.obstacles()`` is not free).
     """
 
-    def __init__(self, scenario: Scenario, eta: list[float]) -> None:
-        self.scenario = scenario
-        self.eta = [float(v) for v in eta]
-        obstacles = scenario.obstacles()
-        self.names = [o["name"] for o in obstacles]
-        self.vehicle_obstacles = [j for j, o in enumerate(obstacles) if o.get("kind") == "vehicle"]
-        self.other_obstacles = [j for j, o in enumerate(obstacles) if o.get("kind") != "vehicle"]
+    def __init__(self, scenario: Scenario, eta: list[float], names: list[str] | None = None) -> None:
+        self.names = names if names is not None else [o["name"] for o in scenario.obstacles()]
+        self._probe = _Probe(scenario, [float(v) for v in eta])
 
     def __call__(self, t: float, ego: Any, vehicles: list[Any]) -> dict[str, Any]:
         """``{"ego", "vehicles", "inside", "violations"}`` at ``t`` [s] (plain Python values)."""
-        if len(vehicles) != len(self.vehicle_obstacles):
-            raise ValueError(
-                f"{len(vehicles)} simulated vehicles for {len(self.vehicle_obstacles)} vehicle obstacles"
+        x, y = ego.position.tolist()
+        ego_state = (x, y, float(ego.heading), float(ego.LENGTH), float(ego.WIDTH))
+        states = [(*v.position.tolist(), float(v.heading), float(v.LENGTH), float(v.WIDTH)) for v in vehicles]
+        overlap, clearance, model_inside, inside = self._probe.measure(t, ego_state, states)
+        rows = [
+            {
+                "name": v.name,
+                "x": s[0],
+                "y": s[1],
+                "heading": s[2],
+                "speed": float(v.speed),
+                "length": s[3],
+                "width": s[4],
+                "crashed": bool(v.crashed),
+                "overlap": hit,
+                "clearance": gap,
+                "model_inside": in_model,
+            }
+            for v, s, hit, gap, in_model in zip(
+                vehicles, states, overlap, clearance, model_inside, strict=True
             )
-        centre = [float(ego.position[0]), float(ego.position[1])]
-        ego_box = footprint_of(ego)
-        rows, inside, violations = [], [], []
-        for j, vehicle in zip(self.vehicle_obstacles, vehicles, strict=True):
-            box = footprint_of(vehicle)
-            hit, gap = overlap_and_clearance(ego_box, box)
-            in_model = bool(self.scenario.contains(j, centre, t, self.eta))
-            rows.append(
-                {
-                    "name": vehicle.name,
-                    "x": float(vehicle.position[0]),
-                    "y": float(vehicle.position[1]),
-                    "heading": float(vehicle.heading),
-                    "speed": float(vehicle.speed),
-                    "length": float(vehicle.LENGTH),
-                    "width": float(vehicle.WIDTH),
-                    "crashed": bool(vehicle.crashed),
-                    "overlap": hit,
-                    "clearance": gap,
-                    "model_inside": in_model,
-                }
-            )
-            if in_model:
-                inside.append(self.names[j])
-            if hit and not in_model:
-                violations.append(vehicle.name)
-        for j in self.other_obstacles:
-            if self.scenario.contains(j, centre, t, self.eta):
-                inside.append(self.names[j])
-        ego_row = {
-            "x": centre[0],
-            "y": centre[1],
-            "heading": float(ego.heading),
-            "speed": float(ego.speed),
-            "crashed": bool(ego.crashed),
+        ]
+        return {
+            "ego": {
+                "x": x,
+                "y": y,
+                "heading": ego_state[2],
+                "speed": float(ego.speed),
+                "length": ego_state[3],
+                "width": ego_state[4],
+                "crashed": bool(ego.crashed),
+            },
+            "vehicles": rows,
+            "inside": [self.names[j] for j in inside],
+            "violations": [r["name"] for r in rows if r["overlap"] and not r["model_inside"]],
         }
-        return {"ego": ego_row, "vehicles": rows, "inside": inside, "violations": violations}

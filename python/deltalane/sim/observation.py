@@ -10,6 +10,7 @@ to use it instead.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,10 +42,11 @@ class SceneObservation(ObservationType):
         return spaces.Box(low, high, dtype=np.float32)
 
     def observe(self) -> np.ndarray:
-        obs = np.zeros((self.rows, len(FEATURES)), dtype=np.float32)
         if self.env.road is None or self.env.vehicle is None:
-            return obs
-        for i, v in enumerate([self.env.vehicle, *self.env.others]):
-            c, s = np.cos(v.heading), np.sin(v.heading)
-            obs[i] = (v.position[0], v.position[1], v.speed * c, v.speed * s, v.heading, v.LENGTH, v.WIDTH)
-        return obs
+            return np.zeros((self.rows, len(FEATURES)), dtype=np.float32)
+        rows = []
+        for v in (self.env.vehicle, *self.env.others):
+            x, y = v.position.tolist()
+            h, s = v.heading, v.speed
+            rows.append((x, y, s * math.cos(h), s * math.sin(h), h, v.LENGTH, v.WIDTH))
+        return np.array(rows, dtype=np.float32)

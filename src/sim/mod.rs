@@ -1,0 +1,14 @@
+//! The highway-env loop's per-step measurements, independent of the
+//! simulator's own collision code so that the harness can check it:
+//! rectangle footprints ([`Footprint`]), their overlap and clearance
+//! ([`contact`]), and the model-level outcome — whether the ego's centre is
+//! inside an obstacle's set `{P(x, t, η) ≥ 0}` for the sampled η
+//! ([`StepProbe`]).
+
+mod contact;
+mod footprint;
+mod probe;
+
+pub use contact::{contact, Contact};
+pub use footprint::Footprint;
+pub use probe::{StepMeasurement, StepProbe};

@@ -1,0 +1,146 @@
+//! The highway-env loop's per-step measurements: a [`StepProbe`] reports
+//! exactly the obstacles whose set `{P(x, t, η) ≥ 0}` contains the ego's
+//! centre, and the footprint geometry agrees with brute force.
+
+mod common;
+
+use common::scenario;
+use deltalane::poly::Poly;
+use deltalane::sim::{contact, Footprint, StepProbe};
+use deltalane::uncertainty::CounterSampler;
+
+/// A deterministic pseudo-random sequence in [0, 1).
+fn uniform(k: u64) -> f64 {
+    let x = k.wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(17) ^ 0xD1B5_4A32_D192_ED03;
+    (x.wrapping_mul(0xBF58_476D_1CE4_E5B9) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn rect(x: f64, y: f64) -> Footprint {
+    Footprint {
+        x,
+        y,
+        heading: 0.0,
+        length: 5.0,
+        width: 2.0,
+    }
+}
+
+#[test]
+fn fixing_the_parameters_keeps_the_value_of_p() {
+    let sc = scenario("highway_lane_change.toml");
+    let eta = CounterSampler::new(3).sample(0, &sc.dists());
+    for o in &sc.obstacles {
+        let fixed: Poly = o.poly.fix_tail(&eta);
+        assert_eq!(fixed.nvars(), 3);
+        for k in 0..50 {
+            let x = [
+                -40.0 + 120.0 * uniform(3 * k),
+                6.0 * uniform(3 * k + 1) - 1.0,
+            ];
+            let t = sc.t0 + (sc.tf - sc.t0) * uniform(3 * k + 2);
+            let mut vars = vec![x[0], x[1], t];
+            vars.extend_from_slice(&eta);
+            let (full, restricted) = (o.poly.eval(&vars), fixed.eval(&vars[..3]));
+            assert!(
+                (full - restricted).abs() <= 1e-9 * (1.0 + full.abs()),
+                "{full} vs {restricted}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_probe_reports_the_obstacles_that_contain_the_ego() {
+    let sc = scenario("highway_lane_change.toml");
+    let vehicles = sc
+        .obstacles
+        .iter()
+        .filter(|o| o.vehicle().is_some())
+        .count();
+    let mut seen_inside = 0;
+    for sample in 0..20 {
+        let eta = CounterSampler::new(8).sample(sample, &sc.dists());
+        let probe = StepProbe::new(&sc, &eta).unwrap();
+        assert_eq!(probe.vehicles(), vehicles);
+        let others: Vec<Footprint> = (0..vehicles).map(|i| rect(30.0 * i as f64, 4.0)).collect();
+        for k in 0..200 {
+            let ego = rect(
+                -30.0 + 130.0 * uniform(7 * k),
+                5.0 * uniform(7 * k + 1) - 0.5,
+            );
+            let t = sc.t0 + (sc.tf - sc.t0) * uniform(7 * k + 2);
+            let m = probe.measure(t, &ego, &others).unwrap();
+            let expected: Vec<usize> = (0..sc.obstacles.len())
+                .filter(|&j| sc.obstacles[j].contains([ego.x, ego.y], t, &eta))
+                .collect();
+            assert_eq!(m.inside, expected);
+            assert_eq!(m.model_inside.len(), vehicles);
+            for (i, c) in m.contacts.iter().enumerate() {
+                assert_eq!(*c, contact(&ego, &others[i]));
+            }
+            seen_inside += m.inside.len();
+        }
+    }
+    assert!(
+        seen_inside > 0,
+        "no point fell inside an obstacle: the check was not exercised"
+    );
+    let probe = StepProbe::new(&sc, &[0.0]).unwrap_err();
+    assert!(probe.contains("eta has 1 values"), "{probe}");
+}
+
+/// The clearance of two rectangles is the least distance between sampled
+/// points of their boundaries (to within the sampling step).
+#[test]
+fn clearance_agrees_with_sampled_boundaries() {
+    let boundary = |r: &Footprint| -> Vec<[f64; 2]> {
+        let k = r.corners();
+        (0..4)
+            .flat_map(|i| {
+                let (a, b) = (k[i], k[(i + 1) % 4]);
+                (0..400).map(move |j| {
+                    let s = j as f64 / 400.0;
+                    [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]
+                })
+            })
+            .collect()
+    };
+    let (mut apart, mut overlapping) = (0, 0);
+    for k in 0..300 {
+        let a = Footprint {
+            x: 0.0,
+            y: 0.0,
+            heading: 1.2 * uniform(5 * k) - 0.6,
+            length: 3.0 + 4.0 * uniform(5 * k + 1),
+            width: 2.0,
+        };
+        let b = Footprint {
+            x: 12.0 * uniform(5 * k + 2) - 6.0,
+            y: 8.0 * uniform(5 * k + 3) - 4.0,
+            heading: 1.2 * uniform(5 * k + 4) - 0.6,
+            length: 5.0,
+            width: 1.8,
+        };
+        let c = contact(&a, &b);
+        if c.overlap {
+            overlapping += 1;
+            assert_eq!(c.clearance, 0.0);
+            continue;
+        }
+        apart += 1;
+        let (pa, pb) = (boundary(&a), boundary(&b));
+        let brute = pa
+            .iter()
+            .flat_map(|p| pb.iter().map(move |q| (p[0] - q[0]).hypot(p[1] - q[1])))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            c.clearance > 0.0 && c.clearance <= brute + 1e-9,
+            "{c:?} vs {brute}"
+        );
+        assert!(brute - c.clearance <= 0.02, "{c:?} vs {brute}");
+    }
+    assert!(
+        apart > 50 && overlapping > 20,
+        "{apart} apart, {overlapping} overlapping"
+    );
+}
