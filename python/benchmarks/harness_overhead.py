@@ -9,8 +9,9 @@ Measured in one process, best and median of ``--repeats`` interleaved runs each 
   the scripted surrounding vehicles, the ego on the already-made plan) stepped
   with ``road.act(); road.step(dt)`` for the horizon — no planning, no
   measurements, no bookkeeping, no logging;
-* ``run_episode``: :func:`deltalane.sim.run_episode` for the same episodes
-  (the gymnasium environment and its per-step measurements; no planning, no files);
+* ``play_episode``: :func:`deltalane.sim.episode.play_episode` for the same
+  episodes in one reused environment, as a campaign worker plays them (the
+  environment and its per-step measurements; no planning, no files);
 * ``deltalane run``: the whole command (planning, episodes, rows, summary),
   ``--workers 1``, without and with the MCAP logs; and with ``--workers 2``.
 
@@ -32,8 +33,8 @@ from pathlib import Path
 
 import deltalane
 from deltalane.cli import main
-from deltalane.sim import run_episode
 from deltalane.sim.env import LaneChangeEnv, lane_network
+from deltalane.sim.episode import play_episode
 from deltalane.sim.tracking import PlannedEgo, PlanReference
 from deltalane.sim.vehicles import ScriptedVehicle, resize
 from highway_env.road.road import Road
@@ -67,8 +68,9 @@ def bare_episodes(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int,
 
 
 def episodes_only(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int, episodes: int) -> None:
+    env = LaneChangeEnv(scenario, plan=plan)
     for k in range(episodes):
-        run_episode(scenario, plan, seed, k)
+        play_episode(env, seed, k)
 
 
 def harness(episodes: int, seed: int, *extra: str) -> None:
@@ -110,17 +112,17 @@ def main_benchmark() -> None:
     quiet(harness, 2, seed, "--workers", "1", "--no-logs")  # warm up imports and caches
     runs = {
         "bare highway-env stepping": (bare_episodes, sc, plan, seed, n),
-        "run_episode (env + measurements)": (episodes_only, sc, plan, seed, n),
+        "play_episode (env + measurements)": (episodes_only, sc, plan, seed, n),
         "deltalane run --workers 1 --no-logs": (quiet, harness, n, seed, "--workers", "1", "--no-logs"),
         "deltalane run --workers 1 (MCAP logs)": (quiet, harness, n, seed, "--workers", "1"),
         "deltalane run --workers 2 (MCAP logs)": (quiet, harness, n, seed, "--workers", "2"),
     }
     results = measure(r, runs)
-    bare = results["bare highway-env stepping"][0]
+    bare, bare_median = results["bare highway-env stepping"]
     print(f"{n} episodes of {SCENARIO.name}, seed {seed}, sos planning {plan.solve_time_s * 1e3:.0f} ms")
-    print(f"{'':40} {'best [s]':>9} {'median [s]':>11} {'ratio':>7}")
+    print(f"{'':40} {'best [s]':>9} {'median [s]':>11} {'ratio':>7} {'median ratio':>13}")
     for name, (low, med) in results.items():
-        print(f"{name:40} {low:9.3f} {med:11.3f} {low / bare:7.2f}")
+        print(f"{name:40} {low:9.3f} {med:11.3f} {low / bare:7.2f} {med / bare_median:13.2f}")
     if args.profile:
         profile = cProfile.Profile()
         profile.enable()

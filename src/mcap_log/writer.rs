@@ -11,7 +11,7 @@ use mcap::{Compression, WriteOptions};
 
 use super::cdr;
 use super::meta::META_JSON_SCHEMA;
-use super::pointcloud::Cloud;
+use super::pointcloud::{Cloud, Layout};
 use super::topics::{self, child};
 use super::{EpisodeMeta, Footprint, McapLogError, RoadGeometry};
 
@@ -35,6 +35,14 @@ const PLAN_RGBA: [u8; 4] = [40, 200, 80, 255];
 const PATH_RGBA: [u8; 4] = [150, 150, 150, 255];
 const CONTOUR_RGBA: [u8; 4] = [230, 40, 40, 160];
 const ROAD_RGBA: [u8; 4] = [200, 200, 200, 255];
+
+/// A channel's topic: a fixed one, or `prefix/name` ([`child`]), looked up
+/// without building the string once the channel exists.
+#[derive(Clone, Copy)]
+enum Topic<'a> {
+    Fixed(&'static str),
+    Child(&'static str, &'a str),
+}
 
 /// Severity of an event on `/events` (`foxglove.Log` levels).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -95,13 +103,18 @@ enum Kind {
 pub struct EpisodeWriter {
     path: PathBuf,
     mcap: Option<mcap::Writer<BufWriter<File>>>,
-    schemas: HashMap<Kind, u16>,
+    /// Schema id and message encoding of each kind of message written so far.
+    schemas: HashMap<Kind, (u16, String)>,
     channels: HashMap<String, u16>,
+    /// Channel ids of `prefix/name` topics, by prefix and then name.
+    children: HashMap<&'static str, HashMap<String, u16>>,
     sequence: u32,
     delta: f64,
     buf: Vec<u8>,
     /// Uncompressed bytes written since the current chunk began.
     pending: u64,
+    /// The encoded layout of clouds without extra fields (footprints, contours …).
+    plain_cloud: Layout,
 }
 
 impl EpisodeWriter {
@@ -142,10 +155,16 @@ impl EpisodeWriter {
             mcap: Some(mcap),
             schemas: HashMap::new(),
             channels: HashMap::new(),
+            children: HashMap::new(),
             sequence: 0,
             delta: meta.delta,
             buf: Vec::with_capacity(4096),
             pending: 0,
+            plain_cloud: Layout::of(&Cloud {
+                points: &[],
+                rgba: [0; 4],
+                extra: &[],
+            }),
         };
         let record = Metadata {
             name: "episode".into(),
@@ -159,7 +178,7 @@ impl EpisodeWriter {
                 source: e,
             })?;
         let json = meta.to_json();
-        w.write(topics::META, Kind::Json, 0, &json, "create")?;
+        w.write(Topic::Fixed(topics::META), Kind::Json, 0, &json, "create")?;
         Ok(w)
     }
 
@@ -200,7 +219,7 @@ impl EpisodeWriter {
             rgba: ROAD_RGBA,
             extra: &[],
         };
-        self.write_cloud(topics::ROAD, 0.0, &cloud, WHAT)
+        self.write_cloud(Topic::Fixed(topics::ROAD), 0.0, &cloud, WHAT)
     }
 
     /// Logs the planned trajectory made at time `t`: `waypoints[i]` is the
@@ -253,7 +272,7 @@ impl EpisodeWriter {
             rgba: PLAN_RGBA,
             extra: &extra,
         };
-        self.write_cloud(topics::PLAN, t, &cloud, WHAT)
+        self.write_cloud(Topic::Fixed(topics::PLAN), t, &cloud, WHAT)
     }
 
     /// Logs the expected centre path of each obstacle on
@@ -274,7 +293,12 @@ impl EpisodeWriter {
                 rgba: PATH_RGBA,
                 extra: &[],
             };
-            self.write_cloud(&child(topics::EXPECTED_PATHS, name), 0.0, &cloud, WHAT)?;
+            self.write_cloud(
+                Topic::Child(topics::EXPECTED_PATHS, name),
+                0.0,
+                &cloud,
+                WHAT,
+            )?;
         }
         Ok(())
     }
@@ -315,7 +339,7 @@ impl EpisodeWriter {
             rgba: EGO_RGBA,
             extra: &[],
         };
-        self.write_cloud(topics::EGO, t, &cloud, WHAT)?;
+        self.write_cloud(Topic::Fixed(topics::EGO), t, &cloud, WHAT)?;
         for (name, f) in vehicles {
             let outline = f.outline(OUTLINE_SPACING);
             let cloud = Cloud {
@@ -323,21 +347,26 @@ impl EpisodeWriter {
                 rgba: VEHICLE_RGBA,
                 extra: &[],
             };
-            self.write_cloud(&child(topics::VEHICLES, name.as_ref()), t, &cloud, WHAT)?;
+            self.write_cloud(
+                Topic::Child(topics::VEHICLES, name.as_ref()),
+                t,
+                &cloud,
+                WHAT,
+            )?;
         }
         let name = |i: usize| {
             vehicles
                 .get(i)
-                .map(|(n, _)| n.as_ref().to_string())
-                .unwrap_or_else(|| format!("obstacle{i}"))
+                .map(|(n, _)| std::borrow::Cow::Borrowed(n.as_ref()))
+                .unwrap_or_else(|| format!("obstacle{i}").into())
         };
         for (i, &r) in risk_bounds.iter().enumerate() {
-            self.write_scalar(&child(topics::RISK_BOUND, &name(i)), t, r, WHAT)?;
+            self.write_scalar(Topic::Child(topics::RISK_BOUND, &name(i)), t, r, WHAT)?;
         }
         for (i, &c) in clearances.iter().enumerate() {
-            self.write_scalar(&child(topics::CLEARANCE, &name(i)), t, c, WHAT)?;
+            self.write_scalar(Topic::Child(topics::CLEARANCE, &name(i)), t, c, WHAT)?;
         }
-        self.write_scalar(topics::DELTA, t, self.delta, WHAT)
+        self.write_scalar(Topic::Fixed(topics::DELTA), t, self.delta, WHAT)
     }
 
     /// Logs samples of the Δ-contour of `obstacle` at time `t` on
@@ -357,7 +386,7 @@ impl EpisodeWriter {
             rgba: CONTOUR_RGBA,
             extra: &[],
         };
-        self.write_cloud(&child(topics::CONTOURS, obstacle), t, &cloud, WHAT)
+        self.write_cloud(Topic::Child(topics::CONTOURS, obstacle), t, &cloud, WHAT)
     }
 
     /// Logs an event (plan result, collision, fallback …) on `/events`.
@@ -375,7 +404,7 @@ impl EpisodeWriter {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
         msg.encode(&mut buf).expect("a Vec grows as needed");
-        let r = self.write(topics::EVENTS, Kind::Log, ns, &buf, WHAT);
+        let r = self.write(Topic::Fixed(topics::EVENTS), Kind::Log, ns, &buf, WHAT);
         self.buf = buf;
         r
     }
@@ -436,16 +465,20 @@ impl EpisodeWriter {
 
     fn write_cloud(
         &mut self,
-        topic: &str,
+        topic: Topic,
         t: f64,
         cloud: &Cloud,
         what: &'static str,
     ) -> Result<(), McapLogError> {
         let (ns, stamp) = self.stamp(t, what)?;
-        let msg: PointCloud = cloud.message(stamp);
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
-        msg.encode(&mut buf).expect("a Vec grows as needed");
+        if cloud.extra.is_empty() {
+            cloud.encode_with(&self.plain_cloud, stamp, &mut buf);
+        } else {
+            let msg: PointCloud = cloud.message(stamp);
+            msg.encode(&mut buf).expect("a Vec grows as needed");
+        }
         let r = self.write(topic, Kind::PointCloud, ns, &buf, what);
         self.buf = buf;
         r
@@ -453,7 +486,7 @@ impl EpisodeWriter {
 
     fn write_scalar(
         &mut self,
-        topic: &str,
+        topic: Topic,
         t: f64,
         value: f64,
         what: &'static str,
@@ -469,16 +502,13 @@ impl EpisodeWriter {
     /// Writes one message, adding its schema and channel on first use.
     fn write(
         &mut self,
-        topic: &str,
+        topic: Topic,
         kind: Kind,
         log_time: u64,
         data: &[u8],
         what: &'static str,
     ) -> Result<(), McapLogError> {
-        let channel_id = match self.channels.get(topic) {
-            Some(&id) => id,
-            None => self.add_channel(topic, kind, what)?,
-        };
+        let channel_id = self.channel(topic, kind, what)?;
         self.sequence = self.sequence.wrapping_add(1);
         let header = MessageHeader {
             channel_id,
@@ -513,13 +543,43 @@ impl EpisodeWriter {
         Ok(())
     }
 
+    /// The channel of `topic`, added on first use.
+    fn channel(
+        &mut self,
+        topic: Topic,
+        kind: Kind,
+        what: &'static str,
+    ) -> Result<u16, McapLogError> {
+        match topic {
+            Topic::Fixed(topic) => match self.channels.get(topic) {
+                Some(&id) => Ok(id),
+                None => self.add_channel(topic, kind, what),
+            },
+            Topic::Child(prefix, name) => {
+                if let Some(&id) = self.children.get(prefix).and_then(|m| m.get(name)) {
+                    return Ok(id);
+                }
+                let full = child(prefix, name);
+                let id = match self.channels.get(&full) {
+                    Some(&id) => id,
+                    None => self.add_channel(&full, kind, what)?,
+                };
+                self.children
+                    .entry(prefix)
+                    .or_default()
+                    .insert(name.to_string(), id);
+                Ok(id)
+            }
+        }
+    }
+
     fn add_channel(
         &mut self,
         topic: &str,
         kind: Kind,
         what: &'static str,
     ) -> Result<u16, McapLogError> {
-        let (name, encoding, schema, message_encoding): (String, String, Vec<u8>, String) =
+        let schema_of = |kind: Kind| -> (String, String, Vec<u8>, String) {
             match kind {
                 Kind::PointCloud => foxglove_schema::<PointCloud>(),
                 Kind::Log => foxglove_schema::<Log>(),
@@ -535,22 +595,28 @@ impl EpisodeWriter {
                     META_JSON_SCHEMA.as_bytes().to_vec(),
                     "json".into(),
                 ),
-            };
-        let known = self.schemas.get(&kind).copied();
+            }
+        };
+        let known = self.schemas.get(&kind).cloned();
         let (mcap, path) = self.parts(what)?;
         let err = |e| McapLogError::Mcap {
             path: path.to_path_buf(),
             what,
             source: e,
         };
-        let schema_id = match known {
-            Some(id) => id,
-            None => mcap.add_schema(&name, &encoding, &schema).map_err(err)?,
+        // Encoding a Foxglove schema (its file descriptor set) is not free: once per kind.
+        let (schema_id, message_encoding) = match known {
+            Some(known) => known,
+            None => {
+                let (name, encoding, schema, message_encoding) = schema_of(kind);
+                let id = mcap.add_schema(&name, &encoding, &schema).map_err(err)?;
+                (id, message_encoding)
+            }
         };
         let id = mcap
             .add_channel(schema_id, topic, &message_encoding, &Default::default())
             .map_err(err)?;
-        self.schemas.insert(kind, schema_id);
+        self.schemas.insert(kind, (schema_id, message_encoding));
         self.channels.insert(topic.to_string(), id);
         Ok(id)
     }

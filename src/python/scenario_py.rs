@@ -29,6 +29,16 @@ impl PyScenario {
     }
 
     fn contour(&self, obstacle: usize, delta: Option<f64>) -> PyResult<RiskContour> {
+        let (c, d) = self.stored_contour(obstacle, delta)?;
+        Ok(match delta {
+            Some(_) => c.at_delta(d),
+            None => c.clone(),
+        })
+    }
+
+    /// The stored contour of `obstacle` and the Δ to use: `delta` if given
+    /// (checked to be in (0, 1)), else the obstacle's own.
+    fn stored_contour(&self, obstacle: usize, delta: Option<f64>) -> PyResult<(&RiskContour, f64)> {
         let c = self.contours.get(obstacle).ok_or_else(|| {
             DeltalaneError::new_err(format!(
                 "obstacle index {obstacle} out of range: the scenario has {} obstacles",
@@ -39,10 +49,17 @@ impl PyScenario {
             Some(d) if !(d > 0.0 && d < 1.0) => Err(DeltalaneError::new_err(format!(
                 "delta = {d}: expected a value in (0, 1)"
             ))),
-            Some(d) => Ok(c.at_delta(d)),
-            None => Ok(c.clone()),
+            Some(d) => Ok((c, d)),
+            None => Ok((c, c.delta)),
         }
     }
+}
+
+/// One time for all points, or one per point.
+#[derive(FromPyObject)]
+enum Times<'py> {
+    One(f64),
+    Many(PyReadonlyArray1<'py, f64>),
 }
 
 /// Loads and validates a scenario file.
@@ -257,19 +274,35 @@ impl PyScenario {
         })
     }
     /// Cantelli bound `Var/(Var + E²)` on the collision probability with
-    /// obstacle `obstacle` at points `(x1[i], x2[i])` and time `t`
-    /// (1 where `E[P] ≥ 0`), evaluated in parallel.
+    /// obstacle `obstacle` at points `(x1[i], x2[i])` and time `t` — one time
+    /// for all points, or an array with one time per point — (1 where
+    /// `E[P] ≥ 0`), evaluated in parallel.
     fn risk_bound<'py>(
         &self,
         py: Python<'py>,
         obstacle: usize,
         x1: PyReadonlyArray1<'py, f64>,
         x2: PyReadonlyArray1<'py, f64>,
-        t: f64,
+        t: Times<'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard("risk_bound", || {
-            let (c, xs, ys) = contour_and_points(self, obstacle, None, &x1, &x2)?;
-            let ts = vec![t; xs.len()];
+            let (c, _) = self.stored_contour(obstacle, None)?;
+            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
+            check_len(xs, ys)?;
+            let ts = match &t {
+                Times::One(t) => vec![*t; xs.len()],
+                Times::Many(ts) => {
+                    let ts = slice(ts, "t")?;
+                    if ts.len() != xs.len() {
+                        return Err(DeltalaneError::new_err(format!(
+                            "t has {} times for {} points: expected one time or one per point",
+                            ts.len(),
+                            xs.len()
+                        )));
+                    }
+                    ts.to_vec()
+                }
+            };
             let out = py.detach(|| c.cantelli_grid(xs, ys, &ts));
             Ok(PyArray1::from_vec(py, out))
         })
@@ -311,7 +344,8 @@ impl PyScenario {
     }
     /// Points on the boundary of obstacle `obstacle`'s inner Δ-contour at
     /// time `t` (at its own Δ unless `delta` is given), one per ray from the
-    /// expected centre.
+    /// expected centre (seed eq. (8)/(10)), computed from the stored moments
+    /// without building the contour at `delta`.
     #[pyo3(signature = (obstacle, t, delta = None, rays = 32))]
     fn contour_points(
         &self,
@@ -321,9 +355,13 @@ impl PyScenario {
         rays: usize,
     ) -> PyResult<Vec<[f64; 2]>> {
         guard("contour_points", || {
-            Ok(self
-                .contour(obstacle, delta)?
-                .boundary(t, rays.clamp(3, 4096)))
+            let (c, d) = self.stored_contour(obstacle, delta)?;
+            Ok(crate::contour::boundary_points(
+                &c.moments,
+                d,
+                t,
+                rays.clamp(3, 4096),
+            ))
         })
     }
     /// Sample `k` of the uncertain parameters for `seed` (the same

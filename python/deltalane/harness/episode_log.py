@@ -55,6 +55,7 @@ class EpisodeLogger:
         self.road_x = (float(road_x[0]), float(road_x[1]))
         self.ego = scenario.ego()
         self.vehicle_obstacles = [j for j, o in enumerate(scenario.obstacles()) if o.get("kind") == "vehicle"]
+        self._cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def write(
         self,
@@ -86,27 +87,14 @@ class EpisodeLogger:
             if plan is not None:
                 w.log_plan(times[0], [tuple(p) for p in plan.waypoints], list(plan.times))
             names = [v["name"] for v in trace[0]["vehicles"]]
-            w.log_expected_paths(
-                {n: sc.expected_centre(j, times) for n, j in zip(names, self.vehicle_obstacles, strict=True)}
-            )
+            t = np.asarray(times, dtype=float)
+            paths, contours = self._of_distribution(t, delta)
+            w.log_expected_paths({n: p for n, p in zip(names, paths, strict=True)})
             self._events(w, episode, times[0])
-            length, width = self.ego["length"], self.ego["width"]
+            self._steps(w, trace, t, names, contours)
             model_seen = False
             for row in trace:
-                e, t = row["ego"], row["t"]
-                x1, x2 = np.array([e["x"]]), np.array([e["y"]])
-                w.log_step(
-                    t,
-                    (e["x"], e["y"], e["heading"], length, width),
-                    [
-                        (v["name"], (v["x"], v["y"], v["heading"], v["length"], v["width"]))
-                        for v in row["vehicles"]
-                    ],
-                    [float(sc.risk_bound(j, x1, x2, t)[0]) for j in self.vehicle_obstacles],
-                    [v["clearance"] for v in row["vehicles"]],
-                )
-                for name, j in zip(names, self.vehicle_obstacles, strict=True):
-                    w.log_contour(t, name, sc.contour_points(j, t, delta, CONTOUR_RAYS))
+                t = row["t"]
                 if row["inside"] and not model_seen:
                     model_seen = True
                     w.log_event(
@@ -118,6 +106,55 @@ class EpisodeLogger:
                     )
             w.log_event(times[-1], "info", f"episode end after {episode['steps']} steps")
         return path
+
+    def _steps(
+        self,
+        w: EpisodeWriter,
+        trace: list[dict[str, Any]],
+        t: np.ndarray,
+        names: list[str],
+        contours: np.ndarray,
+    ) -> None:
+        """Every step's footprints, risk bounds, clearances and contours, in one call."""
+        n, m = len(trace), len(names)
+        length, width = self.ego["length"], self.ego["width"]
+        ego = np.array([(r["ego"]["x"], r["ego"]["y"], r["ego"]["heading"], length, width) for r in trace])
+        vehicles = np.array(
+            [[(v["x"], v["y"], v["heading"], v["length"], v["width"]) for v in r["vehicles"]] for r in trace]
+        ).reshape(n, m, 5)
+        clearances = np.array([[v["clearance"] for v in r["vehicles"]] for r in trace]).reshape(n, m)
+        x1, x2 = ego[:, 0].copy(), ego[:, 1].copy()
+        risk = np.array([self.scenario.risk_bound(j, x1, x2, t) for j in self.vehicle_obstacles]).T.reshape(
+            n, m
+        )
+        w.log_steps(t, ego, names, vehicles, np.ascontiguousarray(risk), clearances, contours)
+
+    def _of_distribution(
+        self, times: np.ndarray, delta: float
+    ) -> tuple[list[list[tuple[float, float]]], np.ndarray]:
+        """The expected centre paths of the vehicle obstacles and their Δ-contours at ``times``
+        ((steps, vehicles, rays, 2); rays without a boundary point are NaN).
+
+        They depend on the distribution only, not on the sample, so they are
+        computed once and reused by every episode whose times they cover.
+        """
+        n = len(times)
+        cached = self._cache.get(float(delta))
+        if cached is None or len(cached[0]) < n or not np.array_equal(cached[0][:n], times):
+            sc = self.scenario
+            paths = np.array(
+                [sc.expected_centre(j, times.tolist()) for j in self.vehicle_obstacles], dtype=float
+            )
+            points = np.full((n, len(self.vehicle_obstacles), CONTOUR_RAYS, 2), np.nan)
+            for k, t in enumerate(times.tolist()):
+                for i, j in enumerate(self.vehicle_obstacles):
+                    found = sc.contour_points(j, t, delta, CONTOUR_RAYS)
+                    if found:  # rays without a boundary point stay NaN (left out of the log)
+                        points[k, i, : len(found)] = found
+            cached = (times.copy(), paths.reshape(len(self.vehicle_obstacles), n, 2), points)
+            self._cache[float(delta)] = cached
+        _, paths, points = cached
+        return [p[:n].tolist() for p in paths], points[:n]
 
     @staticmethod
     def _events(w: EpisodeWriter, ep: dict[str, Any], t0: float) -> None:
