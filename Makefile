@@ -57,9 +57,10 @@ rust-test:
 py-test: build
 	$(VENV)/bin/pytest -q
 
-## bench: criterion benchmarks (planner, Monte Carlo); see BENCHMARKS.md
+## bench: criterion benchmarks (planner, Monte Carlo, MCAP logs) and the harness overhead; see BENCHMARKS.md
 bench: setup
-	cargo bench --bench planner --bench montecarlo
+	cargo bench --bench planner --bench montecarlo --bench mcap_log
+	$(VENV)/bin/python python/benchmarks/harness_overhead.py --episodes 300
 
 clean:
 	cargo clean

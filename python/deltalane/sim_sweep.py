@@ -58,7 +58,7 @@ def run_sim_sweep(
                 seed=seed,
                 workers=workers,
                 out=Path(out) / "runs" / f"delta-{d:g}",
-                logs=False,
+                logs="none",
                 progress=False,
                 executor=executor,
                 address=address,

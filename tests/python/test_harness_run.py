@@ -173,6 +173,28 @@ def test_rows_do_not_depend_on_the_number_of_workers(tmp_path: Path, rows: list[
             assert crash[0].t == pytest.approx(r["sim_collision_time"])
 
 
+def test_logs_events_keeps_the_logs_of_the_episodes_worth_replaying(tmp_path: Path, rows: list[dict]) -> None:
+    """``--logs events``: an MCAP log exactly for the episodes with a collision, overlap, model-set
+    entry, containment violation or fallback; the rows are those of any other run."""
+    k = 30
+    assert main(run_args(tmp_path / "ev", "--episodes", str(k), "--planner", "mean", "--logs", "events")) == 0
+    mine = read_jsonl(tmp_path / "ev" / "episodes.jsonl")
+    eventful = [r for r in mine if r["sim_collision"] or r["footprint_overlap_any"] or r["model_collision"]]
+    assert eventful and len(eventful) < k  # both kinds occur among these samples of the mean plan
+    for r in mine:
+        assert (r["log"] is not None) == (r in eventful or r["fallback"] or r["containment_violations"] > 0)
+        if r["log"] is not None:
+            assert read_episode(tmp_path / "ev" / r["log"]).complete
+    logged = sorted(p.name for p in (tmp_path / "ev" / "episodes" / "mean").iterdir())
+    assert logged == sorted(Path(r["log"]).name for r in mine if r["log"] is not None)
+    ignore = TIMING | {"log"}
+    same = [
+        {f: v for f, v in r.items() if f not in ignore} for r in rows if r["planner"] == "mean" and r["k"] < k
+    ]
+    assert [{f: v for f, v in r.items() if f not in ignore} for r in mine] == same
+    assert json.loads((tmp_path / "ev" / "run.json").read_text())["logs"] == "events"
+
+
 def test_an_existing_run_folder_is_never_overwritten(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     out = tmp_path / "run"
     argv = run_args(out, "--episodes", "2", "--workers", "1", "--no-logs")
@@ -198,6 +220,7 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
         (["--workers", "0"], "--workers=0"),
         (["--vehicles", "ghost"], "--vehicles='ghost'"),
         (["--tracking", "psychic"], "--tracking='psychic'"),
+        (["--no-logs", "--logs", "all"], "--no-logs and --logs all"),
     ):
         assert main(run_args(tmp_path / "bad", *extra)) == 2
         assert named in capsys.readouterr().err

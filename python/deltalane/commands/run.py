@@ -40,7 +40,13 @@ def add(sub) -> None:
         "--address", help="with --executor ray: the Ray cluster to connect to (default: start a local one)"
     )
     p.add_argument("--out", help="run folder (default logs/<scenario>-<YYYYmmdd-HHMMSS>; never overwritten)")
-    p.add_argument("--no-logs", action="store_true", help="do not write the per-episode MCAP logs")
+    p.add_argument(
+        "--logs",
+        choices=("all", "events", "none"),
+        help="MCAP logs for all episodes (default), only those with events (collision, overlap, "
+        "model-set entry, containment violation, fallback), or none",
+    )
+    p.add_argument("--no-logs", action="store_true", help="the same as --logs none")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--resume",
@@ -80,12 +86,20 @@ def run(args) -> int:
         seed=args.seed,
         workers=args.workers,
         out=args.out,
-        logs=not args.no_logs,
+        logs=_logs(args),
         progress=not args.no_progress,
         executor=args.executor or "local",
         address=args.address,
     )
     return _report(run_campaign(campaign), format_table)
+
+
+def _logs(args) -> str:
+    from deltalane import DeltalaneError
+
+    if args.no_logs and args.logs not in (None, "none"):
+        raise DeltalaneError(f"--no-logs and --logs {args.logs}: give one of them")
+    return "none" if args.no_logs else (args.logs or "all")
 
 
 def _report(result, format_table) -> int:

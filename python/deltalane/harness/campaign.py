@@ -69,7 +69,9 @@ class Campaign:
     :param workers: worker processes (1: in this process); None: one per :data:`EPISODES_PER_WORKER`
         episodes of all planners together, at most the CPU count.
     :param out: the run folder; None: ``logs/<scenario>-<YYYYmmdd-HHMMSS>``. Never overwritten.
-    :param logs: write one MCAP log per episode under ``<run>/episodes/``.
+    :param logs: which episodes get an MCAP log under ``<run>/episodes/``: ``all`` (True),
+        ``events`` (those with a collision, footprint overlap, model-set entry, containment
+        violation or fallback: the ones worth replaying) or ``none`` (False).
     :param confidence: of the Clopper–Pearson intervals.
     :param progress: show a progress bar on stderr.
     :param executor: ``local`` (this process or a process pool) | ``ray`` (Ray tasks in batches, see
@@ -86,12 +88,15 @@ class Campaign:
     seed: int = 0
     workers: int | None = None
     out: str | os.PathLike[str] | None = None
-    logs: bool = True
+    logs: str | bool = "all"
     confidence: float = 0.95
     progress: bool = True
     executor: str = "local"
     address: str | None = None
 
+
+LOG_MODES = ("all", "events", "none")
+"""The choices of ``deltalane run --logs``."""
 
 EXECUTORS = ("local", "ray")
 """The executors of ``deltalane run --executor``."""
@@ -133,6 +138,8 @@ def _check(c: Campaign) -> list[str]:
     ):
         if value not in allowed:
             raise DeltalaneError(f"{name}={value!r}: expected one of {', '.join(allowed)}")
+    if log_mode(c.logs) not in LOG_MODES:
+        raise DeltalaneError(f"--logs={c.logs!r}: expected one of {', '.join(LOG_MODES)}")
     if c.executor not in EXECUTORS:
         raise DeltalaneError(f"--executor={c.executor!r}: expected one of {', '.join(EXECUTORS)}")
     if c.address is not None:
@@ -151,6 +158,15 @@ def _check(c: Campaign) -> list[str]:
                 f"--planner={p!r}: not in this build of deltalane (it has {', '.join(have)})"
             )
     return list(dict.fromkeys(c.planners))
+
+
+def log_mode(logs: str | bool) -> str:
+    """``Campaign.logs`` as one of :data:`LOG_MODES` (True: ``all``, False: ``none``)."""
+    if logs is True:
+        return "all"
+    if logs is False:
+        return "none"
+    return logs
 
 
 def default_workers(tasks: int) -> int:
@@ -181,7 +197,7 @@ def _run_doc(
         "workers": workers,
         "executor": c.executor,
         "address": c.address,
-        "logs": c.logs,
+        "logs": log_mode(c.logs),
         "confidence": c.confidence,
         "plans": {p: json.loads(plan.to_json(certificate=False)) for p, plan in plans.items()},
     }
@@ -366,7 +382,8 @@ def run_spec(c: Campaign, scenario: Any, delta: float, plans: dict[str, Plan], r
         vehicles=c.vehicles,
         tracking=c.tracking,
         plans=tuple(PlanRecord.of(p) for p in plans.values()),
-        run_dir=str(run_dir) if c.logs else None,
+        run_dir=str(run_dir) if log_mode(c.logs) != "none" else None,
+        logs=log_mode(c.logs),
     )
 
 

@@ -78,6 +78,7 @@ class RunSpec:
     tracking: str
     plans: tuple[PlanRecord, ...]
     run_dir: str | None = None
+    logs: str = "all"
 
 
 def _final_lane_and_goal(scenario: Scenario, last: dict[str, Any]) -> tuple[int | None, bool]:
@@ -98,6 +99,18 @@ def _final_lane_and_goal(scenario: Scenario, last: dict[str, Any]) -> tuple[int 
         return lane, bool(abs(y - goal["x2"]) <= half and lo <= x <= hi)
     gx, gy = goal["point"]
     return lane, bool(math.hypot(x - gx, y - gy) <= 1.0)
+
+
+def has_events(episode: dict[str, Any]) -> bool:
+    """Whether an episode is worth replaying: a simulator collision, a footprint overlap, the ego in
+    a model set, a containment violation or a fallback (what ``--logs events`` keeps)."""
+    return bool(
+        episode["sim_collision"]
+        or episode["footprint_overlap_any"]
+        or episode["model_collision"]
+        or episode["containment_violations"]
+        or episode["fallback"]
+    )
 
 
 def episode_row(
@@ -199,7 +212,8 @@ class EpisodeRunner:
         planning_time = self.records[planner].planning_time if planner in self.records else None
         trace = episode.pop("trace")
         log = None
-        if self.logger is not None and self.run_dir is not None:
+        wanted = spec.logs == "all" or (spec.logs == "events" and has_events(episode))
+        if wanted and self.logger is not None and self.run_dir is not None:
             log = self.log_path(planner, k)
             self.logger.write(self.run_dir / log, episode, trace, plan, spec.delta)
         wall = time.perf_counter() - start
