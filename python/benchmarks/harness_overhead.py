@@ -1,6 +1,6 @@
 """The harness's overhead: ``deltalane run`` against bare highway-env stepping of the same episodes.
 
-Usage: ``.venv/bin/python python/benchmarks/harness_overhead.py [--episodes 100] [--repeats 3] [--profile]``
+Usage: ``.venv/bin/python python/benchmarks/harness_overhead.py [--episodes 100] [--repeats 3] [--marginal] [--profile]``
 
 Measured in one process, best and median of ``--repeats`` interleaved runs each [s]:
 
@@ -13,10 +13,15 @@ Measured in one process, best and median of ``--repeats`` interleaved runs each 
   episodes in one reused environment, as a campaign worker plays them (the
   environment and its per-step measurements; no planning, no files);
 * ``deltalane run``: the whole command (planning, episodes, rows, summary),
-  ``--workers 1``, without and with the MCAP logs; and with ``--workers 2``.
+  ``--workers 1``, without MCAP logs, with those of the episodes with events,
+  and with all of them; and with ``--workers 2``.
 
-Ratios are against ``bare``. ``--profile`` prints where ``deltalane run
---no-logs --workers 1`` spends its time (cProfile, top functions by own time).
+Ratios are against ``bare``. A whole run also pays once for planning, process
+start-up and its final files; ``--marginal`` separates that from what each
+episode costs: every row is also measured at twice the episodes, and the
+ratio of the differences (the marginal cost of an episode) is printed.
+``--profile`` prints where ``deltalane run --no-logs --workers 1`` spends its
+time (cProfile, top functions by own time).
 """
 
 from __future__ import annotations
@@ -104,25 +109,50 @@ def main_benchmark() -> None:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--marginal", action="store_true", help="also measure at twice the episodes")
     parser.add_argument("--profile", action="store_true")
     args = parser.parse_args()
     sc = deltalane.load_scenario(SCENARIO)
     plan = deltalane.plan(sc, planner="sos")
     n, seed, r = args.episodes, args.seed, args.repeats
     quiet(harness, 2, seed, "--workers", "1", "--no-logs")  # warm up imports and caches
-    runs = {
-        "bare highway-env stepping": (bare_episodes, sc, plan, seed, n),
-        "play_episode (env + measurements)": (episodes_only, sc, plan, seed, n),
-        "deltalane run --workers 1 --no-logs": (quiet, harness, n, seed, "--workers", "1", "--no-logs"),
-        "deltalane run --workers 1 (MCAP logs)": (quiet, harness, n, seed, "--workers", "1"),
-        "deltalane run --workers 2 (MCAP logs)": (quiet, harness, n, seed, "--workers", "2"),
-    }
+
+    def rows(n: int) -> dict[str, tuple]:
+        return {
+            "bare highway-env stepping": (bare_episodes, sc, plan, seed, n),
+            "play_episode (env + measurements)": (episodes_only, sc, plan, seed, n),
+            "deltalane run --workers 1 --no-logs": (quiet, harness, n, seed, "--workers", "1", "--no-logs"),
+            "deltalane run --workers 1 --logs events": (
+                quiet,
+                harness,
+                n,
+                seed,
+                "--workers",
+                "1",
+                "--logs",
+                "events",
+            ),
+            "deltalane run --workers 1 (MCAP logs)": (quiet, harness, n, seed, "--workers", "1"),
+            "deltalane run --workers 2 (MCAP logs)": (quiet, harness, n, seed, "--workers", "2"),
+        }
+
+    runs = rows(n)
+    if args.marginal:
+        runs |= {f"{name} ×2": run for name, run in rows(2 * n).items()}
     results = measure(r, runs)
     bare, bare_median = results["bare highway-env stepping"]
     print(f"{n} episodes of {SCENARIO.name}, seed {seed}, sos planning {plan.solve_time_s * 1e3:.0f} ms")
     print(f"{'':40} {'best [s]':>9} {'median [s]':>11} {'ratio':>7} {'median ratio':>13}")
     for name, (low, med) in results.items():
-        print(f"{name:40} {low:9.3f} {med:11.3f} {low / bare:7.2f} {med / bare_median:13.2f}")
+        if not name.endswith("×2"):
+            print(f"{name:40} {low:9.3f} {med:11.3f} {low / bare:7.2f} {med / bare_median:13.2f}")
+    if args.marginal:
+        print(f"marginal cost of an episode (episodes {n} → {2 * n}), best runs:")
+        bare_slope = (results["bare highway-env stepping ×2"][0] - bare) / n
+        for name, (low, _) in results.items():
+            if not name.endswith("×2"):
+                slope = (results[f"{name} ×2"][0] - low) / n
+                print(f"{name:40} {slope * 1e3:9.3f} ms {slope / bare_slope:7.2f}")
     if args.profile:
         profile = cProfile.Profile()
         profile.enable()

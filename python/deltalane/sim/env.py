@@ -55,6 +55,10 @@ from deltalane.sim.vehicles import BEHAVIOURS, EgoVehicle, make_vehicle, resize
 __all__ = ["LaneChangeEnv", "lane_network"]
 
 
+_GAINS = frozenset(inspect.signature(PlanController).parameters) - {"reference"}
+"""The gains ``config["controller"]`` may set (the parameters of :class:`PlanController`)."""
+
+
 def lane_network(lanes: int, lane_width: float, start: float, length: float) -> RoadNetwork:
     """Straight lanes from x1 = ``start`` [m], ``length`` [m] long; lane k centred on x2 = k·lane_width."""
     net = RoadNetwork()
@@ -221,11 +225,10 @@ class LaneChangeEnv(AbstractEnv):
         duration = self.config["duration"]
         if duration is not None and not duration > 0:
             raise DeltalaneError(f"duration={duration!r}: expected a positive time [s] or None")
-        gains = set(inspect.signature(PlanController).parameters) - {"reference"}
-        unknown = set(self.config["controller"]) - gains
+        unknown = set(self.config["controller"]) - _GAINS
         if unknown:
             raise DeltalaneError(
-                f"controller: unknown gains {sorted(unknown)}; expected some of {sorted(gains)}"
+                f"controller: unknown gains {sorted(unknown)}; expected some of {sorted(_GAINS)}"
             )
 
     def _reset(self) -> None:
