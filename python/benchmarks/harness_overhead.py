@@ -1,8 +1,10 @@
 """The harness's overhead: ``deltalane run`` against bare highway-env stepping of the same episodes.
 
-Usage: ``.venv/bin/python python/benchmarks/harness_overhead.py [--episodes 100] [--repeats 3] [--marginal] [--profile]``
+Usage: ``.venv/bin/python python/benchmarks/harness_overhead.py [--episodes 100] [--repeats 3]
+[--marginal] [--profile]``
 
-Measured in one process, best and median of ``--repeats`` interleaved runs each [s]:
+Measured in one process, the best wall and CPU times of ``--repeats`` interleaved runs
+each [s] (CPU time includes the worker processes):
 
 * ``bare``: for each episode k, the same vehicles as ``deltalane run`` creates
   (``Scenario.sample(seed, k)``: highway-env ``Road`` on the scenario's lanes,
@@ -30,8 +32,8 @@ import argparse
 import contextlib
 import cProfile
 import io
+import os
 import pstats
-import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -86,16 +88,25 @@ def harness(episodes: int, seed: int, *extra: str) -> None:
             raise SystemExit(f"deltalane run exited with {code}")
 
 
+def cpu_seconds() -> float:
+    """CPU time [s] of this process and of its finished children (worker processes once joined)."""
+    children = os.times()  # 10 ms ticks: fine for worker processes that run for seconds
+    return time.process_time() + children.children_user + children.children_system
+
+
 def measure(repeats: int, runs: dict[str, tuple]) -> dict[str, tuple[float, float]]:
-    """(best, median) wall time [s] of each ``fn(*args)``; the runs are interleaved round-robin,
-    so that a change of the machine's load affects all of them alike."""
-    times: dict[str, list[float]] = {name: [] for name in runs}
+    """(best wall time, best CPU time) [s] of each ``fn(*args)``; the runs are interleaved
+    round-robin, so that a change of the machine's load affects all of them alike. CPU time is
+    what the work cost whatever else runs on the machine; wall time also counts waiting."""
+    walls: dict[str, list[float]] = {name: [] for name in runs}
+    cpus: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(repeats):
         for name, (fn, *args) in runs.items():
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), cpu_seconds()
             fn(*args)
-            times[name].append(time.perf_counter() - start)
-    return {name: (min(t), statistics.median(t)) for name, t in times.items()}
+            walls[name].append(time.perf_counter() - start)
+            cpus[name].append(cpu_seconds() - cpu)
+    return {name: (min(walls[name]), min(cpus[name])) for name in runs}
 
 
 def quiet(fn, *args) -> None:
@@ -140,19 +151,19 @@ def main_benchmark() -> None:
     if args.marginal:
         runs |= {f"{name} ×2": run for name, run in rows(2 * n).items()}
     results = measure(r, runs)
-    bare, bare_median = results["bare highway-env stepping"]
+    bare_wall, bare_cpu = results["bare highway-env stepping"]
     print(f"{n} episodes of {SCENARIO.name}, seed {seed}, sos planning {plan.solve_time_s * 1e3:.0f} ms")
-    print(f"{'':40} {'best [s]':>9} {'median [s]':>11} {'ratio':>7} {'median ratio':>13}")
-    for name, (low, med) in results.items():
+    print(f"best of {r}: {'':26} {'wall [s]':>9} {'ratio':>6} {'CPU [s]':>8} {'ratio':>6}")
+    for name, (wall, cpu) in results.items():
         if not name.endswith("×2"):
-            print(f"{name:40} {low:9.3f} {med:11.3f} {low / bare:7.2f} {med / bare_median:13.2f}")
+            print(f"{name:40} {wall:9.3f} {wall / bare_wall:6.2f} {cpu:8.3f} {cpu / bare_cpu:6.2f}")
     if args.marginal:
-        print(f"marginal cost of an episode (episodes {n} → {2 * n}), best runs:")
-        bare_slope = (results["bare highway-env stepping ×2"][0] - bare) / n
-        for name, (low, _) in results.items():
+        print(f"marginal cost of an episode (episodes {n} → {2 * n}), from the best CPU times:")
+        bare_slope = (results["bare highway-env stepping ×2"][1] - bare_cpu) / n
+        for name, (_, cpu) in results.items():
             if not name.endswith("×2"):
-                slope = (results[f"{name} ×2"][0] - low) / n
-                print(f"{name:40} {slope * 1e3:9.3f} ms {slope / bare_slope:7.2f}")
+                slope = (results[f"{name} ×2"][1] - cpu) / n
+                print(f"{name:40} {slope * 1e3:9.3f} ms {slope / bare_slope:6.2f}")
     if args.profile:
         profile = cProfile.Profile()
         profile.enable()
