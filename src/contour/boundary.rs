@@ -51,23 +51,28 @@ pub fn boundary_points(moments: &MomentPolys, delta: f64, t: f64, rays: usize) -
 }
 
 /// The smallest `r ≥ 0` with `g1(r) ≥ 0` and `g2(r) ≥ 0`, if any. The
-/// candidates are 0 and the real roots of both polynomials in `[0, R]` (`R`
-/// a bound on all root moduli); between two consecutive candidates neither
-/// changes sign, so an interval is contained exactly when its midpoint is
-/// (decided away from the roots, where rounding cannot flip a sign), and past
-/// the last root when both leading coefficients are non-negative.
+/// candidates are 0 and the real roots of both polynomials in `[0, R]`
+/// ([`UPoly::roots_into`], `R` = [`UPoly::root_bound`] on all root moduli);
+/// between two consecutive candidates neither changes sign, so an interval is
+/// contained exactly when its midpoint is (decided away from the roots, where
+/// rounding cannot flip a sign), and past the last root when both leading
+/// coefficients are non-negative. Touches (even-multiplicity roots) among the
+/// candidates only split an interval in two with the same answer; a crossing
+/// next to a critical point whose value is within rounding of zero is
+/// reported at the critical point, from which `settle` steps to the
+/// contained side.
 fn first_contained(g1: &UPoly, g2: &UPoly) -> Option<f64> {
     let ok = |r: f64| g1.eval(r) >= 0.0 && g2.eval(r) >= 0.0;
     let mut pts = Vec::with_capacity(g1.c.len() + g2.c.len());
     pts.push(0.0);
     for g in [g1, g2] {
-        let b = root_bound(&g.c);
+        let b = g.root_bound();
         if !b.is_finite() {
             // Degenerate: the root bound overflows, or NaN coefficients.
             return None;
         }
         if b > 0.0 {
-            sign_changes(&g.c, 0.0, b, &mut pts);
+            g.roots_into(0.0, b, &mut pts);
         }
     }
     pts.sort_unstable_by(f64::total_cmp);
@@ -106,123 +111,6 @@ fn settle(l: f64, m: f64, ok: impl Fn(f64) -> bool) -> f64 {
         step *= 4.0;
     }
     m
-}
-
-/// Fujiwara's bound `2 max_k |c_{n−k}/c_n|^{1/k}` (with `c_0/2` for `k = n`)
-/// on the moduli of all roots of `Σ c[k] r^k` (`c[n] ≠ 0`; 0 for a
-/// constant): unlike Cauchy's `1 + max |c_k/c_n|` it scales with the roots,
-/// which keeps the outermost bracket of `sign_changes` short.
-fn root_bound(c: &[f64]) -> f64 {
-    let n = c.len() - 1;
-    if n == 0 {
-        return 0.0;
-    }
-    let lead = c[n].abs();
-    (1..=n)
-        .map(|k| {
-            let ck = c[n - k].abs() / lead;
-            let ck = if k == n { 0.5 * ck } else { ck };
-            match k {
-                1 => ck,
-                2 => ck.sqrt(),
-                _ => ck.powf(1.0 / k as f64),
-            }
-        })
-        .fold(0.0, f64::max)
-        * 2.0
-}
-
-/// Appends the roots of `Σ c[k] r^k` (`c[n] ≠ 0`) in `[a, b]` where it
-/// changes sign, plus any exact zeros at the critical points or ends, in
-/// increasing order. Recursive isolation as in `UPoly::roots_in`: between
-/// consecutive sign changes of the derivative the polynomial is monotone, so a
-/// sign change there brackets exactly one root, refined by Newton's method
-/// safeguarded by bisection (a few steps instead of a bisection to machine
-/// precision). Degrees 1 and 2 are solved in closed form. A root of even
-/// multiplicity (a touch without sign change) is not reported: it neither
-/// starts nor ends a contained interval of positive length.
-fn sign_changes(c: &[f64], a: f64, b: f64, out: &mut Vec<f64>) {
-    let n = c.len() - 1;
-    let keep = |r: f64, out: &mut Vec<f64>| {
-        if r >= a && r <= b {
-            out.push(r);
-        }
-    };
-    match n {
-        0 => {}
-        1 => keep(-c[0] / c[1], out),
-        2 => {
-            let disc = c[1] * c[1] - 4.0 * c[2] * c[0];
-            if disc > 0.0 {
-                // The stable pair: q/c2 and c0/q.
-                let q = -0.5 * (c[1] + disc.sqrt().copysign(c[1]));
-                let (r1, r2) = (q / c[2], c[0] / q);
-                keep(r1.min(r2), out);
-                keep(r1.max(r2), out);
-            }
-        }
-        _ => {
-            let dc: Vec<f64> = (1..=n).map(|k| c[k] * k as f64).collect();
-            let mut pts = Vec::with_capacity(n + 1);
-            pts.push(a);
-            sign_changes(&dc, a, b, &mut pts);
-            pts.push(b);
-            let mut fl = horner(c, a);
-            for w in pts.windows(2) {
-                let (l, r) = (w[0], w[1]);
-                let fr = horner(c, r);
-                if fl == 0.0 {
-                    out.push(l);
-                } else if fr != 0.0 && (fl < 0.0) != (fr < 0.0) && r > l {
-                    out.push(newton_bisect(c, &dc, [l, r], [fl, fr]));
-                }
-                fl = fr;
-            }
-            if fl == 0.0 {
-                out.push(b);
-            }
-        }
-    }
-}
-
-#[inline]
-fn horner(c: &[f64], x: f64) -> f64 {
-    c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
-}
-
-/// The root of `Σ c[k] r^k` in `[l, r]`, where it is monotone and changes
-/// sign (values `fl`, `fr` at the ends); `dc` is its derivative. Starts from
-/// the secant point of the bracket.
-fn newton_bisect(c: &[f64], dc: &[f64], [mut l, mut r]: [f64; 2], [fl, fr]: [f64; 2]) -> f64 {
-    let neg_left = fl < 0.0;
-    let mut x = l - fl * ((r - l) / (fr - fl));
-    if !(x > l && x < r) {
-        x = 0.5 * (l + r);
-    }
-    for _ in 0..200 {
-        let f = horner(c, x);
-        if f == 0.0 {
-            return x;
-        }
-        if (f < 0.0) == neg_left {
-            l = x;
-        } else {
-            r = x;
-        }
-        let step = f / horner(dc, x);
-        if step.abs() <= 2.0 * f64::EPSILON * x.abs() {
-            return x;
-        }
-        let mut next = x - step;
-        if !(next > l && next < r) {
-            next = 0.5 * (l + r);
-            if next <= l || next >= r {
-                return next;
-            }
-        }
-        x = next;
-    }
-    x
 }
 
 /// A dense bivariate polynomial `Σ_{i+j ≤ deg} a[i (deg+1) + j] y1^i y2^j`.
