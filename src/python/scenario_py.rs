@@ -253,7 +253,8 @@ impl PyScenario {
         t: f64,
     ) -> PyResult<ArrayPair<'py>> {
         guard("moments_at", || {
-            let (c, xs, ys) = contour_and_points(self, obstacle, None, &x1, &x2)?;
+            let (c, _) = self.stored_contour(obstacle, None)?;
+            let (xs, ys) = points(&x1, &x2)?;
             let n = c.g1.nvars();
             let eval = |p: &crate::poly::Poly| -> Vec<f64> {
                 xs.iter()
@@ -287,8 +288,7 @@ impl PyScenario {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard("risk_bound", || {
             let (c, _) = self.stored_contour(obstacle, None)?;
-            let (xs, ys) = (slice(&x1, "x1")?, slice(&x2, "x2")?);
-            check_len(xs, ys)?;
+            let (xs, ys) = points(&x1, &x2)?;
             let ts = match &t {
                 Times::One(t) => vec![*t; xs.len()],
                 Times::Many(ts) => {
@@ -320,7 +320,8 @@ impl PyScenario {
         delta: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         guard("in_contour", || {
-            let (c, xs, ys) = contour_and_points(self, obstacle, delta, &x1, &x2)?;
+            let c = self.contour(obstacle, delta)?;
+            let (xs, ys) = points(&x1, &x2)?;
             let out: Vec<bool> = py.detach(|| {
                 use rayon::prelude::*;
                 (0..xs.len())
@@ -428,19 +429,14 @@ impl PyScenario {
     }
 }
 
-/// The contour of `obstacle` (at `delta`, if given) and the two coordinate
-/// arrays, checked to be contiguous and of equal length.
-fn contour_and_points<'a>(
-    sc: &PyScenario,
-    obstacle: usize,
-    delta: Option<f64>,
+/// The two coordinate arrays, checked to be contiguous and of equal length.
+fn points<'a>(
     x1: &'a PyReadonlyArray1<'_, f64>,
     x2: &'a PyReadonlyArray1<'_, f64>,
-) -> PyResult<(RiskContour, &'a [f64], &'a [f64])> {
-    let c = sc.contour(obstacle, delta)?;
+) -> PyResult<(&'a [f64], &'a [f64])> {
     let (xs, ys) = (slice(x1, "x1")?, slice(x2, "x2")?);
     check_len(xs, ys)?;
-    Ok((c, xs, ys))
+    Ok((xs, ys))
 }
 
 fn check_len(a: &[f64], b: &[f64]) -> PyResult<()> {
