@@ -23,7 +23,7 @@ import numpy as np
 from highway_env.road.road import Road
 
 from deltalane._core import Plan
-from deltalane.sim.vehicles import EgoVehicle
+from deltalane.sim.vehicles import EgoVehicle, take_impact
 
 __all__ = [
     "TRACKINGS",
@@ -142,9 +142,7 @@ class PlannedEgo(EgoVehicle):
         """Ideal tracking: actions are ignored."""
 
     def step(self, dt: float) -> None:
-        if self.impact is not None:
-            self.crashed = True
-            self.impact = None
+        take_impact(self)
         self.steps_taken += 1
         x, self.heading, self.speed = self._state(self.t0 + self.steps_taken * dt)
         self.position = np.array(x, dtype=np.float64)

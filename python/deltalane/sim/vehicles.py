@@ -32,6 +32,14 @@ def resize(vehicle: Vehicle, length: float, width: float) -> Vehicle:
     return vehicle
 
 
+def take_impact(vehicle: Vehicle) -> None:
+    """What ``Vehicle.step`` does with an impact predicted by highway-env's swept test — the
+    vehicle is ``crashed`` — without its change of velocity: for vehicles whose motion is given."""
+    if vehicle.impact is not None:
+        vehicle.crashed = True
+        vehicle.impact = None
+
+
 class ContactRecorder:
     """Mixin that remembers the first object that crashed this vehicle.
 
@@ -83,9 +91,7 @@ class ScriptedVehicle(Vehicle):
 
     def step(self, dt: float) -> None:
         """Moves to ``x1(t0) + speed · n · dt`` after the n-th step of ``dt`` [s]."""
-        if self.impact is not None:
-            self.crashed = True
-            self.impact = None
+        take_impact(self)
         self.steps_taken += 1
         self.position = np.array([self.x1_start + self.speed * (self.steps_taken * dt), self.x2_lane])
         self.heading = 0.0
