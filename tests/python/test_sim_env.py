@@ -24,18 +24,6 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 HIGHWAY = SCENARIOS / "highway_lane_change.toml"
 
 
-@pytest.fixture(scope="module")
-def scenario() -> deltalane.Scenario:
-    return deltalane.load_scenario(HIGHWAY)
-
-
-@pytest.fixture(scope="module")
-def sos_plan(scenario: deltalane.Scenario) -> deltalane.Plan:
-    plan = deltalane.plan(scenario, planner="sos")
-    assert plan.status == "Certified", plan.message
-    return plan
-
-
 def play(env: LaneChangeEnv, seed: int, k: int, action=None) -> list[dict]:
     """The infos of one episode, reset included."""
     _, info = env.reset(seed=seed, options={"sample": k})

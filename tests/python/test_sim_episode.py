@@ -15,18 +15,6 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 
 
 @pytest.fixture(scope="module")
-def scenario() -> deltalane.Scenario:
-    return deltalane.load_scenario(HIGHWAY)
-
-
-@pytest.fixture(scope="module")
-def sos_plan(scenario: deltalane.Scenario) -> deltalane.Plan:
-    plan = deltalane.plan(scenario, planner="sos")
-    assert plan.status == "Certified", plan.message
-    return plan
-
-
-@pytest.fixture(scope="module")
 def mean_plan(scenario: deltalane.Scenario) -> deltalane.Plan:
     plan = deltalane.plan(scenario, planner="mean")
     assert plan.accepted_by_planner and not plan.certified
