@@ -1,12 +1,13 @@
 //! The highway-env loop's per-step measurements: a [`StepProbe`] reports
 //! exactly the obstacles whose set `{P(x, t, η) ≥ 0}` contains the ego's
-//! centre, and the footprint geometry agrees with brute force.
+//! centre, the footprint geometry agrees with brute force, and a [`Trace`]
+//! keeps what the probe measures and sums it up.
 
 mod common;
 
 use common::scenario;
 use deltalane::poly::Poly;
-use deltalane::sim::{contact, Footprint, StepProbe};
+use deltalane::sim::{contact, BodyState, Footprint, StepProbe, Trace, TraceError};
 use deltalane::uncertainty::CounterSampler;
 
 /// A deterministic pseudo-random sequence in [0, 1).
@@ -142,5 +143,95 @@ fn clearance_agrees_with_sampled_boundaries() {
     assert!(
         apart > 50 && overlapping > 20,
         "{apart} apart, {overlapping} overlapping"
+    );
+}
+
+fn body(x: f64, y: f64, speed: f64) -> BodyState {
+    BodyState {
+        x,
+        y,
+        heading: 0.0,
+        speed,
+        crashed: false,
+    }
+}
+
+/// An ego driving through the vehicles' lane: the trace holds, step by step,
+/// exactly what the probe measures, and its summary is their plain tally.
+#[test]
+fn a_trace_records_the_probes_measurements_and_sums_them_up() {
+    let sc = scenario("highway_lane_change.toml");
+    let eta = CounterSampler::new(2).sample(5, &sc.dists());
+    let probe = StepProbe::new(&sc, &eta).unwrap();
+    let m = probe.vehicles();
+    let sizes = vec![[5.0, 2.0]; m];
+    let mut trace = Trace::new(probe.clone(), [5.0, 2.0], sizes).unwrap();
+    let steps = 80;
+    let mut expected = (vec![f64::INFINITY; m], 0, None, 0, None, 0, 0.0_f64);
+    for k in 0..steps {
+        let t = sc.t0 + (sc.tf - sc.t0) * k as f64 / steps as f64;
+        let ego = body(-20.0 + 2.0 * k as f64, 4.0 * uniform(k), 20.0);
+        let others: Vec<BodyState> = (0..m)
+            .map(|i| body(30.0 * i as f64 + 0.5 * k as f64, 4.0, 15.0))
+            .collect();
+        let reference = [ego.x, 2.0];
+        trace.record(t, ego, reference, &others).unwrap();
+
+        let footprints: Vec<Footprint> = others.iter().map(|v| rect(v.x, v.y)).collect();
+        let measured = probe.measure(t, &rect(ego.x, ego.y), &footprints).unwrap();
+        assert_eq!(trace.inside(k as usize), measured.inside.as_slice());
+        let recorded = trace.vehicles(k as usize);
+        for i in 0..m {
+            assert_eq!(recorded[i].contact, measured.contacts[i]);
+            assert_eq!(recorded[i].model_inside, measured.model_inside[i]);
+            assert_eq!(recorded[i].state, others[i]);
+            expected.0[i] = expected.0[i].min(measured.contacts[i].clearance);
+            expected.5 += usize::from(measured.contacts[i].overlap && !measured.model_inside[i]);
+        }
+        if measured.contacts.iter().any(|c| c.overlap) {
+            expected.1 += 1;
+            expected.2.get_or_insert(t);
+        }
+        if let Some(&j) = measured.inside.first() {
+            expected.3 += 1;
+            expected.4.get_or_insert(j);
+        }
+        expected.6 = expected.6.max((ego.y - 2.0).abs());
+    }
+    assert_eq!(trace.len(), steps as usize);
+    let s = trace.summary();
+    assert_eq!(s.min_clearance, expected.0);
+    assert_eq!(
+        (s.overlap_steps, s.first_overlap_time),
+        (expected.1, expected.2)
+    );
+    assert_eq!((s.model_steps, s.model_obstacle), (expected.3, expected.4));
+    assert_eq!(s.violations, expected.5);
+    assert_eq!(s.max_tracking_error, expected.6);
+    assert!(
+        s.overlap_steps > 0 && s.overlap_steps < steps as usize && s.model_steps > 0,
+        "the drive should touch vehicles at some steps only, and enter a model set: {s:?}"
+    );
+
+    let wrong = trace.record(sc.t0, body(0.0, 0.0, 0.0), [0.0, 0.0], &[]);
+    assert_eq!(
+        wrong,
+        Err(TraceError::VehicleCount {
+            given: 0,
+            expected: m
+        })
+    );
+    assert_eq!(
+        trace.len(),
+        steps as usize,
+        "a rejected step is not recorded"
+    );
+    let sized = Trace::new(probe, [5.0, 2.0], vec![]).unwrap_err();
+    assert_eq!(
+        sized,
+        TraceError::SizeCount {
+            given: 0,
+            expected: m
+        }
     );
 }

@@ -8,7 +8,7 @@ use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::probe_py::{footprint, PyFootprint};
+use super::sim_py::{footprint, PyFootprint};
 use super::{guard, DeltalaneError};
 use crate::mcap_log::{EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry};
 

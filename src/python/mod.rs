@@ -6,8 +6,8 @@ mod errors_py;
 mod mcap_py;
 mod montecarlo_py;
 mod plan_py;
-mod probe_py;
 mod scenario_py;
+mod sim_py;
 
 use pyo3::prelude::*;
 
@@ -32,7 +32,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo_py::validate_json, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_py::first_collisions, m)?)?;
     m.add_class::<mcap_py::PyEpisodeWriter>()?;
-    m.add_class::<probe_py::PyStepProbe>()?;
-    m.add_function(wrap_pyfunction!(probe_py::footprint_contact, m)?)?;
+    m.add_class::<sim_py::PyEpisodeTrace>()?;
+    m.add_function(wrap_pyfunction!(sim_py::footprint_contact, m)?)?;
     Ok(())
 }

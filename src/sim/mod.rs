@@ -3,12 +3,15 @@
 //! rectangle footprints ([`Footprint`]), their overlap and clearance
 //! ([`contact`]), and the model-level outcome — whether the ego's centre is
 //! inside an obstacle's set `{P(x, t, η) ≥ 0}` for the sampled η
-//! ([`StepProbe`]).
+//! ([`StepProbe`]); and the columnar record of an episode's steps with
+//! its summary ([`Trace`]).
 
 mod contact;
 mod footprint;
 mod probe;
+mod trace;
 
 pub use contact::{contact, Contact};
 pub use footprint::Footprint;
 pub use probe::{StepMeasurement, StepProbe};
+pub use trace::{BodyState, EgoStep, Trace, TraceError, TraceSummary, VehicleStep};

@@ -55,6 +55,18 @@ impl StepProbe {
         self.vehicle_obstacles.len()
     }
 
+    /// The index (among all obstacles) of surrounding vehicle `i`'s obstacle.
+    pub fn vehicle_obstacle(&self, i: usize) -> usize {
+        self.vehicle_obstacles[i]
+    }
+
+    /// Appends to `out` the indices, increasing, of the obstacles whose set
+    /// `{P(x, t, η) ≥ 0}` contains the point `(x, y)` at time `t` \[s\].
+    pub fn inside_into(&self, t: f64, x: f64, y: f64, out: &mut Vec<usize>) {
+        let vars = [x, y, t];
+        out.extend((0..self.polys.len()).filter(|&j| self.polys[j].eval(&vars) >= 0.0));
+    }
+
     /// Measures the step at time `t` \[s\]: `vehicles` in scenario order
     /// (as many as [`vehicles`](Self::vehicles)).
     pub fn measure(
@@ -70,10 +82,8 @@ impl StepProbe {
                 self.vehicle_obstacles.len()
             ));
         }
-        let vars = [ego.x, ego.y, t];
-        let inside: Vec<usize> = (0..self.polys.len())
-            .filter(|&j| self.polys[j].eval(&vars) >= 0.0)
-            .collect();
+        let mut inside = Vec::new();
+        self.inside_into(t, ego.x, ego.y, &mut inside);
         Ok(StepMeasurement {
             contacts: vehicles.iter().map(|v| contact(ego, v)).collect(),
             model_inside: self

@@ -20,11 +20,10 @@ import numpy as np
 import pytest
 from deltalane.cli import main
 from deltalane.harness import read_jsonl, summarise
-from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv
+from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv, run_mobil_episode
 from deltalane.harness.output import new_run_dir
 from deltalane.replay import read_episode
-from deltalane.sim import LaneChangeEnv, run_episode
-from deltalane.sim.episode import episode_dict, play
+from deltalane.sim import run_episode
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 EPISODES, SEED, DELTA = 150, 5, 0.05
@@ -35,7 +34,8 @@ ROW_FIELDS = {
     "plan_length", "planning_time", "fallback", "fallback_reason", "sim_collision", "sim_collision_time",
     "sim_collision_vehicle", "sim_collision_kind", "sim_without_model", "footprint_overlap_any",
     "overlap_steps", "first_overlap_time", "min_clearance", "model_collision", "model_collision_vehicle",
-    "model_collision_steps", "containment_violations", "max_tracking_error", "steps", "instants",
+    "model_collision_time", "model_collision_steps", "containment_violations", "max_tracking_error", "steps",
+    "instants",
     "final_lane", "goal_reached", "log", "wall_time",
 }  # fmt: skip
 
@@ -232,12 +232,10 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
 def test_mobil_is_highway_envs_driver_in_the_same_loop() -> None:
     sc = deltalane.load_scenario(HIGHWAY)
     plan = deltalane.plan(sc, planner="sos")
-    trace, info = play(LaneChangeEnv(sc, plan=plan), 3, 4)
-    mine = episode_dict(
-        sc, trace, info, seed=3, k=4, vehicles="scripted", tracking="ideal", planner="sos",
-        plan_status=plan.status, plan_length=plan.length, planning_time=plan.solve_time_s,
-    )  # fmt: skip
-    assert mine == run_episode(sc, plan, 3, 4)  # the baseline's summary is run_episode's
+    mobil, planned = run_mobil_episode(sc, 3, 4), run_episode(sc, plan, 3, 4)
+    assert list(mobil) == list(planned)  # the baseline's summary has run_episode's keys …
+    assert (mobil["planner"], mobil["plan_status"], mobil["plan_length"]) == ("mobil", "Online", None)
+    assert len(mobil["trace"]) == len(planned["trace"])  # … and the same horizon
     env = MobilLaneChangeEnv(sc)
     env.reset(seed=3, options={"sample": 4})
     assert isinstance(env.vehicle, MobilEgo) and env.road.vehicles[0] is env.vehicle

@@ -9,7 +9,7 @@ from pathlib import Path
 import deltalane
 import pytest
 from deltalane.sim import LaneChangeEnv, run_episode
-from deltalane.sim.episode import _trace_row, play, play_episode
+from deltalane.sim.episode import play, play_episode
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 
@@ -129,6 +129,11 @@ def test_bad_modes_are_named(scenario: deltalane.Scenario) -> None:
         run_episode(scenario, None, 0, 0, tracking="pid")
 
 
+def _row(info: dict) -> dict:
+    """A step's row of the trace, from gymnasium's ``info``."""
+    return {key: info[key] for key in ("t", "ego", "vehicles", "inside", "violations")}
+
+
 @pytest.mark.parametrize("tracking", ["ideal", "controller"])
 def test_advance_takes_the_steps_that_step_takes(
     scenario: deltalane.Scenario, mean_plan: deltalane.Plan, tracking: str
@@ -138,13 +143,13 @@ def test_advance_takes_the_steps_that_step_takes(
     for k in (5, 6, 9):
         env = LaneChangeEnv(scenario, plan=mean_plan, tracking=tracking)
         _, info = env.reset(seed=0, options={"sample": k})
-        by_step, done = [_trace_row(info)], False
+        by_step, done = [_row(info)], False
         while not done:
             _, _, terminated, truncated, info = env.step(None)
-            by_step.append(_trace_row(info))
+            by_step.append(_row(info))
             done = terminated or truncated
-        rows, last = play(env, 0, k)
-        assert rows == by_step and last == info
+        trace, last = play(env, 0, k)
+        assert trace.rows() == by_step and last == info
         crashed = crashed or last["crashed"]
     assert crashed or tracking == "controller"  # with ideal tracking the mean plan hits a vehicle in sample 6
 
@@ -158,3 +163,42 @@ def test_a_reused_environment_plays_as_a_fresh_one(
         for k in (4, 0, 4, 7):
             fresh = run_episode(scenario, plan, seed=9, k=k, vehicles=vehicles)
             assert play_episode(env, 9, k) == fresh
+
+
+def test_the_trace_columns_are_its_rows(scenario: deltalane.Scenario, mean_plan: deltalane.Plan) -> None:
+    """What the log reads (columns, violations) is what the rows say, step for step."""
+    env = LaneChangeEnv(scenario, plan=mean_plan)
+    trace, _ = play(env, 0, 6)  # the mean plan overlaps a vehicle in sample 6
+    rows, columns = trace.rows(), trace.columns()
+    n, m = len(rows), len(trace.vehicle_names)
+    assert columns["t"].tolist() == [row["t"] for row in rows]
+    assert columns["ego"].shape == (n, 5) and columns["vehicles"].shape == (n, m, 5)
+    for k, row in enumerate(rows):
+        e = row["ego"]
+        assert columns["ego"][k].tolist() == [e["x"], e["y"], e["heading"], e["length"], e["width"]]
+        for i, v in enumerate(row["vehicles"]):
+            assert columns["vehicles"][k, i].tolist() == [
+                v["x"],
+                v["y"],
+                v["heading"],
+                v["length"],
+                v["width"],
+            ]
+            assert columns["clearances"][k, i] == v["clearance"]
+    assert trace.violations() == [(row["t"], name) for row in rows for name in row["violations"]]
+    assert trace.row(-1) == rows[-1] and trace.row(0) == rows[0]
+    assert any(v["overlap"] for row in rows for v in row["vehicles"])
+
+
+def test_a_trace_names_what_is_wrong_with_a_step(scenario: deltalane.Scenario) -> None:
+    eta = list(scenario.sample(0, 0)["eta"].values())
+    with pytest.raises(deltalane.DeltalaneError, match="1 vehicle sizes for 3 vehicle obstacles"):
+        deltalane._core.EpisodeTrace(scenario, eta, (5.0, 2.0), [(5.0, 2.0)])
+    with pytest.raises(deltalane.DeltalaneError, match="eta has 1 values"):
+        deltalane._core.EpisodeTrace(scenario, [0.0], (5.0, 2.0), [(5.0, 2.0)] * 3)
+    trace = deltalane._core.EpisodeTrace(scenario, eta, (5.0, 2.0), [(5.0, 2.0)] * 3)
+    with pytest.raises(deltalane.DeltalaneError, match="2 vehicle states for 3 surrounding vehicles"):
+        trace.record(0.0, (0.0, 0.0, 0.0, 20.0, False), (0.0, 0.0), [(10.0, 4.0, 0.0, 20.0, False)] * 2)
+    with pytest.raises(IndexError, match="step -1 out of range for 0 steps"):
+        trace.row(-1)
+    assert len(trace) == 0 and trace.summary()["max_tracking_error"] is None

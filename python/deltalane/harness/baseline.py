@@ -142,7 +142,7 @@ class MobilLaneChangeEnv(LaneChangeEnv):
                 other.target_speed = float(other.speed)  # … and a scripted vehicle keeps its speed
         self.fallback_reason = None
         self.reference = _Driven(ego)
-        self.measurement = self._measure()
+        self.start_trace()
 
 
 def run_mobil_episode(

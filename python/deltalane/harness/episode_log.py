@@ -1,4 +1,4 @@
-"""One MCAP log per episode from its trace, with ``deltalane._core.EpisodeWriter``.
+"""One MCAP log per episode from its trace (``EpisodeTrace``), with ``deltalane._core.EpisodeWriter``.
 
 The log holds the road, the plan (if any), the obstacles' expected paths, per
 step the footprints of the ego and of every vehicle with the Cantelli risk
@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from deltalane._core import EpisodeWriter, Plan, Scenario
+from deltalane._core import EpisodeTrace, EpisodeWriter, Plan, Scenario
 
-__all__ = ["EpisodeLogger", "write_episode_log"]
+__all__ = ["EpisodeLogger"]
 
 
 CONTOUR_RAYS = 24
@@ -53,7 +53,6 @@ class EpisodeLogger:
         self.scenario = scenario
         self.road = scenario.road()
         self.road_x = (float(road_x[0]), float(road_x[1]))
-        self.ego = scenario.ego()
         self.vehicle_obstacles = [j for j, o in enumerate(scenario.obstacles()) if o.get("kind") == "vehicle"]
         self._cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
@@ -61,15 +60,17 @@ class EpisodeLogger:
         self,
         path: str | Path,
         episode: dict[str, Any],
-        trace: list[dict[str, Any]],
+        trace: EpisodeTrace,
         plan: Plan | None,
         delta: float,
     ) -> Path:
-        """Writes the log of ``episode`` (a :func:`deltalane.sim.run_episode` dict without its
-        ``trace``, given apart) to ``path``; the file is complete when this returns."""
+        """Writes the log of ``episode`` (its summary, :func:`deltalane.sim.episode.episode_summary`)
+        and its ``trace`` to ``path``; the file is complete when this returns."""
         sc, path = self.scenario, Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        times = [row["t"] for row in trace]
+        columns = trace.columns()
+        t = columns["t"]
+        t0, tn = float(t[0]), float(t[-1])
         with EpisodeWriter(
             path,
             scenario_name=sc.name,
@@ -85,49 +86,33 @@ class EpisodeLogger:
             if self.road is not None:
                 w.log_road(self.road["lanes"], self.road["lane_width"], *self.road_x)
             if plan is not None:
-                w.log_plan(times[0], [tuple(p) for p in plan.waypoints], list(plan.times))
-            names = [v["name"] for v in trace[0]["vehicles"]]
-            t = np.asarray(times, dtype=float)
+                w.log_plan(t0, [tuple(p) for p in plan.waypoints], list(plan.times))
+            names = trace.vehicle_names
             paths, contours = self._of_distribution(t, delta)
             w.log_expected_paths({n: p for n, p in zip(names, paths, strict=True)})
-            self._events(w, episode, times[0])
-            self._steps(w, trace, t, names, contours)
-            model_seen = False
-            for row in trace:
-                t = row["t"]
-                if row["inside"] and not model_seen:
-                    model_seen = True
-                    w.log_event(
-                        t, "warning", f"model set entered: the ego's centre is inside {row['inside'][0]}"
-                    )
-                for name in row["violations"]:
-                    w.log_event(
-                        t, "error", f"containment violation: footprints overlap {name} outside its model set"
-                    )
-            w.log_event(times[-1], "info", f"episode end after {episode['steps']} steps")
+            self._events(w, episode, t0)
+            self._steps(w, columns, names, contours)
+            if episode["model_collision_time"] is not None:
+                w.log_event(
+                    episode["model_collision_time"],
+                    "warning",
+                    f"model set entered: the ego's centre is inside {episode['model_collision_vehicle']}",
+                )
+            for at, name in trace.violations():
+                text = f"containment violation: footprints overlap {name} outside its model set"
+                w.log_event(at, "error", text)
+            w.log_event(tn, "info", f"episode end after {episode['steps']} steps")
         return path
 
     def _steps(
-        self,
-        w: EpisodeWriter,
-        trace: list[dict[str, Any]],
-        t: np.ndarray,
-        names: list[str],
-        contours: np.ndarray,
+        self, w: EpisodeWriter, columns: dict[str, np.ndarray], names: list[str], contours: np.ndarray
     ) -> None:
         """Every step's footprints, risk bounds, clearances and contours, in one call."""
-        n, m = len(trace), len(names)
-        length, width = self.ego["length"], self.ego["width"]
-        ego = np.array([(r["ego"]["x"], r["ego"]["y"], r["ego"]["heading"], length, width) for r in trace])
-        vehicles = np.array(
-            [[(v["x"], v["y"], v["heading"], v["length"], v["width"]) for v in r["vehicles"]] for r in trace]
-        ).reshape(n, m, 5)
-        clearances = np.array([[v["clearance"] for v in r["vehicles"]] for r in trace]).reshape(n, m)
+        t, ego = columns["t"], columns["ego"]
         x1, x2 = ego[:, 0].copy(), ego[:, 1].copy()
-        risk = np.array([self.scenario.risk_bound(j, x1, x2, t) for j in self.vehicle_obstacles]).T.reshape(
-            n, m
-        )
-        w.log_steps(t, ego, names, vehicles, np.ascontiguousarray(risk), clearances, contours)
+        risk = np.array([self.scenario.risk_bound(j, x1, x2, t) for j in self.vehicle_obstacles]).T
+        risk = np.ascontiguousarray(risk.reshape(len(t), len(names)))
+        w.log_steps(t, ego, names, columns["vehicles"], risk, columns["clearances"], contours)
 
     def _of_distribution(
         self, times: np.ndarray, delta: float
@@ -169,17 +154,3 @@ class EpisodeLogger:
             )
         if ep["first_overlap_time"] is not None:
             w.log_event(ep["first_overlap_time"], "warning", "first footprint overlap")
-
-
-def write_episode_log(
-    path: str | Path,
-    scenario: Scenario,
-    episode: dict[str, Any],
-    plan: Plan | None,
-    delta: float,
-    road_x: tuple[float, float] = (-100.0, 300.0),
-) -> Path:
-    """Writes the MCAP log of a :func:`deltalane.sim.run_episode` dict (``trace`` included) to ``path``."""
-    trace = episode["trace"]
-    rest = {k: v for k, v in episode.items() if k != "trace"}
-    return EpisodeLogger(scenario, road_x).write(path, rest, trace, plan, delta)

@@ -23,12 +23,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from deltalane._core import DeltalaneError, Plan, Scenario, load_scenario
+from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario
 from deltalane.harness.baseline import MOBIL, MobilLaneChangeEnv
 from deltalane.harness.episode_log import EpisodeLogger
 from deltalane.planning import plan as make_plan
 from deltalane.sim import LaneChangeEnv
-from deltalane.sim.episode import play_episode
+from deltalane.sim.episode import episode_summary, play
 
 __all__ = ["EpisodeRunner", "PlanRecord", "RunSpec", "episode_row", "init_worker", "run_in_worker"]
 
@@ -116,13 +116,13 @@ def has_events(episode: dict[str, Any]) -> bool:
 def episode_row(
     scenario: Scenario,
     episode: dict[str, Any],
-    trace: list[dict[str, Any]],
+    trace: EpisodeTrace,
     delta: float,
     planning_time: float | None,
     log: str | None,
     wall_time: float,
 ) -> dict[str, Any]:
-    """The ``episodes.jsonl`` row of an episode (its dict without the trace, and a few more fields).
+    """The ``episodes.jsonl`` row of an episode (its summary, and a few more fields).
 
     Added: ``delta`` (the run's Δ), ``instants`` (trace rows, t0 included: the
     denominator of the per-instant rate), ``final_lane``, ``goal_reached``,
@@ -130,12 +130,12 @@ def episode_row(
     ``wall_time`` [s] (the episode's, logging included; the only field that
     differs between identical runs). ``planning_time`` [s] is the parent's.
     """
-    final_lane, goal_reached = _final_lane_and_goal(scenario, trace[-1]["ego"])
+    final_lane, goal_reached = _final_lane_and_goal(scenario, trace.row(-1)["ego"])
     row = {"scenario": episode["scenario"], "seed": episode["seed"], "k": episode["k"], "eta": episode["eta"]}
     row["planner"] = episode["planner"]
     row["delta"] = delta
     for key, value in episode.items():
-        if key not in row and key != "trace":
+        if key not in row:
             row[key] = value
     row["planning_time"] = planning_time
     row["instants"] = len(trace)
@@ -207,10 +207,11 @@ class EpisodeRunner:
         """Plays sample ``k`` of the run's seed with ``planner``; its ``episodes.jsonl`` row."""
         spec = self.spec
         start = time.perf_counter()
-        episode = play_episode(self.env(planner), spec.seed, k)
+        env = self.env(planner)
+        trace, info = play(env, spec.seed, k)
+        episode = episode_summary(env, trace, info, spec.seed, k)
         plan = self.plans.get(planner)
         planning_time = self.records[planner].planning_time if planner in self.records else None
-        trace = episode.pop("trace")
         log = None
         wanted = spec.logs == "all" or (spec.logs == "events" and has_events(episode))
         if wanted and self.logger is not None and self.run_dir is not None:

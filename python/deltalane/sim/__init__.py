@@ -8,8 +8,10 @@ deltalane.sim`` (or use the id ``"deltalane.sim:deltalane/LaneChange-v0"``).
 Modules: ``env`` (:class:`LaneChangeEnv`), ``observation`` (its default
 observation), ``vehicles`` (placing, resizing, scripted vehicles),
 ``tracking`` (references, ideal and controller tracking, the fallback rule),
-``footprint`` (rectangle overlap and clearance), ``measure`` (per-step
-measurements), ``episode`` (:func:`run_episode`).
+``footprint`` (rectangle overlap and clearance), ``episode``
+(:func:`run_episode`). The per-step measurements (footprint overlap and
+clearance, model containment) are ``deltalane._core.EpisodeTrace``'s, which
+keeps an episode's steps in columns.
 """
 
 from __future__ import annotations

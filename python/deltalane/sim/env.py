@@ -21,7 +21,9 @@ the ego), ``collision_time`` [s], ``collision_vehicle`` and ``collision_kind``
 ``ego`` (state, reference position, tracking error [m]), ``vehicles`` (state,
 size, footprint overlap, clearance [m], model containment, per vehicle),
 ``inside`` (obstacles whose model set contains the ego's centre) and
-``violations`` (vehicles overlapped while the model says outside).
+``violations`` (vehicles overlapped while the model says outside): the
+current step of :attr:`LaneChangeEnv.trace`, the episode's
+``deltalane._core.EpisodeTrace``, which records every step since ``reset``.
 """
 
 from __future__ import annotations
@@ -38,9 +40,8 @@ from highway_env.envs.common.action import action_factory
 from highway_env.road.lane import LineType, StraightLane
 from highway_env.road.road import Road, RoadNetwork
 
-from deltalane._core import DeltalaneError, Plan, Scenario
+from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario
 from deltalane.planning import as_scenario
-from deltalane.sim.measure import StepProbe
 from deltalane.sim.observation import SceneObservation
 from deltalane.sim.tracking import (
     TRACKINGS,
@@ -239,7 +240,6 @@ class LaneChangeEnv(AbstractEnv):
         self.n_steps = max(1, round(duration * cfg["simulation_frequency"]))
         draw = sc.sample(self._seed, self._sample)
         self.eta = {name: float(v) for name, v in draw["eta"].items()}
-        self.probe = StepProbe(sc, [self.eta[name] for name in self.param_names], self.obstacle_names)
         road = sc.road()
         self.road = Road(
             network=lane_network(road["lanes"], road["lane_width"], cfg["road_start"], road["length"]),
@@ -266,15 +266,30 @@ class LaneChangeEnv(AbstractEnv):
         self.collision_time: float | None = None
         self.collision_vehicle: str | None = None
         self.collision_kind: str | None = None
-        self.measurement = self._measure()
+        self.start_trace()
 
-    def _measure(self) -> dict[str, Any]:
-        t = self.t
-        m = self.probe(t, self.vehicle, self.others)
-        r1, r2 = self.reference.position(t)
-        m["ego"]["reference"] = [r1, r2]
-        m["ego"]["tracking_error"] = math.hypot(m["ego"]["x"] - r1, m["ego"]["y"] - r2)
-        return m
+    def start_trace(self) -> None:
+        """A new :attr:`trace` for the episode's ego and vehicles (their sizes are fixed), with the
+        step at t0 recorded; ``_reset`` calls it, and again whoever replaces the ego after it."""
+        self.trace = EpisodeTrace(
+            self.scenario,
+            [self.eta[name] for name in self.param_names],
+            (self.vehicle.LENGTH, self.vehicle.WIDTH),
+            [(v.LENGTH, v.WIDTH) for v in self.others],
+        )
+        self._record()
+
+    def _record(self) -> None:
+        """Measures the current step into :attr:`trace` (``deltalane._core.EpisodeTrace``: footprint
+        overlap and clearance, model containment, the reference and the tracking error)."""
+        t, ego = self.t, self.vehicle
+        x, y = ego.position.tolist()
+        self.trace.record(
+            t,
+            (x, y, ego.heading, ego.speed, ego.crashed),
+            self.reference.position(t),
+            [(*v.position.tolist(), v.heading, v.speed, v.crashed) for v in self.others],
+        )
 
     def _simulate(self, action: Any = None) -> None:
         """One simulation step: the tracker's (or the given) action, highway-env's act and step."""
@@ -293,18 +308,16 @@ class LaneChangeEnv(AbstractEnv):
             contact = self.vehicle.contact
             self.collision_vehicle = getattr(contact, "name", type(contact).__name__) if contact else None
             self.collision_kind = self.vehicle.contact_kind
-        self.measurement = self._measure()
+        self._record()
 
-    def advance(self) -> dict[str, Any]:
-        """One step as ``step(None)`` takes it — the same simulation step and measurements — without
-        the gymnasium bookkeeping (observation, reward, ``info``), for loops that only read the
-        measurements (:func:`deltalane.sim.episode.play`). Returns the step's measurements
-        (``ego``, ``vehicles``, ``inside``, ``violations``, as in ``info``)."""
+    def advance(self) -> None:
+        """One step as ``step(None)`` takes it — the same simulation step, recorded in :attr:`trace`
+        — without the gymnasium bookkeeping (observation, reward, ``info``), for loops that read
+        the trace (:func:`deltalane.sim.episode.play`)."""
         if self.road is None or self.vehicle is None:
             raise DeltalaneError("advance() before reset()")
         self.time += 1 / self.config["policy_frequency"]
         self._simulate(None)
-        return self.measurement
 
     @property
     def episode_over(self) -> bool:
@@ -314,7 +327,7 @@ class LaneChangeEnv(AbstractEnv):
     # --- gymnasium hooks ------------------------------------------------------------------------------
 
     def episode_labels(self) -> dict[str, Any]:
-        """What drives the ego, for the episode summary (:func:`deltalane.sim.episode.episode_dict`):
+        """What drives the ego, for the episode summary (:func:`deltalane.sim.episode.episode_summary`):
         ``tracking``, ``planner``, ``plan_status``, ``plan_length`` [m], ``planning_time`` [s]."""
         plan = self.plan
         return {
@@ -347,5 +360,5 @@ class LaneChangeEnv(AbstractEnv):
             "collision_time": self.collision_time,
             "collision_vehicle": self.collision_vehicle,
             "collision_kind": self.collision_kind,
-            **self.measurement,
+            **self.trace.row(-1),  # ego, vehicles, inside, violations (and t again)
         }

@@ -7,20 +7,14 @@ lengths in metres, speeds in m/s, headings in radians.
 
 from __future__ import annotations
 
-import math
 from os import PathLike
 from typing import Any
 
-from deltalane._core import Plan, Scenario
+from deltalane._core import EpisodeTrace, Plan, Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
 
-__all__ = ["episode_dict", "play", "play_episode", "run_episode"]
-
-
-def _trace_row(info: dict[str, Any]) -> dict[str, Any]:
-    """The logged part of a step's ``info`` (its dicts are fresh at every step: no copies needed)."""
-    return {key: info[key] for key in ("t", "ego", "vehicles", "inside", "violations")}
+__all__ = ["episode_summary", "play", "play_episode", "run_episode"]
 
 
 def run_episode(
@@ -52,8 +46,9 @@ def run_episode(
     ``first_overlap_time`` [s], ``min_clearance`` ({vehicle: [m]});
     ``model_collision`` (the ego's centre inside some obstacle's model set at
     some step), ``model_collision_vehicle`` (the first such obstacle),
-    ``model_collision_steps``, ``containment_violations`` (vehicle-steps with
-    overlap outside the model set); ``max_tracking_error`` [m]; ``steps``
+    ``model_collision_time`` [s] (its first step), ``model_collision_steps``,
+    ``containment_violations`` (vehicle-steps with overlap outside the model
+    set); ``max_tracking_error`` [m]; ``steps``
     (simulation steps; the trace has ``steps + 1`` rows, t0 included) and
     ``trace`` (per row: ``t``, ``ego`` {x, y, heading, speed, crashed,
     reference, tracking_error}, ``vehicles`` [{name, x, y, heading, speed,
@@ -74,87 +69,52 @@ def play_episode(env: LaneChangeEnv, seed: int, k: int) -> dict[str, Any]:
     A reused environment gives the same dict as a fresh one: ``reset`` rebuilds
     the road and the vehicles, and reseeds.
     """
-    rows, info = play(env, seed, k)
-    return episode_dict(
-        env.scenario, rows, info, seed=seed, k=k, vehicles=env.config["vehicles"], **env.episode_labels()
-    )
+    trace, info = play(env, seed, k)
+    return {**episode_summary(env, trace, info, seed, k), "trace": trace.rows()}
 
 
-def play(env: LaneChangeEnv, seed: int, k: int) -> tuple[list[dict[str, Any]], dict[str, Any]]:
-    """Plays sample ``k`` of ``seed`` in ``env`` to the end: (trace rows, t0 included; the last ``info``).
+def play(env: LaneChangeEnv, seed: int, k: int) -> tuple[EpisodeTrace, dict[str, Any]]:
+    """Plays sample ``k`` of ``seed`` in ``env`` to the end: (its trace, t0 included; the last ``info``).
 
     Steps with :meth:`LaneChangeEnv.advance` (the simulation and measurements of
     ``step(None)`` without observations and rewards nobody reads here).
     """
-    _, info = env.reset(seed=seed, options={"sample": k})
-    rows = [_trace_row(info)]
+    env.reset(seed=seed, options={"sample": k})
     while not env.episode_over:
-        measured = env.advance()
-        rows.append({"t": env.t, **measured})
-    return rows, env._info(None)
+        env.advance()
+    return env.trace, env._info(None)
 
 
-def episode_dict(
-    scenario: Scenario,
-    rows: list[dict[str, Any]],
-    info: dict[str, Any],
-    *,
-    seed: int,
-    k: int,
-    vehicles: str,
-    tracking: str,
-    planner: str | None,
-    plan_status: str | None,
-    plan_length: float | None,
-    planning_time: float | None,
+def episode_summary(
+    env: LaneChangeEnv, trace: EpisodeTrace, info: dict[str, Any], seed: int, k: int
 ) -> dict[str, Any]:
-    """The summary of a played episode (the keys documented in :func:`run_episode`), for any
-    :class:`LaneChangeEnv`, whatever drives its ego."""
-    names = [v["name"] for v in rows[0]["vehicles"]]
-    min_clearance = {n: math.inf for n in names}
-    overlap_steps = model_steps = violations = 0
-    first_overlap = model_vehicle = None
-    for row in rows:
-        hit = False
-        for v in row["vehicles"]:
-            min_clearance[v["name"]] = min(min_clearance[v["name"]], v["clearance"])
-            hit = hit or v["overlap"]
-        if hit:
-            overlap_steps += 1
-            if first_overlap is None:
-                first_overlap = row["t"]
-        if row["inside"]:
-            model_steps += 1
-            model_vehicle = model_vehicle or row["inside"][0]
-        violations += len(row["violations"])
+    """The summary of an episode played in ``env`` (the keys of :func:`run_episode` but
+    ``trace``), for any :class:`LaneChangeEnv`, whatever drives its ego."""
+    s = trace.summary()
     crashed = info["collision_time"] is not None
     return {
-        "scenario": scenario.name,
+        "scenario": env.scenario.name,
         "seed": int(seed),
         "k": int(k),
         "eta": dict(info["eta"]),
-        "vehicles_mode": vehicles,
-        "tracking": tracking,
-        "planner": planner,
-        "plan_status": plan_status,
-        "plan_length": plan_length,
-        "planning_time": planning_time,
+        "vehicles_mode": env.config["vehicles"],
+        **env.episode_labels(),
         "fallback": info["fallback"],
         "fallback_reason": info["fallback_reason"],
         "sim_collision": crashed,
         "sim_collision_time": info["collision_time"],
         "sim_collision_vehicle": info["collision_vehicle"],
         "sim_collision_kind": info["collision_kind"],
-        "sim_without_model": crashed and model_steps == 0,
-        "footprint_overlap_any": overlap_steps > 0,
-        "overlap_steps": overlap_steps,
-        "first_overlap_time": first_overlap,
-        "min_clearance": {n: (c if math.isfinite(c) else None) for n, c in min_clearance.items()},
-        "model_collision": model_steps > 0,
-        "model_collision_vehicle": model_vehicle,
-        "model_collision_steps": model_steps,
-        "containment_violations": violations,
-        "max_tracking_error": max(row["ego"]["tracking_error"] for row in rows),
-        "steps": len(rows) - 1,
-        "trace": rows,
+        "sim_without_model": crashed and s["model_steps"] == 0,
+        "footprint_overlap_any": s["overlap_steps"] > 0,
+        "overlap_steps": s["overlap_steps"],
+        "first_overlap_time": s["first_overlap_time"],
+        "min_clearance": s["min_clearance"],
+        "model_collision": s["model_steps"] > 0,
+        "model_collision_vehicle": s["model_vehicle"],
+        "model_collision_time": s["first_model_time"],
+        "model_collision_steps": s["model_steps"],
+        "containment_violations": s["violations"],
+        "max_tracking_error": s["max_tracking_error"],
+        "steps": len(trace) - 1,
     }

@@ -1,0 +1,301 @@
+use numpy::ndarray::{self, Array2, Array3};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use super::scenario_py::PyScenario;
+use super::{guard, DeltalaneError};
+use crate::sim::{contact, BodyState, Footprint, StepProbe, Trace, VehicleStep};
+
+/// A footprint from Python: `(x, y, heading, length, width)`.
+pub(crate) type PyFootprint = [f64; 5];
+
+pub(crate) fn footprint(f: PyFootprint) -> Footprint {
+    Footprint {
+        x: f[0],
+        y: f[1],
+        heading: f[2],
+        length: f[3],
+        width: f[4],
+    }
+}
+
+/// `(overlap, clearance [m])` of two footprints `(x, y, heading, length,
+/// width)`: separating axes (touching counts as overlap), and the minimum
+/// distance between them, 0 when they overlap.
+#[pyfunction]
+pub fn footprint_contact(a: PyFootprint, b: PyFootprint) -> PyResult<(bool, f64)> {
+    guard("footprint_contact", || {
+        let c = contact(&footprint(a), &footprint(b));
+        Ok((c.overlap, c.clearance))
+    })
+}
+
+/// A body's state from Python: `(x, y, heading, speed, crashed)`.
+type PyBody = (f64, f64, f64, f64, bool);
+
+fn body((x, y, heading, speed, crashed): PyBody) -> BodyState {
+    BodyState {
+        x,
+        y,
+        heading,
+        speed,
+        crashed,
+    }
+}
+
+fn trace_err(e: impl std::fmt::Display) -> PyErr {
+    DeltalaneError::new_err(format!("EpisodeTrace: {e}"))
+}
+
+/// One episode's steps, measured and kept in columns (`sim::Trace`): built
+/// per episode from a scenario, the sampled η (values in the order of
+/// `Scenario.params()`), the ego's `(length, width)` and each surrounding
+/// vehicle's, in scenario order.
+#[pyclass(name = "EpisodeTrace", module = "deltalane._core")]
+pub struct PyEpisodeTrace {
+    inner: Trace,
+    obstacles: Vec<String>,
+    vehicles: Vec<String>,
+}
+
+impl PyEpisodeTrace {
+    fn step(&self, k: isize) -> PyResult<usize> {
+        let n = self.inner.len() as isize;
+        let i = if k < 0 { k + n } else { k };
+        if (0..n).contains(&i) {
+            Ok(i as usize)
+        } else {
+            Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "EpisodeTrace: step {k} out of range for {n} steps"
+            )))
+        }
+    }
+
+    fn vehicle_row<'py>(
+        &self,
+        py: Python<'py>,
+        k: usize,
+        i: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let VehicleStep {
+            state: s,
+            contact,
+            model_inside,
+        } = self.inner.vehicles(k)[i];
+        let [length, width] = self.inner.sizes()[i];
+        let d = PyDict::new(py);
+        d.set_item("name", &self.vehicles[i])?;
+        d.set_item("x", s.x)?;
+        d.set_item("y", s.y)?;
+        d.set_item("heading", s.heading)?;
+        d.set_item("speed", s.speed)?;
+        d.set_item("length", length)?;
+        d.set_item("width", width)?;
+        d.set_item("crashed", s.crashed)?;
+        d.set_item("overlap", contact.overlap)?;
+        d.set_item("clearance", contact.clearance)?;
+        d.set_item("model_inside", model_inside)?;
+        Ok(d)
+    }
+
+    fn row_at<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyDict>> {
+        let e = self.inner.ego(k);
+        let [length, width] = self.inner.ego_size();
+        let ego = PyDict::new(py);
+        ego.set_item("x", e.state.x)?;
+        ego.set_item("y", e.state.y)?;
+        ego.set_item("heading", e.state.heading)?;
+        ego.set_item("speed", e.state.speed)?;
+        ego.set_item("length", length)?;
+        ego.set_item("width", width)?;
+        ego.set_item("crashed", e.state.crashed)?;
+        ego.set_item("reference", e.reference.to_vec())?;
+        ego.set_item("tracking_error", e.tracking_error)?;
+        let vehicles = PyList::empty(py);
+        for i in 0..self.inner.vehicle_count() {
+            vehicles.append(self.vehicle_row(py, k, i)?)?;
+        }
+        let inside: Vec<&str> = self
+            .inner
+            .inside(k)
+            .iter()
+            .map(|&j| self.obstacles[j].as_str())
+            .collect();
+        let violations: Vec<&str> = self
+            .inner
+            .vehicles(k)
+            .iter()
+            .zip(&self.vehicles)
+            .filter(|(v, _)| v.violation())
+            .map(|(_, name)| name.as_str())
+            .collect();
+        let row = PyDict::new(py);
+        row.set_item("t", self.inner.times()[k])?;
+        row.set_item("ego", ego)?;
+        row.set_item("vehicles", vehicles)?;
+        row.set_item("inside", inside)?;
+        row.set_item("violations", violations)?;
+        Ok(row)
+    }
+}
+
+#[pymethods]
+impl PyEpisodeTrace {
+    #[new]
+    fn new(
+        scenario: &PyScenario,
+        eta: Vec<f64>,
+        ego_size: [f64; 2],
+        sizes: Vec<[f64; 2]>,
+    ) -> PyResult<Self> {
+        guard("EpisodeTrace", || {
+            let sc = &scenario.inner;
+            let probe = StepProbe::new(sc, &eta).map_err(trace_err)?;
+            let inner = Trace::new(probe, ego_size, sizes).map_err(trace_err)?;
+            let obstacles: Vec<String> = sc.obstacles.iter().map(|o| o.name.clone()).collect();
+            let vehicles = sc
+                .obstacles
+                .iter()
+                .filter(|o| o.vehicle().is_some())
+                .map(|o| o.name.clone())
+                .collect();
+            Ok(Self {
+                inner,
+                obstacles,
+                vehicles,
+            })
+        })
+    }
+
+    /// Measures and appends the step at time `t` [s]: the ego's and each
+    /// surrounding vehicle's `(x, y, heading, speed, crashed)` (scenario
+    /// order) and the ego's reference position `(x, y)` [m].
+    fn record(
+        &mut self,
+        t: f64,
+        ego: PyBody,
+        reference: [f64; 2],
+        vehicles: Vec<PyBody>,
+    ) -> PyResult<()> {
+        guard("EpisodeTrace.record", || {
+            let states: Vec<BodyState> = vehicles.into_iter().map(body).collect();
+            self.inner
+                .record(t, body(ego), reference, &states)
+                .map_err(trace_err)
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The surrounding vehicles' names, in scenario order.
+    #[getter]
+    fn vehicle_names(&self) -> Vec<String> {
+        self.vehicles.clone()
+    }
+
+    /// Step `k` (negative: from the end) as a dict: `t`, `ego` {x, y,
+    /// heading, speed, length, width, crashed, reference, tracking_error},
+    /// `vehicles` [{name, x, y, heading, speed, length, width, crashed,
+    /// overlap, clearance, model_inside}], `inside` (names of the obstacles
+    /// whose model set contains the ego's centre) and `violations` (vehicles
+    /// overlapped outside their model set).
+    fn row<'py>(&self, py: Python<'py>, k: isize) -> PyResult<Bound<'py, PyDict>> {
+        guard("EpisodeTrace.row", || self.row_at(py, self.step(k)?))
+    }
+
+    /// Every step as `row` gives it.
+    fn rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        guard("EpisodeTrace.rows", || {
+            let out = PyList::empty(py);
+            for k in 0..self.inner.len() {
+                out.append(self.row_at(py, k)?)?;
+            }
+            Ok(out)
+        })
+    }
+
+    /// The episode's outcome: `min_clearance` ({vehicle: [m] or None for no
+    /// step}), `overlap_steps`, `first_overlap_time` [s], `model_steps`,
+    /// `model_vehicle` (the first obstacle whose model set contained the
+    /// ego's centre), `first_model_time` [s], `violations` (vehicle-steps
+    /// with overlap outside the model set), `max_tracking_error` [m].
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard("EpisodeTrace.summary", || {
+            let s = self.inner.summary();
+            let clearance = PyDict::new(py);
+            for (name, c) in self.vehicles.iter().zip(&s.min_clearance) {
+                clearance.set_item(name, c.is_finite().then_some(*c))?;
+            }
+            let d = PyDict::new(py);
+            d.set_item("min_clearance", clearance)?;
+            d.set_item("overlap_steps", s.overlap_steps)?;
+            d.set_item("first_overlap_time", s.first_overlap_time)?;
+            d.set_item("model_steps", s.model_steps)?;
+            d.set_item(
+                "model_vehicle",
+                s.model_obstacle.map(|j| self.obstacles[j].as_str()),
+            )?;
+            d.set_item("first_model_time", s.first_model_time)?;
+            d.set_item("violations", s.violations)?;
+            d.set_item(
+                "max_tracking_error",
+                s.max_tracking_error
+                    .is_finite()
+                    .then_some(s.max_tracking_error),
+            )?;
+            Ok(d)
+        })
+    }
+
+    /// Every containment violation as `(t [s], vehicle)`, in time order.
+    fn violations(&self) -> Vec<(f64, String)> {
+        let mut out = Vec::new();
+        for k in 0..self.inner.len() {
+            for (v, name) in self.inner.vehicles(k).iter().zip(&self.vehicles) {
+                if v.violation() {
+                    out.push((self.inner.times()[k], name.clone()));
+                }
+            }
+        }
+        out
+    }
+
+    /// The columns a log needs, as numpy float64 arrays: `t` (n), `ego`
+    /// (n × 5 footprints `x, y, heading, length, width`), `vehicles`
+    /// (n × m × 5) and `clearances` (n × m) [m].
+    fn columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard("EpisodeTrace.columns", || {
+            let tr = &self.inner;
+            let (n, m) = (tr.len(), tr.vehicle_count());
+            let fp = |f: Footprint| [f.x, f.y, f.heading, f.length, f.width];
+            let ego: Vec<f64> = (0..n).flat_map(|k| fp(tr.ego_footprint(k))).collect();
+            let vehicles: Vec<f64> = (0..n)
+                .flat_map(|k| (0..m).flat_map(move |i| fp(tr.vehicle_footprint(k, i))))
+                .collect();
+            let clearances: Vec<f64> = (0..n)
+                .flat_map(|k| tr.vehicles(k).iter().map(|v| v.contact.clearance))
+                .collect();
+            let shaped = |e: ndarray::ShapeError| trace_err(format!("columns: {e}"));
+            let d = PyDict::new(py);
+            d.set_item("t", PyArray1::from_slice(py, tr.times()))?;
+            let ego = Array2::from_shape_vec((n, 5), ego).map_err(shaped)?;
+            d.set_item("ego", ego.into_pyarray(py))?;
+            let vehicles = Array3::from_shape_vec((n, m, 5), vehicles).map_err(shaped)?;
+            d.set_item("vehicles", vehicles.into_pyarray(py))?;
+            let clearances = Array2::from_shape_vec((n, m), clearances).map_err(shaped)?;
+            d.set_item("clearances", clearances.into_pyarray(py))?;
+            Ok(d)
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "EpisodeTrace({} steps, {} vehicles)",
+            self.inner.len(),
+            self.inner.vehicle_count()
+        )
+    }
+}
