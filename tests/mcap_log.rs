@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use deltalane::mcap_log::{
-    EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry,
+    EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry, OUTLINE_SPACING,
 };
 use foxglove::messages::{Log, PointCloud};
 use foxglove::Decode;
@@ -219,7 +219,7 @@ fn episode_round_trips_through_the_mcap_reader() {
     let corner = ego_at(1.0).corners()[0];
     let first = xy(&cloud)[0];
     assert!((first[0] - corner[0]).abs() < 1e-12 && (first[1] - corner[1]).abs() < 1e-12);
-    assert_eq!(xy(&cloud).len(), ego_at(1.0).outline(0.5).len());
+    assert_eq!(xy(&cloud).len(), ego_at(1.0).outline(OUTLINE_SPACING).len());
 
     // The plan keeps its waypoints (knot = 1) with their times.
     let plan = rows.iter().find(|r| r.0 == "/world/plan").unwrap();

@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+OUTLINE_SPACING: float  # [m] largest spacing of the points along logged vehicle outlines
 
 class DeltalaneError(ValueError): ...
 class ScenarioError(DeltalaneError): ...

@@ -21,7 +21,7 @@
 //! | `/world/road` | `foxglove.PointCloud` | lane boundaries (optional, [`EpisodeWriter::log_road`]) |
 //! | `/world/plan` | `foxglove.PointCloud` | the planned trajectory, sampled, fields `t` and `knot` |
 //! | `/world/expected_paths/<obstacle>` | `foxglove.PointCloud` | expected obstacle centre path |
-//! | `/world/ego`, `/world/vehicles/<name>` | `foxglove.PointCloud` | footprint outlines at every step |
+//! | `/world/ego`, `/world/vehicles/<name>` | `foxglove.PointCloud` | footprint outlines at every step (points at most [`OUTLINE_SPACING`] apart) |
 //! | `/world/contours/<obstacle>` | `foxglove.PointCloud` | Δ-contour samples at the current time |
 //! | `/metrics/risk_bound/<obstacle>` | `std_msgs/msg/Float64MultiArray` | Cantelli risk bound |
 //! | `/metrics/clearance/<obstacle>` | `std_msgs/msg/Float64MultiArray` | footprint clearance \[m\] |
@@ -38,7 +38,7 @@ mod writer;
 pub use crate::sim::Footprint;
 pub use error::McapLogError;
 pub use meta::{EpisodeMeta, RoadGeometry};
-pub use writer::{EpisodeWriter, Level};
+pub use writer::{EpisodeWriter, Level, OUTLINE_SPACING};
 
 /// The single frame of reference of every spatial message.
 pub const FRAME_ID: &str = "world";

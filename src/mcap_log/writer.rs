@@ -22,8 +22,10 @@ use super::{EpisodeMeta, Footprint, McapLogError, RoadGeometry};
 const CHUNK_SIZE: u64 = 64 * 1024;
 /// Bytes of MCAP framing per message record (opcode, length, header).
 const RECORD_OVERHEAD: u64 = 1 + 8 + 2 + 4 + 8 + 8;
-/// Spacing of the points along vehicle outlines \[m\].
-const OUTLINE_SPACING: f64 = 0.5;
+/// Largest spacing of the points along vehicle outlines \[m\]: a 5 m × 2 m
+/// car is drawn with 14 points. The outlines are most of a log's bytes, and
+/// the time to write a log is mostly compressing them.
+pub const OUTLINE_SPACING: f64 = 1.0;
 /// Largest spacing of the samples along the plan \[m\].
 const PLAN_SPACING: f64 = 1.0;
 /// Most points along one drawn lane boundary.

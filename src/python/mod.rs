@@ -19,6 +19,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DeltalaneError", py.get_type::<DeltalaneError>())?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("OUTLINE_SPACING", crate::mcap_log::OUTLINE_SPACING)?;
     m.add_class::<scenario_py::PyScenario>()?;
     m.add_function(wrap_pyfunction!(scenario_py::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_py::scenario_from_str, m)?)?;

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import deltalane
 import pytest
-from deltalane._core import EpisodeWriter
+from deltalane._core import OUTLINE_SPACING, EpisodeWriter
 from deltalane.cli import main
 from deltalane.replay import Footprint, check_file, read_episode, select_episodes, wire
 from mcap.reader import make_reader
@@ -439,8 +439,9 @@ def test_raw_log_converts_to_rerun_with_vehicles_and_events(tmp_path):
     assert "TextLog:text" in columns["/events"]
     # Rerun decoded the points themselves (it needs x, y and z), in the one frame "world".
     outlines = rrd_values(out, "/world/ego", "Points3D:positions")
-    assert len(outlines) == STEPS and len(outlines[0]) == 28
     ex, ey, h, length, width = NS["ego"](0.0)
+    per_edge = [math.ceil(side / OUTLINE_SPACING) for side in (length, width)]
+    assert len(outlines) == STEPS and len(outlines[0]) == 2 * sum(per_edge)
     c, sn = math.cos(h), math.sin(h)
     front_left = [ex + length / 2 * c - width / 2 * sn, ey + length / 2 * sn + width / 2 * c, 0.0]
     assert outlines[0][0] == pytest.approx(front_left, abs=1e-5)  # float32 in Rerun
