@@ -120,6 +120,8 @@ class LaneChangeEnv(AbstractEnv):
         if plan is not None and not isinstance(plan, Plan):
             raise DeltalaneError(f"plan={plan!r}: expected a deltalane.Plan or None")
         self.plan = plan
+        self._plan_reference: PlanReference | None = None  # made on first use, reused by every episode
+        self._t0 = self.scenario.t0
         self._seed = 0
         self._sample: int | None = None
         obstacles = self.scenario.obstacles()
@@ -212,7 +214,7 @@ class LaneChangeEnv(AbstractEnv):
     @property
     def t(self) -> float:
         """The simulated time [s]: ``t0 + steps / simulation_frequency``."""
-        return self.scenario.t0 + self.steps * self.dt
+        return self._t0 + self.steps * self.dt
 
     def _check_config(self) -> None:
         _choice("vehicles", self.config["vehicles"], BEHAVIOURS)
@@ -249,7 +251,9 @@ class LaneChangeEnv(AbstractEnv):
         ego = sc.ego()
         self.fallback_reason = fallback_reason(self.plan, cfg["baselines_need_certificate"])
         if self.fallback_reason is None:
-            self.reference = PlanReference(self.plan)
+            if self._plan_reference is None:
+                self._plan_reference = PlanReference(self.plan)
+            self.reference = self._plan_reference
         else:
             self.reference = LaneKeeping(tuple(sc.start), ego["speed"], sc.t0)
         self.controller = PlanController(self.reference, **cfg["controller"])
