@@ -83,7 +83,15 @@ def run_on_ray(
         if address is None:
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
         else:
-            ray.init(address=address, log_to_driver=False)
+            try:
+                ray.init(address=address, log_to_driver=False)
+            except (ConnectionError, RuntimeError) as e:
+                raise DeltalaneError(
+                    f"--address {address}: no Ray cluster could be joined there ({e}). Start one with "
+                    "`ray start --head`; `--address auto` joins the one started on this machine. A "
+                    "cluster with token authentication (Ray's default) also needs RAY_AUTH_MODE=token "
+                    "and its token (RAY_AUTH_TOKEN, or ~/.ray/auth_token)"
+                ) from e
         started_here = True
     try:
         remote = ray.remote(num_cpus=1, max_retries=max_retries, retry_exceptions=False)(run_batch)
