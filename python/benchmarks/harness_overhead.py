@@ -36,6 +36,7 @@ import os
 import pstats
 import tempfile
 import time
+from multiprocessing import forkserver
 from pathlib import Path
 
 import deltalane
@@ -83,9 +84,19 @@ def episodes_only(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int,
 def harness(episodes: int, seed: int, *extra: str) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         argv = ["run", str(SCENARIO), "--episodes", str(episodes), "--seed", str(seed), "--planner", "sos"]
-        code = main([*argv, "--out", str(Path(tmp) / "run"), "--no-progress", *extra])
+        try:
+            code = main([*argv, "--out", str(Path(tmp) / "run"), "--no-progress", *extra])
+        finally:
+            stop_fork_server()
         if code != 0:
             raise SystemExit(f"deltalane run exited with {code}")
+
+
+def stop_fork_server() -> None:
+    """Stops the fork server that starts a run's worker processes, and waits for it: its children's
+    CPU time then counts in ours (``os.times``), and every run starts a fresh one, as a command
+    line run does. (``multiprocessing`` keeps it for the life of the process otherwise.)"""
+    forkserver._forkserver._stop()
 
 
 def cpu_seconds() -> float:

@@ -44,7 +44,8 @@ PLANNERS = ("sos", "rrt-sos", "mean", "grid", MOBIL)
 EPISODES_PER_WORKER = 200
 """Default number of workers: one per this many episodes (all planners), at most the CPU count.
 
-A spawned worker costs about a second to start (imports, planning), as long as ~60 episodes."""
+Workers are forked from a fork server that imports highway-env once (about a second); each
+worker then loads the scenario and plans (tens of milliseconds) before its first episode."""
 
 SUMMARY_EVERY_S = 5.0
 """[s] how often ``summary.json`` is refreshed during a run (and always at the end)."""
@@ -249,7 +250,8 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 
 @contextlib.contextmanager
 def single_threaded_children():
-    """Spawned children inherit one thread per numerical library (restored afterwards here)."""
+    """Worker processes (and the fork server they come from) inherit one thread per numerical
+    library (restored afterwards here)."""
     saved = {v: os.environ.get(v) for v in THREAD_VARIABLES}
     os.environ.update({v: "1" for v in THREAD_VARIABLES})
     try:
@@ -262,14 +264,24 @@ def single_threaded_children():
                 os.environ[v] = old
 
 
+WORKER_MODULE = "deltalane.harness.workers"
+"""Imported once by the fork server that starts the worker processes, so that a worker starts
+without importing highway-env again (about 1 s of CPU per worker)."""
+
+
 def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], record: Callable) -> None:
-    """Runs ``tasks`` in ``workers`` spawned processes, in order, with at most two tasks per worker
-    in flight, so an interrupted run has done a prefix of the tasks (plus those in flight).
+    """Runs ``tasks`` in ``workers`` processes, in order, with at most two tasks per worker in
+    flight, so an interrupted run has done a prefix of the tasks (plus those in flight).
+
+    The workers are forked from a fork server (``multiprocessing``'s ``forkserver``): a fresh
+    process, started once with one thread per numerical library, that has imported
+    :data:`WORKER_MODULE` and no more (no planner threads, nothing planned).
 
     On Ctrl-C (or an error) no new task is started, the running ones finish and are recorded, and
     the exception is re-raised.
     """
-    context = multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload([WORKER_MODULE])
     window = 2 * workers
     with (
         single_threaded_children(),
