@@ -10,7 +10,7 @@ use std::path::Path;
 use deltalane::planner::{
     certify, contour_constraints, plan, verify, PlanOptions, PlanStatus, PlannerKind,
 };
-use deltalane::scenario::Scenario;
+use deltalane::scenario::{Goal, Scenario};
 use deltalane::trajectory::Trajectory;
 
 fn sos(sc: &Scenario) -> deltalane::planner::Plan {
@@ -234,7 +234,8 @@ fn same_scenario_same_plan() {
 }
 
 /// `rrt-sos` finds certified paths on the seed's static and lane-change
-/// examples; its edges have non-uniform durations and each is checked on its
+/// examples and on the highway (a goal lane, reached keeping the velocity
+/// limits); its edges have non-uniform durations and each is checked on its
 /// whole interval.
 #[test]
 fn rrt_sos_returns_certified_paths() {
@@ -242,6 +243,7 @@ fn rrt_sos_returns_certified_paths() {
         "example_c.toml",
         "lane_change_paper.toml",
         "lane_change.toml",
+        "highway_lane_change.toml",
     ] {
         let sc = scenario(file);
         let p = plan(&sc, PlannerKind::RrtSos, &PlanOptions::default());
@@ -249,7 +251,16 @@ fn rrt_sos_returns_certified_paths() {
         assert_eq!(p.times.first(), Some(&sc.t0));
         assert_eq!(p.times.last(), Some(&sc.tf));
         assert!(p.times.windows(2).all(|w| w[1] > w[0]));
-        assert_eq!(p.waypoints.last().copied(), Some(sc.goal_point()));
+        let end = *p.waypoints.last().unwrap();
+        match sc.ego.goal {
+            Goal::Point(g) => assert_eq!(end, g, "{file}"),
+            Goal::Lane {
+                x2, x1_min, x1_max, ..
+            } => assert!(
+                end[1] == x2 && (x1_min..=x1_max).contains(&end[0]),
+                "{file}: ends at {end:?}"
+            ),
+        }
         // Never shorter than the optimum found by `sos` with its pieces.
         assert!(
             p.length >= sos(&sc).length * (1.0 - 1e-6) || p.times.len() != sc.planner.segments + 1

@@ -179,6 +179,25 @@ impl<'a> Rrt<'a> {
         v
     }
 
+    /// The goal point to connect `node` to: for a goal lane, the point of
+    /// the lane the node reaches at `tf` keeping its velocity's `x1`
+    /// component `vel` (clamped into the goal's `x1` range), so that the
+    /// connecting edge keeps the velocity-change limit when it can.
+    fn goal_from(&self, node: Node, vel: Option<[f64; 2]>, rng: &mut SmallRng) -> [f64; 2] {
+        match (self.sc.ego.goal, vel) {
+            (
+                Goal::Lane {
+                    x2, x1_min, x1_max, ..
+                },
+                Some(v),
+            ) => {
+                let x1 = node.x[0] + v[0] * (self.sc.tf - node.t);
+                [x1.clamp(x1_min, x1_max), x2]
+            }
+            _ => self.goal_sample(rng),
+        }
+    }
+
     fn goal_sample(&self, rng: &mut SmallRng) -> [f64; 2] {
         match self.sc.ego.goal {
             Goal::Point(g) => g,
@@ -217,7 +236,7 @@ impl<'a> Rrt<'a> {
         for it in 0..self.set.max_samples {
             // Try the goal from the newest node first.
             let last = nodes.len() - 1;
-            let goal = self.goal_sample(&mut rng);
+            let goal = self.goal_from(nodes[last], prev(&nodes, last), &mut rng);
             if self.edge_ok(
                 nodes[last].x,
                 nodes[last].t,
