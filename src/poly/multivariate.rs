@@ -4,6 +4,9 @@ use std::fmt::Write as _;
 /// Exponents of one monomial, one entry per variable.
 pub type Monomial = Vec<u8>;
 
+/// `(variables, exponents)` of the power table [`Poly::eval`] keeps on the stack.
+const POWERS: (usize, usize) = (8, 12);
+
 /// A sparse multivariate polynomial `Σ p_α x^α` (seed §2) over `nvars`
 /// indexed variables. Zero coefficients are never stored.
 #[derive(Debug, Clone, PartialEq)]
@@ -157,12 +160,38 @@ impl Poly {
     /// Evaluates at `x` (one value per variable).
     pub fn eval(&self, x: &[f64]) -> f64 {
         debug_assert_eq!(x.len(), self.nvars);
+        if x.len() > POWERS.0 {
+            return self
+                .terms
+                .iter()
+                .map(|(e, c)| {
+                    e.iter().zip(x).fold(
+                        *c,
+                        |acc, (&k, &xi)| if k == 0 { acc } else { acc * xi.powi(k as i32) },
+                    )
+                })
+                .sum();
+        }
+        // x_v^k, each computed once (by `powi`, so the value is the same as
+        // computing it per term) the first time a term needs it.
+        let mut table = [[0.0f64; POWERS.1]; POWERS.0];
+        let mut known = [0u8; POWERS.0];
+        let mut power = |v: usize, k: u8| -> f64 {
+            if (k as usize) >= POWERS.1 {
+                return x[v].powi(k as i32);
+            }
+            while known[v] < k {
+                known[v] += 1;
+                table[v][known[v] as usize] = x[v].powi(known[v] as i32);
+            }
+            table[v][k as usize]
+        };
         self.terms
             .iter()
             .map(|(e, c)| {
-                e.iter().zip(x).fold(
+                e.iter().enumerate().fold(
                     *c,
-                    |acc, (&k, &xi)| if k == 0 { acc } else { acc * xi.powi(k as i32) },
+                    |acc, (v, &k)| if k == 0 { acc } else { acc * power(v, k) },
                 )
             })
             .sum()
@@ -191,7 +220,9 @@ impl Poly {
                 }
                 term = term.mul(&powers[i][k as usize]);
             }
-            out = out.add(&term);
+            for (e, c) in term.terms {
+                out.add_term(e, c); // in place: what `out.add(&term)` gives, without a copy of `out`
+            }
         }
         out
     }
