@@ -260,6 +260,9 @@ def test_scripted_vehicles_are_where_the_model_says(
                 assert v.position[0] == pytest.approx(s["x1"] + s["speed"] * (t - scenario.t0), abs=1e-9)
                 assert v.position[1] == s["x2"] == s["lane"] * lane_width
                 assert v.heading == 0.0 and v.speed == s["speed"]
+                # highway-env's closest-lane search (skipped when it moves) still finds its lane
+                assert v.lane_index == env.road.network.get_closest_lane_index(v.position, v.heading)
+                assert v.lane_index == ("0", "1", s["lane"])
                 centre = [float(v.position[0]), float(v.position[1])]
                 assert scenario.contains(j, centre, t, eta)  # the model's obstacle is there …
                 reach = (s["length"] + scenario.ego()["length"]) / 2

@@ -97,6 +97,13 @@ class ScriptedVehicle(Vehicle):
         self.heading = 0.0
         self.on_state_update()
 
+    def on_state_update(self) -> None:
+        """highway-env's update after a move, without its search for the closest lane: the
+        vehicle keeps the lane it was placed in (``x2`` is constant, every lane one straight
+        segment), found once by ``RoadObject.__init__``."""
+        if self.road is not None and self.road.record_history:
+            self.history.appendleft(self.create_from(self))
+
 
 def make_vehicle(road: Road, spec: dict[str, Any], behaviour: str, idm_class: type[Vehicle]) -> Vehicle:
     """A surrounding vehicle from one entry of ``Scenario.sample()["vehicles"]``.
