@@ -120,6 +120,8 @@ class LaneChangeEnv(AbstractEnv):
         if plan is not None and not isinstance(plan, Plan):
             raise DeltalaneError(f"plan={plan!r}: expected a deltalane.Plan or None")
         self.plan = plan
+        self._road_spec, self._ego_spec = road, ego  # the scenario's, fixed: read once
+        self._idm_classes: dict[str, type] = {}
         self._plan_reference: PlanReference | None = None  # made on first use, reused by every episode
         self._t0 = self.scenario.t0
         self._seed = 0
@@ -240,15 +242,19 @@ class LaneChangeEnv(AbstractEnv):
         self.dt = 1.0 / cfg["simulation_frequency"]
         duration = cfg["duration"] if cfg["duration"] is not None else sc.tf - sc.t0
         self.n_steps = max(1, round(duration * cfg["simulation_frequency"]))
+        # read once per episode, not at every step
+        self._controller_tracking = cfg["tracking"] == "controller"
+        self._manual_control = bool(cfg["manual_control"])
+        self._terminate_on_crash = bool(cfg["terminate_on_crash"])
         draw = sc.sample(self._seed, self._sample)
         self.eta = {name: float(v) for name, v in draw["eta"].items()}
-        road = sc.road()
+        road = self._road_spec
         self.road = Road(
             network=lane_network(road["lanes"], road["lane_width"], cfg["road_start"], road["length"]),
             np_random=self.np_random,
             record_history=cfg["show_trajectories"],
         )
-        ego = sc.ego()
+        ego = self._ego_spec
         self.fallback_reason = fallback_reason(self.plan, cfg["baselines_need_certificate"])
         if self.fallback_reason is None:
             if self._plan_reference is None:
@@ -264,7 +270,11 @@ class LaneChangeEnv(AbstractEnv):
         resize(vehicle, ego["length"], ego["width"])
         self.road.vehicles.append(vehicle)  # first: its contacts are recorded (ContactRecorder)
         self.vehicle = vehicle
-        idm_class = utils.class_from_path(cfg["other_vehicles_type"])
+        idm_class = self._idm_classes.get(cfg["other_vehicles_type"])
+        if idm_class is None:
+            idm_class = self._idm_classes[cfg["other_vehicles_type"]] = utils.class_from_path(
+                cfg["other_vehicles_type"]
+            )
         self.others = [make_vehicle(self.road, v, cfg["vehicles"], idm_class) for v in draw["vehicles"]]
         self.road.vehicles.extend(self.others)
         self.collision_time: float | None = None
@@ -275,10 +285,11 @@ class LaneChangeEnv(AbstractEnv):
     def start_trace(self) -> None:
         """A new :attr:`trace` for the episode's ego and vehicles (their sizes are fixed), with the
         step at t0 recorded; ``_reset`` calls it, and again whoever replaces the ego after it."""
+        self._ego = self.vehicle
         self.trace = EpisodeTrace(
             self.scenario,
             [self.eta[name] for name in self.param_names],
-            (self.vehicle.LENGTH, self.vehicle.WIDTH),
+            (self._ego.LENGTH, self._ego.WIDTH),
             [(v.LENGTH, v.WIDTH) for v in self.others],
         )
         self._record()
@@ -286,7 +297,7 @@ class LaneChangeEnv(AbstractEnv):
     def _record(self) -> None:
         """Measures the current step into :attr:`trace` (``deltalane._core.EpisodeTrace``: footprint
         overlap and clearance, model containment, the reference and the tracking error)."""
-        t, ego = self.t, self.vehicle
+        t, ego = self._t0 + self.steps * self.dt, self._ego
         x, y = ego.position.tolist()
         self.trace.record(
             t,
@@ -297,21 +308,20 @@ class LaneChangeEnv(AbstractEnv):
 
     def _simulate(self, action: Any = None) -> None:
         """One simulation step: the tracker's (or the given) action, highway-env's act and step."""
-        if action is None and self.config["tracking"] == "controller":
+        ego = self._ego
+        if action is None and self._controller_tracking:
             cfg = self.config["action"]
-            action = self.controller.action(
-                self.vehicle, self.t, cfg["acceleration_range"], cfg["steering_range"]
-            )
-        if action is not None and not self.config["manual_control"]:
+            action = self.controller.action(ego, self.t, cfg["acceleration_range"], cfg["steering_range"])
+        if action is not None and not self._manual_control:
             self.action_type.act(action)
         self.road.act()
         self.road.step(self.dt)
         self.steps += 1
-        if self.vehicle.crashed and self.collision_time is None:
+        if ego.crashed and self.collision_time is None:
             self.collision_time = self.t
-            contact = self.vehicle.contact
+            contact = ego.contact
             self.collision_vehicle = getattr(contact, "name", type(contact).__name__) if contact else None
-            self.collision_kind = self.vehicle.contact_kind
+            self.collision_kind = ego.contact_kind
         self._record()
 
     def advance(self) -> None:
@@ -320,13 +330,13 @@ class LaneChangeEnv(AbstractEnv):
         the trace (:func:`deltalane.sim.episode.play`)."""
         if self.road is None or self.vehicle is None:
             raise DeltalaneError("advance() before reset()")
-        self.time += 1 / self.config["policy_frequency"]
+        self.time += self.dt  # 1 / policy_frequency, which equals simulation_frequency
         self._simulate(None)
 
     @property
     def episode_over(self) -> bool:
         """Whether the episode has ended (terminated or truncated)."""
-        return self._is_terminated() or self._is_truncated()
+        return self.steps >= self.n_steps or (self._terminate_on_crash and self._ego.crashed)
 
     # --- gymnasium hooks ------------------------------------------------------------------------------
 
@@ -346,7 +356,7 @@ class LaneChangeEnv(AbstractEnv):
         return float(self.config["collision_reward"]) * float(self.vehicle.crashed)
 
     def _is_terminated(self) -> bool:
-        return bool(self.config["terminate_on_crash"] and self.vehicle.crashed)
+        return bool(self._terminate_on_crash and self._ego.crashed)
 
     def _is_truncated(self) -> bool:
         return self.steps >= self.n_steps
