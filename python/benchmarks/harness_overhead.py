@@ -8,7 +8,8 @@ each [s] (CPU time includes the worker processes):
 
 * ``bare``: for each episode k, the same vehicles as ``deltalane run`` creates
   (``Scenario.sample(seed, k)``: highway-env ``Road`` on the scenario's lanes,
-  the scripted surrounding vehicles, the ego on the already-made plan) stepped
+  the scripted surrounding vehicles, the ego on the already-made plan, whose
+  reference is kept from episode to episode as an environment keeps it) stepped
   with ``road.act(); road.step(dt)`` for the horizon — no planning, no
   measurements, no bookkeeping, no logging;
 * ``play_episode``: :func:`deltalane.sim.episode.play_episode` for the same
@@ -57,15 +58,14 @@ def bare_episodes(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int,
     road_spec, ego_spec = scenario.road(), scenario.ego()
     dt = 1.0 / cfg["simulation_frequency"]
     steps = round((scenario.tf - scenario.t0) * cfg["simulation_frequency"])
+    reference = PlanReference(plan)  # one for all episodes, as an environment keeps it
     for k in range(episodes):
         draw = scenario.sample(seed, k)
         network = lane_network(
             road_spec["lanes"], road_spec["lane_width"], cfg["road_start"], road_spec["length"]
         )
         road = Road(network=network, record_history=False)
-        ego = resize(
-            PlannedEgo(road, PlanReference(plan), scenario.t0), ego_spec["length"], ego_spec["width"]
-        )
+        ego = resize(PlannedEgo(road, reference, scenario.t0), ego_spec["length"], ego_spec["width"])
         road.vehicles.append(ego)
         for v in draw["vehicles"]:
             other = ScriptedVehicle(road, v["name"], v["x1"], v["x2"], v["speed"])

@@ -33,6 +33,7 @@ import math
 from os import PathLike
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from highway_env import utils
 from highway_env.envs.common.abstract import AbstractEnv
@@ -204,6 +205,25 @@ class LaneChangeEnv(AbstractEnv):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[Any, dict]:
         """Sample ``options["sample"]`` (default 0) of ``seed``; no seed: the next sample of the last seed."""
+        self._choose_sample(seed, options)
+        return super().reset(seed=seed, options=options)
+
+    def begin(self, seed: int, sample: int) -> None:
+        """Starts sample ``sample`` of ``seed`` as ``reset(seed=seed, options={"sample": sample})``
+        does — the same seeding, road, vehicles and first step of :attr:`trace` — without the
+        observation, ``info`` and action sample that only gymnasium users read; for loops that read
+        the trace (:func:`deltalane.sim.episode.play`), like :meth:`advance` for ``step``."""
+        self._choose_sample(seed, {"sample": sample})
+        gym.Env.reset(self, seed=seed)  # the seeding of AbstractEnv.reset …
+        self.update_metadata()
+        self.define_spaces()
+        self.time = self.steps = 0
+        self.done = False
+        self._reset()  # … and its scene; its observation and info are left out
+        self.road.neighbour_vehicles_connected_lanes = self.config["neighbour_vehicles_connected_lanes"]
+        self.define_spaces()
+
+    def _choose_sample(self, seed: int | None, options: dict | None) -> None:
         if seed is not None:
             self._seed = _index("seed", seed)
             self._sample = 0
@@ -211,7 +231,6 @@ class LaneChangeEnv(AbstractEnv):
             self._sample = 0 if self._sample is None else self._sample + 1
         if options and "sample" in options:
             self._sample = _index('options["sample"]', options["sample"])
-        return super().reset(seed=seed, options=options)
 
     @property
     def t(self) -> float:

@@ -76,10 +76,11 @@ def play_episode(env: LaneChangeEnv, seed: int, k: int) -> dict[str, Any]:
 def play(env: LaneChangeEnv, seed: int, k: int) -> tuple[EpisodeTrace, dict[str, Any]]:
     """Plays sample ``k`` of ``seed`` in ``env`` to the end: (its trace, t0 included; the last ``info``).
 
-    Steps with :meth:`LaneChangeEnv.advance` (the simulation and measurements of
-    ``step(None)`` without observations and rewards nobody reads here).
+    Starts with :meth:`LaneChangeEnv.begin` and steps with :meth:`LaneChangeEnv.advance`
+    (``reset`` and ``step(None)`` without the observations, rewards and ``info`` nobody reads
+    here).
     """
-    env.reset(seed=seed, options={"sample": k})
+    env.begin(seed, k)
     while not env.episode_over:
         env.advance()
     return env.trace, env._info(None)

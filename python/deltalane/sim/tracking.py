@@ -66,6 +66,7 @@ class PlanReference:
         self.waypoints = [(float(a), float(b)) for a, b in plan.waypoints]
         if len(self.times) < 2 or len(self.times) != len(self.waypoints):
             raise ValueError("plan: expected at least two waypoints with one time each")
+        self._positions: dict[float, tuple[float, float]] = {}
         self._velocities = []
         for i in range(len(self.times) - 1):
             dt = self.times[i + 1] - self.times[i]
@@ -80,6 +81,14 @@ class PlanReference:
         return self._velocities[self.piece(t)]
 
     def position(self, t: float) -> tuple[float, float]:
+        """The position at ``t`` [s]; remembered, since an environment reused from episode to
+        episode asks for the same step times (at most a few hundred per reference)."""
+        p = self._positions.get(t)
+        if p is None:
+            p = self._positions[t] = self._position(t)
+        return p
+
+    def _position(self, t: float) -> tuple[float, float]:
         tf = self.times[-1]
         if t <= tf:
             p = self.plan.position(max(t, self.times[0]))
