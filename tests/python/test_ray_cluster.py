@@ -76,3 +76,14 @@ def test_a_run_joins_a_cluster_and_gives_the_local_rows(tmp_path: Path, cluster:
     strip = [{k: v for k, v in row.items() if k not in IGNORE} for row in mine]
     assert strip == [{k: v for k, v in row.items() if k not in IGNORE} for row in theirs]
     assert all((joined / row["log"]).is_file() for row in mine)  # the cluster's workers wrote the logs
+
+
+def test_a_cluster_that_refuses_the_run_is_a_named_error(tmp_path: Path, cluster: str) -> None:
+    """Without RAY_AUTH_MODE=token, Ray's default token authentication refuses an explicit address."""
+    env = {k: v for k, v in os.environ.items() if k != "RAY_AUTH_MODE"}
+    out = tmp_path / "refused"
+    cmd = [sys.executable, "-m", "deltalane.cli", *run_args(out, "--executor", "ray", "--address", cluster)]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 2, r.stderr
+    assert f"--address {cluster}: no Ray cluster could be joined there" in r.stderr
+    assert "RAY_AUTH_MODE=token" in r.stderr and "Traceback" not in r.stderr
