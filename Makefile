@@ -60,7 +60,7 @@ py-test: build
 ## bench: criterion benchmarks (planner, Monte Carlo, MCAP logs) and the harness overhead; see BENCHMARKS.md
 bench: setup
 	cargo bench --bench planner --bench montecarlo --bench mcap_log
-	$(VENV)/bin/python python/benchmarks/harness_overhead.py --episodes 300
+	$(VENV)/bin/python python/benchmarks/harness_overhead.py --episodes 600 --repeats 5
 
 clean:
 	cargo clean
