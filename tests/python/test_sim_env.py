@@ -323,3 +323,29 @@ def test_controller_tracking_drives_the_bicycle_model(
     assert max(cross) < 0.3  # lateral tracking is tight …
     assert 0.5 < max(errors) < 6.0  # … the speed steps of the plan (25 → 30 → 32 m/s) lag at ≤ 5 m/s²
     assert info["ego"]["y"] == pytest.approx(scenario.goal_spec()["x2"], abs=0.5)
+
+
+@pytest.mark.parametrize("tracking", ["ideal", "controller"])
+def test_recent_states_are_kept_and_drawn_with_show_trajectories(
+    scenario: deltalane.Scenario, sos_plan: deltalane.Plan, tracking: str
+) -> None:
+    """highway-env copies a vehicle into its history with Vehicle's constructor arguments; the
+    planned ego and the scripted vehicles have others, and are copied as plain Vehicles."""
+    env = LaneChangeEnv(
+        scenario,
+        plan=sos_plan,
+        tracking=tracking,
+        config={"show_trajectories": True},
+        render_mode="rgb_array",
+    )
+    try:
+        env.reset(seed=0)
+        for _ in range(10):
+            env.step(None)
+        for v in (env.vehicle, *env.others):
+            assert len(v.history) == 10
+            assert v.history[0].position.tolist() == v.position.tolist()  # the newest first
+        frame = env.render()
+        assert frame.shape == (200, 1200, 3) and frame.std() > 0
+    finally:
+        env.close()

@@ -23,7 +23,7 @@ import numpy as np
 from highway_env.road.road import Road
 
 from deltalane._core import Plan
-from deltalane.sim.vehicles import EgoVehicle, take_impact
+from deltalane.sim.vehicles import EgoVehicle, PlainSnapshots, take_impact
 
 __all__ = [
     "TRACKINGS",
@@ -127,7 +127,7 @@ def fallback_reason(plan: Plan | None, baselines_need_certificate: bool = False)
     return None if plan.accepted_by_planner else f"{plan.planner} plan rejected: {plan.status}"
 
 
-class PlannedEgo(EgoVehicle):
+class PlannedEgo(PlainSnapshots, EgoVehicle):
     """The ego under ``ideal`` tracking: its state is the reference's at every step.
 
     After the n-th step of ``dt`` [s] the centre is ``reference.position(t0 +

@@ -18,7 +18,15 @@ import numpy as np
 from highway_env.road.road import Road
 from highway_env.vehicle.kinematics import Vehicle
 
-__all__ = ["BEHAVIOURS", "ContactRecorder", "EgoVehicle", "ScriptedVehicle", "make_vehicle", "resize"]
+__all__ = [
+    "BEHAVIOURS",
+    "ContactRecorder",
+    "EgoVehicle",
+    "PlainSnapshots",
+    "ScriptedVehicle",
+    "make_vehicle",
+    "resize",
+]
 
 BEHAVIOURS = ("scripted", "idm")
 """Behaviours of the surrounding vehicles: the scenario model exactly, or highway-env's IDM/MOBIL."""
@@ -38,6 +46,16 @@ def take_impact(vehicle: Vehicle) -> None:
     if vehicle.impact is not None:
         vehicle.crashed = True
         vehicle.impact = None
+
+
+class PlainSnapshots:
+    """Mixin for vehicles whose constructor is not ``Vehicle``'s: highway-env keeps a vehicle's
+    recent states (``history``, drawn with ``show_trajectories``) as ``create_from`` copies, made
+    with ``Vehicle``'s constructor arguments; such vehicles are copied as plain ``Vehicle``s."""
+
+    @classmethod
+    def create_from(cls, vehicle: Vehicle) -> Vehicle:
+        return Vehicle.create_from(vehicle)
 
 
 class ContactRecorder:
@@ -71,7 +89,7 @@ class EgoVehicle(ContactRecorder, Vehicle):
     name = "ego"
 
 
-class ScriptedVehicle(Vehicle):
+class ScriptedVehicle(PlainSnapshots, Vehicle):
     """A vehicle that moves exactly as the scenario model says.
 
     ``x1(t) = x1(t0) + speed · (t − t0)``, ``x2`` constant, heading 0, whatever
