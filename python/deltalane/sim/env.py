@@ -289,11 +289,10 @@ class LaneChangeEnv(AbstractEnv):
         resize(vehicle, ego["length"], ego["width"])
         self.road.vehicles.append(vehicle)  # first: its contacts are recorded (ContactRecorder)
         self.vehicle = vehicle
-        idm_class = self._idm_classes.get(cfg["other_vehicles_type"])
-        if idm_class is None:
-            idm_class = self._idm_classes[cfg["other_vehicles_type"]] = utils.class_from_path(
-                cfg["other_vehicles_type"]
-            )
+        type_path = cfg["other_vehicles_type"]
+        if type_path not in self._idm_classes:
+            self._idm_classes[type_path] = utils.class_from_path(type_path)
+        idm_class = self._idm_classes[type_path]
         self.others = [make_vehicle(self.road, v, cfg["vehicles"], idm_class) for v in draw["vehicles"]]
         self.road.vehicles.extend(self.others)
         self.collision_time: float | None = None
@@ -355,7 +354,7 @@ class LaneChangeEnv(AbstractEnv):
     @property
     def episode_over(self) -> bool:
         """Whether the episode has ended (terminated or truncated)."""
-        return self.steps >= self.n_steps or (self._terminate_on_crash and self._ego.crashed)
+        return self._is_terminated() or self._is_truncated()
 
     # --- gymnasium hooks ------------------------------------------------------------------------------
 
