@@ -44,8 +44,9 @@ PLANNERS = ("sos", "rrt-sos", "mean", "grid", MOBIL)
 EPISODES_PER_WORKER = 200
 """Default number of workers: one per this many episodes (all planners), at most the CPU count.
 
-Workers are forked from a fork server that imports highway-env once (about a second); each
-worker then loads the scenario and plans (tens of milliseconds) before its first episode."""
+One worker plays in this process. More are forked from a fork server that imports
+highway-env once (about a second of wall time, as long as ~200–300 logged episodes take);
+each worker then loads the scenario and plans (tens of milliseconds) before its first episode."""
 
 SUMMARY_EVERY_S = 5.0
 """[s] how often ``summary.json`` is refreshed during a run (and always at the end)."""
