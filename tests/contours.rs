@@ -1,22 +1,13 @@
 //! Risk contours: the seed's Example A polynomials, and Monte Carlo evidence
 //! that points on and outside each Δ-contour have collision probability ≤ Δ.
 
-use std::path::Path;
+mod common;
 
+use common::scenario;
 use deltalane::contour::{boundary_points, RiskContour};
 use deltalane::obstacle::MomentPolys;
 use deltalane::poly::Poly;
-use deltalane::scenario::Scenario;
 use deltalane::uncertainty::CounterSampler;
-
-fn scenario(name: &str) -> Scenario {
-    Scenario::load(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenarios")
-            .join(name),
-    )
-    .unwrap()
-}
 
 fn coef(p: &Poly, e: &[u8]) -> f64 {
     p.terms()
