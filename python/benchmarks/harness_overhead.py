@@ -12,9 +12,10 @@ each [s] (CPU time includes the worker processes):
   reference is kept from episode to episode as an environment keeps it) stepped
   with ``road.act(); road.step(dt)`` for the horizon — no planning, no
   measurements, no bookkeeping, no logging;
-* ``play_episode``: :func:`deltalane.sim.episode.play_episode` for the same
-  episodes in one reused environment, as a campaign worker plays them (the
-  environment and its per-step measurements; no planning, no files);
+* ``episodes``: :func:`deltalane.sim.episode.play` and
+  :func:`~deltalane.sim.episode.episode_summary` for the same episodes in one
+  reused environment, as a campaign worker plays them (the environment, its
+  per-step measurements and the summary; no planning, no files);
 * ``deltalane run``: the whole command (planning, episodes, rows, summary),
   ``--workers 1``, without MCAP logs, with those of the episodes with events,
   and with all of them; and with ``--workers 2``.
@@ -43,7 +44,7 @@ from pathlib import Path
 import deltalane
 from deltalane.cli import main
 from deltalane.sim.env import LaneChangeEnv, lane_network
-from deltalane.sim.episode import play_episode
+from deltalane.sim.episode import episode_summary, play
 from deltalane.sim.tracking import PlannedEgo, PlanReference
 from deltalane.sim.vehicles import ScriptedVehicle, resize
 from highway_env.road.road import Road
@@ -78,7 +79,8 @@ def bare_episodes(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int,
 def episodes_only(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int, episodes: int) -> None:
     env = LaneChangeEnv(scenario, plan=plan)
     for k in range(episodes):
-        play_episode(env, seed, k)
+        trace, info = play(env, seed, k)
+        episode_summary(env, trace, info, seed, k)
 
 
 def harness(episodes: int, seed: int, *extra: str) -> None:
@@ -142,7 +144,7 @@ def main_benchmark() -> None:
     def rows(n: int) -> dict[str, tuple]:
         return {
             "bare highway-env stepping": (bare_episodes, sc, plan, seed, n),
-            "play_episode (env + measurements)": (episodes_only, sc, plan, seed, n),
+            "episodes (env, measurements, summary)": (episodes_only, sc, plan, seed, n),
             "deltalane run --workers 1 --no-logs": (quiet, harness, n, seed, "--workers", "1", "--no-logs"),
             "deltalane run --workers 1 --logs events": (
                 quiet,
