@@ -393,13 +393,8 @@ fn refine(c: &[f64], [mut l, mut r]: [f64; 2], [fl, fr]: [f64; 2], exact_zero: b
     let mut z = x;
     for _ in 0..MAX_STEPS {
         let (f, df, d2f) = horner_d2(c, x);
-        if f == 0.0 && exact_zero {
+        if narrow(x, f, [&mut l, &mut r], &neg, exact_zero) {
             return x;
-        }
-        if neg(f) {
-            l = x;
-        } else {
-            r = x;
         }
         let disc = (n - 1.0) * ((n - 1.0) * df * df - n * f * d2f);
         let delta = n * f / (df + disc.max(0.0).sqrt().copysign(df));
@@ -455,6 +450,28 @@ fn quadratic_root(c: &[f64], [l, r]: [f64; 2]) -> Option<f64> {
     Some(if x >= l { x.min(r) } else { l })
 }
 
+/// One evaluation inside the bracket `[l, r]`: `f = p(y)` moves the end on
+/// its side (`neg`: the side of `l`) to `y`. True when `exact_zero` and `f`
+/// is exactly 0: `y` is the root to return.
+#[inline]
+fn narrow(
+    y: f64,
+    f: f64,
+    [l, r]: [&mut f64; 2],
+    neg: &impl Fn(f64) -> bool,
+    exact_zero: bool,
+) -> bool {
+    if f == 0.0 && exact_zero {
+        return true;
+    }
+    if neg(f) {
+        *l = y;
+    } else {
+        *r = y;
+    }
+    false
+}
+
 /// Steps 2 and 3 of [`refine`]: from `z` near the sign change in `[l, r]`
 /// (`neg` the side of `l`), adjacent floating-point numbers across it.
 fn polish(
@@ -465,16 +482,8 @@ fn polish(
     exact_zero: bool,
 ) -> f64 {
     // 2. A bracket of a few ulps around z.
-    if z > l && z < r {
-        let f = horner(c, z);
-        if f == 0.0 && exact_zero {
-            return z;
-        }
-        if neg(f) {
-            l = z;
-        } else {
-            r = z;
-        }
+    if z > l && z < r && narrow(z, horner(c, z), [&mut l, &mut r], &neg, exact_zero) {
+        return z;
     }
     let from_left = z <= l;
     let from = if from_left { l } else { r };
@@ -484,20 +493,11 @@ fn polish(
         if !(y > l && y < r) {
             break;
         }
-        let f = horner(c, y);
-        if f == 0.0 && exact_zero {
+        if narrow(y, horner(c, y), [&mut l, &mut r], &neg, exact_zero) {
             return y;
         }
-        if neg(f) {
-            l = y;
-            if !from_left {
-                break;
-            }
-        } else {
-            r = y;
-            if from_left {
-                break;
-            }
+        if (l == y) != from_left {
+            break; // the far end moved: the sign change is bracketed
         }
         d *= 4.0;
     }
@@ -507,14 +507,8 @@ fn polish(
         if m <= l || m >= r {
             break;
         }
-        let f = horner(c, m);
-        if f == 0.0 && exact_zero {
+        if narrow(m, horner(c, m), [&mut l, &mut r], &neg, exact_zero) {
             return m;
-        }
-        if neg(f) {
-            l = m;
-        } else {
-            r = m;
         }
     }
     if exact_zero {
