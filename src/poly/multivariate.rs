@@ -160,24 +160,13 @@ impl Poly {
     /// Evaluates at `x` (one value per variable).
     pub fn eval(&self, x: &[f64]) -> f64 {
         debug_assert_eq!(x.len(), self.nvars);
-        if x.len() > POWERS.0 {
-            return self
-                .terms
-                .iter()
-                .map(|(e, c)| {
-                    e.iter().zip(x).fold(
-                        *c,
-                        |acc, (&k, &xi)| if k == 0 { acc } else { acc * xi.powi(k as i32) },
-                    )
-                })
-                .sum();
-        }
         // x_v^k, each computed once (by `powi`, so the value is the same as
-        // computing it per term) the first time a term needs it.
+        // computing it per term) the first time a term needs it; past the
+        // table's size, per term.
         let mut table = [[0.0f64; POWERS.1]; POWERS.0];
         let mut known = [0u8; POWERS.0];
         let mut power = |v: usize, k: u8| -> f64 {
-            if (k as usize) >= POWERS.1 {
+            if v >= POWERS.0 || (k as usize) >= POWERS.1 {
                 return x[v].powi(k as i32);
             }
             while known[v] < k {
