@@ -99,6 +99,16 @@ impl PyEpisodeTrace {
         Ok(d)
     }
 
+    /// The vehicles overlapped outside their model set at step `k`.
+    fn violated(&self, k: usize) -> impl Iterator<Item = &str> {
+        self.inner
+            .vehicles(k)
+            .iter()
+            .zip(&self.vehicles)
+            .filter(|(v, _)| v.violation())
+            .map(|(_, name)| name.as_str())
+    }
+
     fn row_at<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyDict>> {
         let e = self.inner.ego(k);
         let [length, width] = self.inner.ego_size();
@@ -122,14 +132,7 @@ impl PyEpisodeTrace {
             .iter()
             .map(|&j| self.obstacles[j].as_str())
             .collect();
-        let violations: Vec<&str> = self
-            .inner
-            .vehicles(k)
-            .iter()
-            .zip(&self.vehicles)
-            .filter(|(v, _)| v.violation())
-            .map(|(_, name)| name.as_str())
-            .collect();
+        let violations: Vec<&str> = self.violated(k).collect();
         let row = PyDict::new(py);
         row.set_item("t", self.inner.times()[k])?;
         row.set_item("ego", ego)?;
@@ -152,14 +155,11 @@ impl PyEpisodeTrace {
         guard("EpisodeTrace", || {
             let sc = &scenario.inner;
             let probe = StepProbe::new(sc, &eta).map_err(trace_err)?;
-            let inner = Trace::new(probe, ego_size, sizes).map_err(trace_err)?;
             let obstacles: Vec<String> = sc.obstacles.iter().map(|o| o.name.clone()).collect();
-            let vehicles = sc
-                .obstacles
-                .iter()
-                .filter(|o| o.vehicle().is_some())
-                .map(|o| o.name.clone())
+            let vehicles = (0..probe.vehicles())
+                .map(|i| obstacles[probe.vehicle_obstacle(i)].clone())
                 .collect();
+            let inner = Trace::new(probe, ego_size, sizes).map_err(trace_err)?;
             Ok(Self {
                 inner,
                 obstacles,
@@ -252,15 +252,12 @@ impl PyEpisodeTrace {
 
     /// Every containment violation as `(t [s], vehicle)`, in time order.
     fn violations(&self) -> Vec<(f64, String)> {
-        let mut out = Vec::new();
-        for k in 0..self.inner.len() {
-            for (v, name) in self.inner.vehicles(k).iter().zip(&self.vehicles) {
-                if v.violation() {
-                    out.push((self.inner.times()[k], name.clone()));
-                }
-            }
-        }
-        out
+        (0..self.inner.len())
+            .flat_map(|k| {
+                let t = self.inner.times()[k];
+                self.violated(k).map(move |name| (t, name.to_string()))
+            })
+            .collect()
     }
 
     /// The columns a log needs, as numpy float64 arrays: `t` (n), `ego`
