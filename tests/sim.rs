@@ -1,12 +1,13 @@
 //! The highway-env loop's per-step measurements: a [`StepProbe`] reports
 //! exactly the obstacles whose set `{P(x, t, η) ≥ 0}` contains the ego's
 //! centre, the footprint geometry agrees with brute force, and a [`Trace`]
-//! keeps what the probe measures and sums it up.
+//! keeps the steps' contacts and containment and sums them up.
 
 mod common;
 
 use common::scenario;
 use deltalane::poly::Poly;
+use deltalane::scenario::Scenario;
 use deltalane::sim::{contact, BodyState, Footprint, StepProbe, Trace, TraceError};
 use deltalane::uncertainty::CounterSampler;
 
@@ -14,6 +15,13 @@ use deltalane::uncertainty::CounterSampler;
 fn uniform(k: u64) -> f64 {
     let x = k.wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(17) ^ 0xD1B5_4A32_D192_ED03;
     (x.wrapping_mul(0xBF58_476D_1CE4_E5B9) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// The indices of the obstacles of kind `vehicle`, in scenario order.
+fn vehicle_obstacles(sc: &Scenario) -> Vec<usize> {
+    (0..sc.obstacles.len())
+        .filter(|&j| sc.obstacles[j].vehicle().is_some())
+        .collect()
 }
 
 fn rect(x: f64, y: f64) -> Footprint {
@@ -53,33 +61,29 @@ fn fixing_the_parameters_keeps_the_value_of_p() {
 #[test]
 fn a_probe_reports_the_obstacles_that_contain_the_ego() {
     let sc = scenario("highway_lane_change.toml");
-    let vehicles = sc
-        .obstacles
-        .iter()
-        .filter(|o| o.vehicle().is_some())
-        .count();
+    let vehicles = vehicle_obstacles(&sc);
     let mut seen_inside = 0;
     for sample in 0..20 {
         let eta = CounterSampler::new(8).sample(sample, &sc.dists());
         let probe = StepProbe::new(&sc, &eta).unwrap();
-        assert_eq!(probe.vehicles(), vehicles);
-        let others: Vec<Footprint> = (0..vehicles).map(|i| rect(30.0 * i as f64, 4.0)).collect();
+        assert_eq!(probe.vehicles(), vehicles.len());
+        for (i, &j) in vehicles.iter().enumerate() {
+            assert_eq!(probe.vehicle_obstacle(i), j);
+        }
         for k in 0..200 {
-            let ego = rect(
+            let (x, y) = (
                 -30.0 + 130.0 * uniform(7 * k),
                 5.0 * uniform(7 * k + 1) - 0.5,
             );
             let t = sc.t0 + (sc.tf - sc.t0) * uniform(7 * k + 2);
-            let m = probe.measure(t, &ego, &others).unwrap();
-            let expected: Vec<usize> = (0..sc.obstacles.len())
-                .filter(|&j| sc.obstacles[j].contains([ego.x, ego.y], t, &eta))
-                .collect();
-            assert_eq!(m.inside, expected);
-            assert_eq!(m.model_inside.len(), vehicles);
-            for (i, c) in m.contacts.iter().enumerate() {
-                assert_eq!(*c, contact(&ego, &others[i]));
-            }
-            seen_inside += m.inside.len();
+            let mut inside = vec![usize::MAX]; // appended to, whatever it holds
+            probe.inside_into(t, x, y, &mut inside);
+            let mut expected = vec![usize::MAX];
+            expected.extend(
+                (0..sc.obstacles.len()).filter(|&j| sc.obstacles[j].contains([x, y], t, &eta)),
+            );
+            assert_eq!(inside, expected);
+            seen_inside += inside.len() - 1;
         }
     }
     assert!(
@@ -157,13 +161,15 @@ fn body(x: f64, y: f64, speed: f64) -> BodyState {
 }
 
 /// An ego driving through the vehicles' lane: the trace holds, step by step,
-/// exactly what the probe measures, and its summary is their plain tally.
+/// the footprint contacts and the obstacles whose model sets contain the
+/// ego's centre, and its summary is their plain tally.
 #[test]
-fn a_trace_records_the_probes_measurements_and_sums_them_up() {
+fn a_trace_records_the_steps_measurements_and_sums_them_up() {
     let sc = scenario("highway_lane_change.toml");
     let eta = CounterSampler::new(2).sample(5, &sc.dists());
     let probe = StepProbe::new(&sc, &eta).unwrap();
-    let m = probe.vehicles();
+    let vehicle_obstacles = vehicle_obstacles(&sc);
+    let m = vehicle_obstacles.len();
     let sizes = vec![[5.0, 2.0]; m];
     let mut trace = Trace::new(probe.clone(), [5.0, 2.0], sizes).unwrap();
     let steps = 80;
@@ -177,22 +183,28 @@ fn a_trace_records_the_probes_measurements_and_sums_them_up() {
         let reference = [ego.x, 2.0];
         trace.record(t, ego, reference, &others).unwrap();
 
-        let footprints: Vec<Footprint> = others.iter().map(|v| rect(v.x, v.y)).collect();
-        let measured = probe.measure(t, &rect(ego.x, ego.y), &footprints).unwrap();
-        assert_eq!(trace.inside(k as usize), measured.inside.as_slice());
+        let inside: Vec<usize> = (0..sc.obstacles.len())
+            .filter(|&j| sc.obstacles[j].contains([ego.x, ego.y], t, &eta))
+            .collect();
+        let contacts: Vec<_> = others
+            .iter()
+            .map(|v| contact(&rect(ego.x, ego.y), &rect(v.x, v.y)))
+            .collect();
+        assert_eq!(trace.inside(k as usize), inside.as_slice());
         let recorded = trace.vehicles(k as usize);
         for i in 0..m {
-            assert_eq!(recorded[i].contact, measured.contacts[i]);
-            assert_eq!(recorded[i].model_inside, measured.model_inside[i]);
+            let model_inside = inside.contains(&vehicle_obstacles[i]);
+            assert_eq!(recorded[i].contact, contacts[i]);
+            assert_eq!(recorded[i].model_inside, model_inside);
             assert_eq!(recorded[i].state, others[i]);
-            expected.0[i] = expected.0[i].min(measured.contacts[i].clearance);
-            expected.5 += usize::from(measured.contacts[i].overlap && !measured.model_inside[i]);
+            expected.0[i] = expected.0[i].min(contacts[i].clearance);
+            expected.5 += usize::from(contacts[i].overlap && !model_inside);
         }
-        if measured.contacts.iter().any(|c| c.overlap) {
+        if contacts.iter().any(|c| c.overlap) {
             expected.1 += 1;
             expected.2.get_or_insert(t);
         }
-        if let Some(&j) = measured.inside.first() {
+        if let Some(&j) = inside.first() {
             expected.3 += 1;
             expected.4.get_or_insert(j);
         }

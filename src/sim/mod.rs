@@ -13,5 +13,5 @@ mod trace;
 
 pub use contact::{contact, Contact};
 pub use footprint::Footprint;
-pub use probe::{StepMeasurement, StepProbe};
+pub use probe::StepProbe;
 pub use trace::{BodyState, EgoStep, Trace, TraceError, TraceSummary, VehicleStep};
