@@ -128,7 +128,6 @@ class LaneChangeEnv(AbstractEnv):
         self._seed = 0
         self._sample: int | None = None
         obstacles = self.scenario.obstacles()
-        self.obstacle_names = [o["name"] for o in obstacles]
         self.param_names = [p["name"] for p in self.scenario.params()]
         self.vehicle_count = sum(1 for o in obstacles if o.get("kind") == "vehicle")
         self.others: list = []
