@@ -15,7 +15,9 @@ import itertools
 import json
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -278,41 +280,69 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
     process, started once with one thread per numerical library, that has imported
     :data:`WORKER_MODULE` and no more (no planner threads, nothing planned).
 
-    On Ctrl-C (or an error) no new task is started, the running ones finish and are recorded, and
-    the exception is re-raised.
+    The first Ctrl-C only stops handing out tasks: those in flight finish and are recorded, in
+    order, and then ``KeyboardInterrupt`` is raised (a second Ctrl-C raises it at once). On an
+    error no new task is started, the running ones finish and are recorded, and the error is
+    re-raised.
     """
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload([WORKER_MODULE])
     window = 2 * workers
     with (
         single_threaded_children(),
+        _first_ctrl_c_stops() as stopped,
         ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker, initargs=(spec,)) as pool,
     ):
         pending = iter(tasks)
-        running: set[Future] = set()
+        running: dict[Future, int] = {}  # the task's place in ``tasks``
+        submitted = itertools.count()
+
+        def submit(n: int) -> None:
+            for p, k in itertools.islice(pending, 0 if stopped() else n):
+                running[pool.submit(run_in_worker, p, k)] = next(submitted)
+
         try:
-            for p, k in itertools.islice(pending, window):
-                running.add(pool.submit(run_in_worker, p, k))
+            submit(window)
             while running:
-                done, running = wait(running, return_when=FIRST_COMPLETED)
-                for f in sorted(done, key=_order_of):
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for f in sorted(done, key=running.__getitem__):
                     record(f.result())
-                for p, k in itertools.islice(pending, len(done)):
-                    running.add(pool.submit(run_in_worker, p, k))
+                    del running[f]
+                submit(len(done))
         except BaseException:
-            for f in running:  # the episodes already running finish and are kept
+            # the latest first: a task that starts while this runs is followed only by cancelled
+            # ones, so the recorded tasks stay a prefix
+            for f in sorted(running, key=running.__getitem__, reverse=True):
                 if not f.cancel():
                     try:
                         record(f.result())
                     except Exception:
                         continue
             raise
+    if stopped():
+        raise KeyboardInterrupt
 
 
-def _order_of(f: Future) -> tuple[str, int]:
-    """Records finished futures of one wake-up in task order (deterministic appends)."""
-    row = f.result()
-    return (row["planner"], row["k"])
+@contextlib.contextmanager
+def _first_ctrl_c_stops():
+    """Within: the first SIGINT only sets a flag (the yielded callable reads it), the second
+    raises ``KeyboardInterrupt``. Off the main thread, where handlers cannot be set, SIGINT
+    raises as usual."""
+    seen = []
+
+    def on_sigint(signum, frame) -> None:
+        if seen:
+            raise KeyboardInterrupt
+        seen.append(signum)
+
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield lambda: bool(seen)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 class _Recorder:
