@@ -1,8 +1,15 @@
-"""``deltalane logs check DIR``: verify every MCAP episode log below DIR."""
+"""``deltalane logs check DIR``: verify every MCAP episode log below DIR (CRCs, framing, summary).
+
+Each file is reported as ``ok``, ``truncated``, ``corrupt`` or ``unreadable`` (see
+``deltalane.replay.check.FileCheck``); the exit code is 0 when every file is ok, 1 otherwise (or
+when DIR holds no log), 2 when DIR does not exist."""
 
 from __future__ import annotations
 
+from collections import Counter
+
 from deltalane.replay import check_file, find_logs, write_report
+from deltalane.replay.check import OK, TRUNCATED
 
 
 def add(sub) -> None:
@@ -10,7 +17,9 @@ def add(sub) -> None:
     actions = p.add_subparsers(dest="action", required=True, metavar="ACTION")
     c = actions.add_parser(
         "check",
-        help="read every *.mcap below DIR back; report ok, truncated (recovered) or unreadable",
+        help="read every *.mcap below DIR back, verifying its CRCs and summary; report each as ok, "
+        "truncated (ends early; recovered messages counted), corrupt (what is wrong) or unreadable "
+        "(not an MCAP file); exit 1 unless all are ok",
     )
     c.add_argument("dir", help="a run folder (searched recursively) or one .mcap file")
     c.add_argument("--json", help="also write the report as JSON to this file (atomically)")
@@ -40,19 +49,21 @@ def run(args) -> int:
     for path in logs:
         c = check_file(path)
         checks.append(c)
-        if args.quiet and c.status == "ok":
+        if args.quiet and c.status == OK:
             continue
-        if c.status == "ok":
+        if c.status == OK:
             head = f"{c.messages} messages"
-        elif c.status == "truncated":
+        elif c.status == TRUNCATED:
             head = f"recovered {c.messages} messages ({c.error})"
         else:
             head = c.error or ""
         print(f"{c.status:10} {path}  {head}")
         if c.counts:
             print(f"           {_counts(c.counts)}")
-    bad = [c for c in checks if c.status != "ok"]
-    print(f"{len(checks)} files: {len(checks) - len(bad)} ok, {len(bad)} not ok")
+    bad = Counter(c.status for c in checks if c.status != OK)
+    n_bad = sum(bad.values())
+    kinds = f" ({', '.join(f'{n} {status}' for status, n in sorted(bad.items()))})" if bad else ""
+    print(f"{len(checks)} files: {len(checks) - n_bad} ok, {n_bad} not ok{kinds}")
     if args.json:
         print(f"wrote {write_report(checks, args.json)}")
     return 1 if bad else 0
