@@ -1,4 +1,4 @@
-"""``deltalane logs check`` on damaged and foreign files.
+"""``deltalane logs check`` and ``deltalane replay`` on damaged and foreign files.
 
 The logs are real: written by one ``deltalane run`` campaign in highway-env (3 sos episodes),
 then damaged byte by byte. An episode log, as ``src/mcap_log/`` writes it, is: the magic, a
@@ -14,6 +14,8 @@ import json
 import re
 import shutil
 import struct
+import subprocess
+import sys
 import zlib
 from collections import Counter
 from pathlib import Path
@@ -249,3 +251,33 @@ def test_no_single_byte_flip_is_ok(tmp_path, log, layout):
         assert status == ("unreadable" if at < len(MAGIC) else "corrupt"), (at, status)
         seen[status] += 1
     assert seen["corrupt"] > 1000
+
+
+def replay(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "deltalane.cli", "replay", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+@pytest.mark.parametrize("kind", FOREIGN)
+def test_replay_refuses_a_file_that_is_not_a_log(tmp_path, kind):
+    # Used to write an empty recording and exit 0.
+    data, _status, said_part = FOREIGN[kind]
+    (path := tmp_path / "not_a_log.mcap").write_bytes(data)
+    r = replay(str(path), "--save", str(tmp_path / "out.rrd"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    what = "no episode messages" if kind == "magic then random" else said_part
+    assert r.stderr.startswith(f"deltalane replay: {path}: ") and what in r.stderr, r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["not_a_log.mcap"]  # no recording, no temporary
+
+
+def test_replay_of_a_run_folder_refuses_a_file_that_is_not_a_log(tmp_path, run_dir):
+    run = tmp_path / "run"
+    shutil.copytree(run_dir, run)
+    junk = run / "episodes" / "sos" / "episode_000009.mcap"
+    junk.write_bytes(b"")
+    before = sorted(run.rglob("*"))
+    r = replay(str(run))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip() == f"deltalane replay: {junk}: empty file"
+    assert sorted(run.rglob("*")) == before  # no recording beside any log

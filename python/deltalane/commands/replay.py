@@ -56,52 +56,66 @@ def _rerun_cli() -> str | None:
     return str(here) if here.exists() else None
 
 
+def _note(ep) -> str:
+    """What the replay says of a log that is not ``ok`` (see ``deltalane logs check``)."""
+    if ep.complete:
+        return ""
+    n = sum(ep.counts.values())
+    if ep.status == "truncated":
+        return f" (cut short: recovered {n} messages)"
+    return f" ({ep.status}: {ep.error}; replayed the {n} messages read)"
+
+
 def run(args) -> int:
     import rerun as rr
 
     from deltalane.replay import rerun_log
 
     logs = select_episodes(args.target, args.episode)
+    # Every log is read (and refused if it is not an episode log) before any recording is made.
+    episodes = [read_episode(log) for log in logs]
     several = len(logs) > 1
     save = args.save is not None or not (args.spawn or args.serve_web)
     server_uri = None
     saved = []
     recordings = []
-    for log, label in zip(logs, _labels(logs), strict=True):
-        ep = read_episode(log)
-        bp = rerun_log.blueprint(ep)
-        rec = rerun_log.recording(ep, label)
-        if args.spawn and not recordings:  # one viewer for every episode
-            rr.spawn(connect=False, executable_path=_rerun_cli(), recording=rec)
-        sinks = []
-        if save:
-            out = _rrd_path(args.save, log, label, several)
-            out.parent.mkdir(parents=True, exist_ok=True)
-            tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-            sinks.append(rr.FileSink(str(tmp)))
-            saved.append((tmp, out))
-        if args.spawn:
-            sinks.append(rr.GrpcSink())
-        if args.serve_web:
-            if server_uri is None:  # one server for every episode
-                server = rr.GrpcServerSink()
-                server_uri = server.uri.replace("0.0.0.0", "127.0.0.1")
-                sinks.append(server)
-            else:
-                sinks.append(rr.GrpcSink(server_uri))
-        rec.set_sinks(*sinks, default_blueprint=bp)
-        rec.send_recording_name(label)
-        rerun_log.log_episode(rec, ep)
-        recordings.append(rec)
-        note = "" if ep.complete else f" (cut short: recovered {sum(ep.counts.values())} messages)"
-        print(f"replayed {log}: {len(ep.ego)} steps, {len(ep.events)} events{note}")
-    for rec in recordings:
-        rec.flush()
-    for rec in recordings if not args.serve_web else []:
-        rec.disconnect()
-    for tmp, out in saved:
-        tmp.replace(out)
-        print(f"wrote {out}")
+    try:
+        for log, label, ep in zip(logs, _labels(logs), episodes, strict=True):
+            bp = rerun_log.blueprint(ep)
+            rec = rerun_log.recording(ep, label)
+            if args.spawn and not recordings:  # one viewer for every episode
+                rr.spawn(connect=False, executable_path=_rerun_cli(), recording=rec)
+            sinks = []
+            if save:
+                out = _rrd_path(args.save, log, label, several)
+                out.parent.mkdir(parents=True, exist_ok=True)
+                tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+                sinks.append(rr.FileSink(str(tmp)))
+                saved.append((tmp, out))
+            if args.spawn:
+                sinks.append(rr.GrpcSink())
+            if args.serve_web:
+                if server_uri is None:  # one server for every episode
+                    server = rr.GrpcServerSink()
+                    server_uri = server.uri.replace("0.0.0.0", "127.0.0.1")
+                    sinks.append(server)
+                else:
+                    sinks.append(rr.GrpcSink(server_uri))
+            rec.set_sinks(*sinks, default_blueprint=bp)
+            rec.send_recording_name(label)
+            rerun_log.log_episode(rec, ep)
+            recordings.append(rec)
+            print(f"replayed {log}: {len(ep.ego)} steps, {len(ep.events)} events{_note(ep)}")
+        for rec in recordings:
+            rec.flush()
+        for rec in recordings if not args.serve_web else []:
+            rec.disconnect()
+        for tmp, out in saved:
+            tmp.replace(out)
+            print(f"wrote {out}")
+    finally:
+        for tmp, _out in saved:  # left only if the recording failed
+            tmp.unlink(missing_ok=True)
     if args.serve_web:
         rr.serve_web_viewer(web_port=WEB_PORT, connect_to=server_uri, open_browser=False)
         print(f"web viewer at http://127.0.0.1:{WEB_PORT} (data: {server_uri}); Ctrl-C to stop")

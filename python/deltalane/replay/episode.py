@@ -9,9 +9,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from mcap.reader import NonSeekingReader
 
+from deltalane import DeltalaneError
 from deltalane.replay import wire
+from deltalane.replay.check import OK, UNREADABLE, FileCheck, check_file
 
 META, ROAD, PLAN, EGO, EVENTS, DELTA = (
     "/episode/meta",
@@ -80,8 +81,9 @@ class Plan:
 
 @dataclass
 class Episode:
-    """Everything read from one episode log; ``complete`` is False for a file cut short,
-    whose complete chunks were recovered (``error`` says where reading stopped)."""
+    """Everything read from one episode log; ``status`` is what ``logs check`` reports of it, and
+    ``complete`` is False unless it is ``ok``: for a file cut short the messages of its complete
+    chunks were recovered, for a damaged one those before the damage (``error`` says what and where)."""
 
     path: Path
     meta: dict = field(default_factory=dict)
@@ -96,6 +98,7 @@ class Episode:
     delta: Series = field(default_factory=Series)
     events: list[Event] = field(default_factory=list)
     counts: Counter = field(default_factory=Counter)
+    status: str = OK
     complete: bool = True
     error: str | None = None
     undecoded: int = 0
@@ -155,28 +158,43 @@ def _add(ep: Episode, topic: str, t: float, data: bytes) -> None:
             ep.road = _road_lines(cloud.xy)
 
 
+def _episode_messages(counts: Counter) -> int:
+    """How many messages are on the topics an episode log writes."""
+    return sum(
+        n
+        for topic, n in counts.items()
+        if topic in (META, EVENTS) or topic.startswith(("/world/", "/metrics/"))
+    )
+
+
+def _read(path: Path, on_message) -> FileCheck:
+    """One checked pass over ``path`` (``check_file``); a file that is not an MCAP log is an error."""
+    c = check_file(path, on_message)
+    if c.status == UNREADABLE:
+        raise DeltalaneError(f"{path}: {c.error}")
+    return c
+
+
 def read_episode(path: str | Path) -> Episode:
-    """Reads an episode log linearly with the ``mcap`` reader, chunk by chunk, so that a file cut
-    short yields every message of its complete chunks (``Episode.complete`` is then False)."""
+    """Reads an episode log in one linear pass, chunk by chunk, checking it as ``logs check`` does,
+    so that a file cut short yields every message of its complete chunks (``Episode.complete`` is
+    then False, and ``status`` and ``error`` say why). A file that is not an MCAP file, or holds
+    no episode message, raises ``DeltalaneError`` naming it."""
     path = Path(path)
     ep = Episode(path)
-    with open(path, "rb") as f:
-        messages = NonSeekingReader(f, validate_crcs=True).iter_messages(log_time_order=False)
-        while True:
-            try:
-                _schema, channel, message = next(messages)
-            except StopIteration:
-                break
-            except Exception as e:  # whatever the reader raises, the file ends here
-                ep.complete = False
-                ep.error = f"{type(e).__name__}: {e}" if str(e) else type(e).__name__
-                break
-            ep.counts[channel.topic] += 1
-            try:
-                _add(ep, channel.topic, message.log_time * 1e-9, message.data)
-            except (wire.DecodeError, ValueError, KeyError, UnicodeDecodeError) as e:
-                ep.undecoded += 1
-                ep.decode_error = ep.decode_error or f"{channel.topic}: {e}"
+
+    def add(channel, message) -> None:
+        try:
+            _add(ep, channel.topic, message.log_time * 1e-9, message.data)
+        except (wire.DecodeError, ValueError, KeyError, UnicodeDecodeError) as e:
+            ep.undecoded += 1
+            ep.decode_error = ep.decode_error or f"{channel.topic}: {e}"
+
+    c = _read(path, add)
+    ep.counts, ep.status, ep.complete, ep.error = c.counts, c.status, c.status == OK, c.error
+    if not _episode_messages(c.counts):
+        why = f" ({c.status}: {c.error})" if c.error else ""
+        raise DeltalaneError(f"{path}: no episode messages{why}")
     for steps in (ep.ego, *ep.vehicles.values(), *ep.contours.values()):
         steps.sort(key=lambda s: s[0])
     ep.events.sort(key=lambda e: e.t)
@@ -185,15 +203,20 @@ def read_episode(path: str | Path) -> Episode:
 
 
 def read_events(path: str | Path) -> list[Event]:
-    """Only the events of a log (recovering what a file cut short holds)."""
+    """Only the events of a log (recovering what a file cut short or damaged holds); a file that
+    is not an MCAP file raises ``DeltalaneError`` naming it."""
     events = []
-    with open(path, "rb") as f:
-        try:
-            for _s, _c, m in NonSeekingReader(f).iter_messages(topics=[EVENTS], log_time_order=False):
-                log = wire.log_message(m.data)
-                events.append(Event(m.log_time * 1e-9, log.level, log.text))
-        except Exception:  # a file cut short: keep the events before the cut
-            pass
+
+    def add(channel, message) -> None:
+        if channel.topic == EVENTS:
+            try:
+                log = wire.log_message(message.data)
+            except ValueError:  # wire.DecodeError, or text that is not UTF-8: not an event
+                return
+            events.append(Event(message.log_time * 1e-9, log.level, log.text))
+
+    _read(Path(path), add)
+    events.sort(key=lambda e: e.t)
     return events
 
 
