@@ -17,7 +17,9 @@
 //! Certified means both pass for every entry.
 
 use nalgebra::{DMatrix, SymmetricEigen};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+use super::plan::{nullable_f64, nullable_f64s};
 
 use super::conic::{Conic, Row};
 use super::constraint::{ConstraintKind, PathConstraint};
@@ -26,7 +28,7 @@ use crate::poly::UPoly;
 use crate::trajectory::Trajectory;
 
 /// The certificate of one (piece, constraint).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CertEntry {
     pub piece: usize,
     pub obstacle: usize,
@@ -38,30 +40,37 @@ pub struct CertEntry {
     /// Gram matrices, row-major.
     pub grams: Vec<Vec<f64>>,
     // Filled by verification:
+    #[serde(deserialize_with = "nullable_f64")]
     pub residual_l1: f64,
+    #[serde(deserialize_with = "nullable_f64s")]
     pub min_eigenvalues: Vec<f64>,
+    #[serde(deserialize_with = "nullable_f64")]
     pub margin: f64,
+    #[serde(deserialize_with = "nullable_f64")]
     pub exact_min: f64,
+    #[serde(deserialize_with = "nullable_f64")]
     pub exact_argmin: f64,
     pub sos_ok: bool,
     pub exact_ok: bool,
 }
 
 /// All entries of a trajectory's certificate.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Certificate {
     pub entries: Vec<CertEntry>,
 }
 
 /// Summary of a verification.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Verification {
     pub entries: usize,
     pub sos_passed: usize,
     pub exact_passed: usize,
     /// Smallest rigorous margin over the entries.
+    #[serde(deserialize_with = "nullable_f64")]
     pub min_margin: f64,
     /// Smallest exact minimum over the entries.
+    #[serde(deserialize_with = "nullable_f64")]
     pub min_exact: f64,
 }
 
@@ -146,35 +155,115 @@ pub fn certify(constraints: &[PathConstraint], traj: &Trajectory) -> Result<Cert
     Ok(cert)
 }
 
+/// What is wrong with the set of entries of `cert` for a trajectory of
+/// `pieces` pieces and `constraints`: one entry is required per (piece,
+/// constraint); entries for other pieces or constraints, and repeated
+/// entries, are extra. Empty when the set is exactly the required one.
+pub fn entry_problems(
+    cert: &Certificate,
+    pieces: usize,
+    constraints: &[PathConstraint],
+) -> Vec<String> {
+    let mut problems = Vec::new();
+    let (seen, extra) = entry_slots(cert, pieces, constraints);
+    for (e, slot) in cert.entries.iter().zip(&extra) {
+        if let Some(why) = slot {
+            problems.push(format!(
+                "certificate entry (piece {}, obstacle {}, {}) is {why}",
+                e.piece,
+                e.obstacle,
+                e.constraint.as_str()
+            ));
+        }
+    }
+    let missing = seen.iter().filter(|s| !**s).count();
+    if missing > 0 {
+        let first = seen.iter().position(|s| !s).unwrap_or(0);
+        let c = &constraints[first % constraints.len()];
+        problems.push(format!(
+            "certificate lacks {missing} of its {} entries (first: piece {}, obstacle {}, {})",
+            seen.len(),
+            first / constraints.len(),
+            c.obstacle,
+            c.kind.as_str()
+        ));
+    }
+    problems
+}
+
+/// Which required (piece, constraint) slots the entries fill (piece-major),
+/// and for each entry why it fills none (`None` when it fills one).
+fn entry_slots(
+    cert: &Certificate,
+    pieces: usize,
+    constraints: &[PathConstraint],
+) -> (Vec<bool>, Vec<Option<&'static str>>) {
+    let mut seen = vec![false; pieces * constraints.len()];
+    let extra = cert
+        .entries
+        .iter()
+        .map(|e| {
+            let m = constraints
+                .iter()
+                .position(|c| c.obstacle == e.obstacle && c.kind == e.constraint);
+            match m {
+                None => Some("for no constraint of the scenario"),
+                Some(_) if e.piece >= pieces => Some("for no piece of the trajectory"),
+                Some(m) => {
+                    let slot = &mut seen[e.piece * constraints.len() + m];
+                    if *slot {
+                        Some("a duplicate")
+                    } else {
+                        *slot = true;
+                        None
+                    }
+                }
+            }
+        })
+        .collect();
+    (seen, extra)
+}
+
+/// Whether a stored Gram matrix is a finite symmetric `n × n` matrix
+/// (row-major); the bound below is only sound for those.
+fn gram_ok(g: &[f64], n: usize) -> bool {
+    g.len() == n * n
+        && g.iter().all(|x| x.is_finite())
+        && (0..n).all(|i| {
+            (0..i).all(|j| {
+                let (a, b) = (g[i * n + j], g[j * n + i]);
+                (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+            })
+        })
+}
+
 /// Verifies a certificate against the trajectory and the constraints,
 /// independently of how it was produced; fills the per-entry results.
+/// An entry that is extra (see [`entry_problems`]) fails, and every
+/// required entry that is missing counts as failed.
 pub fn verify(
     cert: &mut Certificate,
     constraints: &[PathConstraint],
     traj: &Trajectory,
 ) -> Verification {
+    let expected = traj.pieces() * constraints.len();
+    let (_, extra) = entry_slots(cert, traj.pieces(), constraints);
     let mut v = Verification {
-        entries: cert.entries.len(),
+        entries: expected + extra.iter().filter(|x| x.is_some()).count(),
         sos_passed: 0,
         exact_passed: 0,
         min_margin: f64::INFINITY,
         min_exact: f64::INFINITY,
     };
-    let expected = traj.pieces() * constraints.len();
-    for e in &mut cert.entries {
-        let Some(c) = constraints
+    for (e, extra) in cert.entries.iter_mut().zip(extra) {
+        e.sos_ok = false;
+        e.exact_ok = false;
+        let c = constraints
             .iter()
-            .find(|c| c.obstacle == e.obstacle && c.kind == e.constraint)
-        else {
-            e.sos_ok = false;
-            e.exact_ok = false;
+            .find(|c| c.obstacle == e.obstacle && c.kind == e.constraint);
+        let (Some(c), None) = (c, extra) else {
             continue;
         };
-        if e.piece >= traj.pieces() {
-            e.sos_ok = false;
-            e.exact_ok = false;
-            continue;
-        }
         let raw = traj.compose_piece(&c.g, e.piece);
         let p = UPoly {
             c: raw.c.iter().map(|x| x * e.scale).collect(),
@@ -183,16 +272,20 @@ pub fn verify(
         let (min, arg) = UPoly::new(p.c.clone()).min_on(0.0, 1.0);
         e.exact_min = min;
         e.exact_argmin = arg;
-        e.exact_ok = min >= 0.0 && e.scale > 0.0;
+        let scale_ok = e.scale > 0.0 && e.scale.is_finite();
+        e.exact_ok = min >= 0.0 && scale_ok;
         // Rigorous SOS bound.
         let blocks_ok = e.blocks == blocks_for_degree(p.c.len() - 1)
+            && e.gamma.is_finite()
             && e.grams.len() == e.blocks.len()
             && e.grams
                 .iter()
                 .zip(&e.blocks)
-                .all(|(g, (n, _))| g.len() == n * n);
+                .all(|(g, (n, _))| gram_ok(g, *n));
         if !blocks_ok {
-            e.sos_ok = false;
+            e.residual_l1 = f64::INFINITY;
+            e.min_eigenvalues = vec![];
+            e.margin = f64::NEG_INFINITY;
         } else {
             let grams: Vec<DMatrix<f64>> = e
                 .grams
@@ -219,16 +312,12 @@ pub fn verify(
             let rounding =
                 1e-13 * (1.0 + p.abs_sum() + grams.iter().map(|q| q.abs().sum()).sum::<f64>());
             e.margin = e.gamma + eig_term - e.residual_l1 - rounding;
-            e.sos_ok = e.margin >= 0.0 && e.margin.is_finite() && e.scale > 0.0;
+            e.sos_ok = e.margin >= 0.0 && e.margin.is_finite() && scale_ok;
         }
         v.sos_passed += e.sos_ok as usize;
         v.exact_passed += e.exact_ok as usize;
         v.min_margin = v.min_margin.min(e.margin);
         v.min_exact = v.min_exact.min(e.exact_min);
-    }
-    if cert.entries.len() != expected {
-        // A certificate must cover every (piece, constraint).
-        v.entries = expected.max(cert.entries.len());
     }
     v
 }

@@ -6,7 +6,7 @@ use crate::poly::{Poly, UPoly, T, X1, X2};
 use crate::scenario::Scenario;
 
 /// Which polynomial of an obstacle a constraint is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ConstraintKind {
     /// `−E[P] ≥ 0` (seed eq. (8), second condition).

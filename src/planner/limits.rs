@@ -1,73 +1,247 @@
 //! The convex part of the planning problem: end points, goal window,
 //! kinematic limits, heading bound and environment bounds, all linear in the
-//! waypoints `w_0 … w_s` (variables `2i`, `2i+1` of the conic program).
+//! waypoints `w_0 … w_s` (variables `2i`, `2i+1` of the conic program), and
+//! the speed bound `‖w_i − w_{i−1}‖ ≤ v_max h`.
+//!
+//! [`linear_limits`] is the one statement of these limits: the planners add
+//! them to their conic programs ([`add_linear_constraints`]) and [`check`]
+//! evaluates the same rows on a finished trajectory, which every planner
+//! runs before it may report `Certified`.
+
+use serde::{Deserialize, Serialize};
 
 use super::conic::{Conic, Row};
 use crate::scenario::{Goal, Scenario};
+use crate::trajectory::Trajectory;
 
 #[inline]
 pub fn wvar(i: usize, axis: usize) -> usize {
     2 * i + axis
 }
 
-/// Adds the end-point, goal, limit and bound constraints for `s` pieces of
-/// duration `h` each (`times` are the knots).
-pub fn add_linear_constraints(conic: &mut Conic, sc: &Scenario, times: &[f64]) {
+/// Which limit of the scenario a row states (named as in the scenario file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Limit {
+    /// `ego.start` at `t0`.
+    Start,
+    /// `ego.goal` (a point) at `tf`.
+    Goal,
+    /// `ego.goal_lane` and its `goal_x1` window at `tf`.
+    GoalLane,
+    /// `limits.x1` on every waypoint after the start.
+    X1Bound,
+    /// `limits.x2` on every waypoint after the start.
+    X2Bound,
+    X1SpeedMax,
+    X1SpeedMin,
+    LateralSpeedMax,
+    /// `limits.speed_max` on the speed `‖Δw‖/h` of each piece.
+    SpeedMax,
+    /// `ego.heading_max`: `|Δx2| ≤ tan(θ_max) Δx1`.
+    HeadingMax,
+    /// `limits.velocity_change_max` between consecutive pieces, and between
+    /// the ego's initial velocity and the first piece.
+    VelocityChangeMax,
+}
+
+impl Limit {
+    /// The scenario field the limit comes from.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Limit::Start => "ego.start",
+            Limit::Goal => "ego.goal",
+            Limit::GoalLane => "ego.goal_lane/goal_x1",
+            Limit::X1Bound => "limits.x1",
+            Limit::X2Bound => "limits.x2",
+            Limit::X1SpeedMax => "limits.x1_speed_max",
+            Limit::X1SpeedMin => "limits.x1_speed_min",
+            Limit::LateralSpeedMax => "limits.lateral_speed_max",
+            Limit::SpeedMax => "limits.speed_max",
+            Limit::HeadingMax => "ego.heading_max",
+            Limit::VelocityChangeMax => "limits.velocity_change_max",
+        }
+    }
+}
+
+/// One labelled linear row: `Σ a x = rhs` (`equality`) or `Σ a x ≤ rhs`.
+/// Reports show `(Σ a x − shift)/per` against `(rhs − shift)/per`: `per` is
+/// the piece's duration for rows on displacements (so that speeds show), and
+/// for the first velocity change `shift` takes the initial velocity out.
+#[derive(Debug, Clone)]
+pub struct LinearLimit {
+    pub limit: Limit,
+    /// The piece (for waypoint limits: the waypoint) the row is about.
+    pub index: usize,
+    /// What `Σ a x − shift` measures, for reports.
+    pub what: &'static str,
+    pub equality: bool,
+    pub row: Row,
+    pub shift: f64,
+    pub per: f64,
+}
+
+/// The linear limits of a scenario at knot times `times`.
+pub fn linear_limits(sc: &Scenario, times: &[f64]) -> Vec<LinearLimit> {
     let s = times.len() - 1;
     let l = &sc.limits;
-    // Start.
+    let mut out = Vec::new();
+    let mut push = |limit, index, what, equality, terms, rhs, (shift, per)| {
+        out.push(LinearLimit {
+            limit,
+            index,
+            what,
+            equality,
+            row: Row::new(terms, rhs),
+            shift,
+            per,
+        })
+    };
+    // Rows on values, and rows on displacements over `h`.
+    const AS_IS: (f64, f64) = (0.0, 1.0);
+    const AXIS: [&str; 2] = ["x1", "x2"];
     for a in 0..2 {
-        conic.eq(Row::new(vec![(wvar(0, a), 1.0)], sc.ego.start[a]));
+        push(
+            Limit::Start,
+            0,
+            AXIS[a],
+            true,
+            vec![(wvar(0, a), 1.0)],
+            sc.ego.start[a],
+            AS_IS,
+        );
     }
-    // Goal.
     match sc.ego.goal {
         Goal::Point(g) => {
             for a in 0..2 {
-                conic.eq(Row::new(vec![(wvar(s, a), 1.0)], g[a]));
+                push(
+                    Limit::Goal,
+                    s,
+                    AXIS[a],
+                    true,
+                    vec![(wvar(s, a), 1.0)],
+                    g[a],
+                    AS_IS,
+                );
             }
         }
         Goal::Lane {
             x2, x1_min, x1_max, ..
         } => {
-            conic.eq(Row::new(vec![(wvar(s, 1), 1.0)], x2));
-            conic.le(Row::new(vec![(wvar(s, 0), 1.0)], x1_max));
-            conic.le(Row::new(vec![(wvar(s, 0), -1.0)], -x1_min));
+            push(
+                Limit::GoalLane,
+                s,
+                "x2",
+                true,
+                vec![(wvar(s, 1), 1.0)],
+                x2,
+                AS_IS,
+            );
+            push(
+                Limit::GoalLane,
+                s,
+                "x1",
+                false,
+                vec![(wvar(s, 0), 1.0)],
+                x1_max,
+                AS_IS,
+            );
+            push(
+                Limit::GoalLane,
+                s,
+                "-x1",
+                false,
+                vec![(wvar(s, 0), -1.0)],
+                -x1_min,
+                AS_IS,
+            );
         }
     }
     // Environment bounds on every waypoint (the pieces stay inside: boxes are convex).
-    for (axis, b) in [(0usize, l.x1), (1, l.x2)] {
+    for (axis, limit, b) in [(0usize, Limit::X1Bound, l.x1), (1, Limit::X2Bound, l.x2)] {
         if let Some([lo, hi]) = b {
             for i in 1..=s {
-                conic.le(Row::new(vec![(wvar(i, axis), 1.0)], hi));
-                conic.le(Row::new(vec![(wvar(i, axis), -1.0)], -lo));
+                let (up, down) = [("x1", "-x1"), ("x2", "-x2")][axis];
+                push(limit, i, up, false, vec![(wvar(i, axis), 1.0)], hi, AS_IS);
+                push(
+                    limit,
+                    i,
+                    down,
+                    false,
+                    vec![(wvar(i, axis), -1.0)],
+                    -lo,
+                    AS_IS,
+                );
             }
         }
     }
     let tan_h = sc.ego.heading_max.map(|h| h.tan());
     for i in 1..=s {
+        let piece = i - 1;
         let h = times[i] - times[i - 1];
+        let per_h = (0.0, h);
+        // (w_i − w_{i−1}) along `axis`, times `k`.
         let d = |axis: usize, k: f64| vec![(wvar(i, axis), k), (wvar(i - 1, axis), -k)];
         if let Some(v) = l.x1_speed_max {
-            conic.le(Row::new(d(0, 1.0), v * h));
+            push(
+                Limit::X1SpeedMax,
+                piece,
+                "x1 speed",
+                false,
+                d(0, 1.0),
+                v * h,
+                per_h,
+            );
         }
         if let Some(v) = l.x1_speed_min {
-            conic.le(Row::new(d(0, -1.0), -v * h));
+            push(
+                Limit::X1SpeedMin,
+                piece,
+                "-x1 speed",
+                false,
+                d(0, -1.0),
+                -v * h,
+                per_h,
+            );
         }
         if let Some(v) = l.lateral_speed_max {
-            conic.le(Row::new(d(1, 1.0), v * h));
-            conic.le(Row::new(d(1, -1.0), v * h));
+            push(
+                Limit::LateralSpeedMax,
+                piece,
+                "x2 speed",
+                false,
+                d(1, 1.0),
+                v * h,
+                per_h,
+            );
+            push(
+                Limit::LateralSpeedMax,
+                piece,
+                "-x2 speed",
+                false,
+                d(1, -1.0),
+                v * h,
+                per_h,
+            );
         }
         if let Some(th) = tan_h {
             // |Δx2| ≤ tan(θ_max) Δx1 (implies Δx1 ≥ 0).
-            for sign in [1.0, -1.0] {
+            for (sign, what) in [
+                (1.0, "x2 speed - tan(heading_max) x1 speed"),
+                (-1.0, "-x2 speed - tan(heading_max) x1 speed"),
+            ] {
                 let mut t = d(1, sign);
                 t.extend(d(0, -th));
-                conic.le(Row::new(t, 0.0));
+                push(Limit::HeadingMax, piece, what, false, t, 0.0, per_h);
             }
         }
         if let Some(dv) = l.velocity_change_max {
+            const CHANGE: [[&str; 2]; 2] = [
+                ["x1 velocity increase", "x1 velocity decrease"],
+                ["x2 velocity increase", "x2 velocity decrease"],
+            ];
             for axis in 0..2 {
-                if i >= 2 {
+                let (terms, vel0) = if i >= 2 {
                     let hp = times[i - 1] - times[i - 2];
                     // (w_i − w_{i−1})/h − (w_{i−1} − w_{i−2})/hp
                     let terms = vec![
@@ -75,18 +249,46 @@ pub fn add_linear_constraints(conic: &mut Conic, sc: &Scenario, times: &[f64]) {
                         (wvar(i - 1, axis), -1.0 / h - 1.0 / hp),
                         (wvar(i - 2, axis), 1.0 / hp),
                     ];
-                    conic.le(Row::new(terms.clone(), dv));
-                    conic.le(Row::new(terms.iter().map(|&(j, a)| (j, -a)).collect(), dv));
+                    (terms, 0.0)
                 } else if let Some(v0) = sc.ego.speed {
-                    let vel0 = if axis == 0 { v0 } else { 0.0 };
                     let terms = vec![(wvar(1, axis), 1.0 / h), (wvar(0, axis), -1.0 / h)];
-                    conic.le(Row::new(terms.clone(), dv + vel0));
-                    conic.le(Row::new(
-                        terms.iter().map(|&(j, a)| (j, -a)).collect(),
-                        dv - vel0,
-                    ));
-                }
+                    (terms, if axis == 0 { v0 } else { 0.0 })
+                } else {
+                    continue;
+                };
+                let neg = terms.iter().map(|&(j, a)| (j, -a)).collect();
+                let [up, down] = CHANGE[axis];
+                push(
+                    Limit::VelocityChangeMax,
+                    piece,
+                    up,
+                    false,
+                    terms,
+                    dv + vel0,
+                    (vel0, 1.0),
+                );
+                push(
+                    Limit::VelocityChangeMax,
+                    piece,
+                    down,
+                    false,
+                    neg,
+                    dv - vel0,
+                    (-vel0, 1.0),
+                );
             }
+        }
+    }
+    out
+}
+
+/// Adds the end-point, goal, limit and bound constraints at knot times `times`.
+pub fn add_linear_constraints(conic: &mut Conic, sc: &Scenario, times: &[f64]) {
+    for l in linear_limits(sc, times) {
+        if l.equality {
+            conic.eq(l.row);
+        } else {
+            conic.le(l.row);
         }
     }
 }
@@ -110,4 +312,93 @@ pub fn add_length_objective(conic: &mut Conic, sc: &Scenario, times: &[f64]) -> 
         }
     }
     r0
+}
+
+/// Relative tolerance of [`check`] for the solvers' round-off: a row
+/// `Σ a x ≤ b` passes when `Σ a x − b ≤ TOLERANCE · max(1, |b|, Σ|a x|)`
+/// (an equality when `|Σ a x − b|` does). Clarabel's solutions keep their
+/// constraints to about 1e-8 relative.
+pub const TOLERANCE: f64 = 1e-6;
+
+/// A limit a trajectory breaks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LimitViolation {
+    pub limit: Limit,
+    /// The piece (for waypoint limits: the waypoint).
+    pub index: usize,
+    pub what: String,
+    pub value: f64,
+    pub bound: f64,
+}
+
+impl std::fmt::Display for LimitViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let at = match self.limit {
+            Limit::Start | Limit::Goal | Limit::GoalLane | Limit::X1Bound | Limit::X2Bound => {
+                "waypoint"
+            }
+            _ => "piece",
+        };
+        let rel = match self.limit {
+            Limit::Start | Limit::Goal => "must equal",
+            _ if self.what == "x2" && self.limit == Limit::GoalLane => "must equal",
+            _ => "exceeds",
+        };
+        write!(
+            f,
+            "{} on {at} {}: {} = {} {rel} {}",
+            self.limit.field(),
+            self.index,
+            self.what,
+            self.value,
+            self.bound
+        )
+    }
+}
+
+/// Every limit of the scenario that `traj` breaks, beyond [`TOLERANCE`]:
+/// exactly the rows of [`linear_limits`] at the trajectory's own knot times,
+/// and `speed_max` on every piece. Empty when the trajectory keeps them all.
+pub fn check(sc: &Scenario, traj: &Trajectory) -> Vec<LimitViolation> {
+    let x: Vec<f64> = traj.waypoints.iter().flat_map(|p| [p[0], p[1]]).collect();
+    let passes = |value: f64, bound: f64, scale: f64, equality: bool| {
+        let gap = value - bound;
+        let tol = TOLERANCE * scale.max(bound.abs()).max(1.0);
+        if equality {
+            gap.abs() <= tol
+        } else {
+            gap <= tol
+        }
+    };
+    let mut out = Vec::new();
+    for l in linear_limits(sc, &traj.times) {
+        let value: f64 = l.row.terms.iter().map(|&(j, a)| a * x[j]).sum();
+        let scale: f64 = l.row.terms.iter().map(|&(j, a)| (a * x[j]).abs()).sum();
+        if !passes(value, l.row.rhs, scale, l.equality) {
+            out.push(LimitViolation {
+                limit: l.limit,
+                index: l.index,
+                what: l.what.to_string(),
+                value: (value - l.shift) / l.per,
+                bound: (l.row.rhs - l.shift) / l.per,
+            });
+        }
+    }
+    if let Some(v) = sc.limits.speed_max {
+        for i in 0..traj.pieces() {
+            let (a, b) = (traj.waypoints[i], traj.waypoints[i + 1]);
+            let h = traj.times[i + 1] - traj.times[i];
+            let speed = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt() / h;
+            if !passes(speed, v, speed, false) {
+                out.push(LimitViolation {
+                    limit: Limit::SpeedMax,
+                    index: i,
+                    what: "speed".to_string(),
+                    value: speed,
+                    bound: v,
+                });
+            }
+        }
+    }
+    out
 }

@@ -10,7 +10,8 @@
 //!
 //! Whatever the planner, the returned trajectory is certified against the
 //! Δ-contour constraints ([`certificate`]) and gets the status `Certified`
-//! only if both independent checks pass.
+//! only if both independent checks pass and it keeps every limit of the
+//! scenario ([`limits::check`]). [`verify::verify`] re-checks a saved plan.
 
 pub mod certificate;
 pub mod conic;
@@ -21,8 +22,9 @@ pub mod risk_along;
 pub mod rrt;
 pub mod scp;
 pub mod sos;
+pub mod verify;
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 pub use certificate::{certify, verify, Certificate, Verification};
 pub use constraint::{
@@ -77,7 +79,17 @@ pub struct PlanOptions {
     pub extra_starts: usize,
     /// Settings of `rrt-sos`.
     pub rrt: rrt::RrtSettings,
+    /// Wall-clock budget of one plan (default 60 s), checked before every
+    /// SCP iteration and start and every RRT sample. When it runs out the
+    /// search stops; the best trajectory so far is certified as usual, and
+    /// unless it is `Certified` the status is `TimeLimit` (the best
+    /// trajectory from SCP, none from `rrt-sos`). The final certificate
+    /// (one SDP) runs after the budget.
+    pub time_limit: Duration,
 }
+
+/// Default of [`PlanOptions::time_limit`].
+pub const DEFAULT_TIME_LIMIT: Duration = Duration::from_secs(60);
 
 impl Default for PlanOptions {
     fn default() -> Self {
@@ -86,6 +98,7 @@ impl Default for PlanOptions {
             grid_samples: 5,
             rrt: rrt::RrtSettings::default(),
             extra_starts: 0,
+            time_limit: DEFAULT_TIME_LIMIT,
         }
     }
 }
@@ -93,13 +106,23 @@ impl Default for PlanOptions {
 /// Plans with the chosen planner on the scenario's Δ and number of pieces.
 pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
     let t = Instant::now();
+    // A budget too large for `Instant` is no budget.
+    let deadline = t.checked_add(opts.time_limit);
     let contours = Contours::of(sc);
     let scp_plan = |constraints, enforcement| {
-        plan_scp(sc, &contours, kind.as_str(), constraints, enforcement, opts)
+        plan_scp(
+            sc,
+            &contours,
+            kind.as_str(),
+            constraints,
+            enforcement,
+            opts,
+            deadline,
+        )
     };
     let mut p = match kind {
         PlannerKind::Sos => scp_plan(contours.constraints.clone(), Enforcement::Sos),
-        PlannerKind::RrtSos => plan_rrt(sc, &contours, opts),
+        PlannerKind::RrtSos => plan_rrt(sc, &contours, opts, deadline),
         PlannerKind::Mean => scp_plan(mean_obstacle_constraints(sc), Enforcement::Sos),
         PlannerKind::Grid => scp_plan(
             contours.constraints.clone(),
@@ -108,6 +131,18 @@ pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
     };
     p.solve_time_s = t.elapsed().as_secs_f64();
     p
+}
+
+/// Whether `deadline` has passed.
+pub(crate) fn out_of_time(deadline: Option<Instant>) -> bool {
+    deadline.is_some_and(|d| Instant::now() >= d)
+}
+
+fn time_limit_message(opts: &PlanOptions) -> String {
+    format!(
+        "the time limit of {} s ran out",
+        opts.time_limit.as_secs_f64()
+    )
 }
 
 /// Equal knot times for the scenario's number of pieces.
@@ -171,7 +206,8 @@ pub fn initial_guesses(sc: &Scenario, times: &[f64]) -> Result<Vec<Vec<[f64; 2]>
     Ok(out)
 }
 
-fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> Vec<ObstacleReport> {
+/// The per-obstacle risk figures of `traj`.
+pub(crate) fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> Vec<ObstacleReport> {
     sc.obstacles
         .iter()
         .zip(&contours.risk)
@@ -211,6 +247,7 @@ fn empty_plan(
         blocking,
         verification: None,
         certificate: None,
+        scenario_hash: Some(sc.hash),
     }
 }
 
@@ -258,6 +295,7 @@ fn plan_scp(
     constraints: Vec<PathConstraint>,
     enforcement: Enforcement,
     opts: &PlanOptions,
+    deadline: Option<Instant>,
 ) -> Plan {
     if let Some((msg, b)) = endpoint_check(sc, &constraints) {
         return empty_plan(sc, name, PlanStatus::Infeasible, msg, Some(b));
@@ -306,7 +344,12 @@ fn plan_scp(
     let mut best: Option<scp::ScpOutcome> = None;
     let mut iterations = 0;
     let n_starts = inits.len();
+    let mut timed_out = false;
     for init in inits {
+        if best.is_some() && out_of_time(deadline) {
+            timed_out = true;
+            break;
+        }
         let out = if shortcut {
             scp::ScpOutcome {
                 waypoints: init,
@@ -315,11 +358,13 @@ fn plan_scp(
                 worst: None,
                 converged: true,
                 solver_error: None,
+                timed_out: false,
             }
         } else {
-            scp::run(&pb, init, enforcement, &opts.scp)
+            scp::run(&pb, init, enforcement, &opts.scp, deadline)
         };
         iterations += out.iterations;
+        timed_out |= out.timed_out;
 
         let better = match &best {
             None => true,
@@ -358,7 +403,9 @@ fn plan_scp(
     if feasible || plan.is_certified() {
         return plan;
     }
-    let (status, message, blocking) = if let Some(e) = &best.solver_error {
+    let (status, message, blocking) = if timed_out {
+        (PlanStatus::TimeLimit, time_limit_message(opts), None)
+    } else if let Some(e) = &best.solver_error {
         (
             PlanStatus::SolverError,
             format!("conic solver failed: {e}"),
@@ -410,25 +457,8 @@ fn finish_plan(
         }
         Err(e) => (None, None, Some(e)),
     };
-    let certified = verification.is_some_and(|v| v.certified());
-    let (status, message) = if certified {
-        (
-            PlanStatus::Certified,
-            "every piece × obstacle × constraint certified".to_string(),
-        )
-    } else {
-        (
-            PlanStatus::NotCertified,
-            match (verification, cert_err) {
-                (Some(v), _) => format!(
-                    "certificate fails: {}/{} SOS bounds and {}/{} exact minima pass (smallest exact minimum {:.3e})",
-                    v.sos_passed, v.entries, v.exact_passed, v.entries, v.min_exact
-                ),
-                (None, Some(e)) => format!("certificate could not be computed: {e}"),
-                (None, None) => "certificate missing".to_string(),
-            },
-        )
-    };
+    let broken = limits::check(sc, &traj);
+    let (status, message) = status_of(verification.as_ref(), cert_err.as_deref(), &broken);
     Plan {
         planner: name.to_string(),
         status,
@@ -445,26 +475,72 @@ fn finish_plan(
         blocking: None,
         verification,
         certificate,
+        scenario_hash: Some(sc.hash),
     }
 }
 
+/// What a plan's certificate check and limits check give: `Certified` when
+/// the certificate passes and no limit is broken, else `NotCertified`; and the
+/// plan's message. The one statement of that rule (`verify` applies it too).
+pub fn status_of(
+    verification: Option<&Verification>,
+    cert_err: Option<&str>,
+    broken: &[limits::LimitViolation],
+) -> (PlanStatus, String) {
+    let certified = verification.is_some_and(|v| v.certified());
+    if certified && broken.is_empty() {
+        return (PlanStatus::Certified, CERTIFIED_MESSAGE.to_string());
+    }
+    let mut why = Vec::new();
+    if !certified {
+        why.push(match (verification, cert_err) {
+            (Some(v), _) => format!(
+                "certificate fails: {}/{} SOS bounds and {}/{} exact minima pass (smallest exact minimum {:.3e})",
+                v.sos_passed, v.entries, v.exact_passed, v.entries, v.min_exact
+            ),
+            (None, Some(e)) => format!("certificate could not be computed: {e}"),
+            (None, None) => "certificate missing".to_string(),
+        });
+    }
+    if !broken.is_empty() {
+        let list: Vec<String> = broken.iter().map(|b| b.to_string()).collect();
+        why.push(format!("breaks a limit: {}", list.join("; ")));
+    }
+    (PlanStatus::NotCertified, why.join("; "))
+}
+
+/// The message of a `Certified` plan.
+pub const CERTIFIED_MESSAGE: &str = "every piece × obstacle × constraint certified";
+
 /// `rrt-sos`: space–time RRT with exact edge checks, then the SOS certificate.
-fn plan_rrt(sc: &Scenario, contours: &Contours, opts: &PlanOptions) -> Plan {
+fn plan_rrt(
+    sc: &Scenario,
+    contours: &Contours,
+    opts: &PlanOptions,
+    deadline: Option<Instant>,
+) -> Plan {
     let name = PlannerKind::RrtSos.as_str();
     let constraints = &contours.constraints;
     if let Some((msg, b)) = endpoint_check(sc, constraints) {
         return empty_plan(sc, name, PlanStatus::Infeasible, msg, Some(b));
     }
     let rrt = rrt::Rrt::new(sc, constraints, opts.rrt.clone());
-    match rrt.search() {
-        Some(out) => {
+    match rrt.search(deadline) {
+        Err(rrt::Stopped::TimeLimit) => empty_plan(
+            sc,
+            name,
+            PlanStatus::TimeLimit,
+            time_limit_message(opts),
+            None,
+        ),
+        Ok(out) => {
             let traj = Trajectory {
                 times: out.times,
                 waypoints: out.waypoints,
             };
             finish_plan(sc, contours, name, traj, true, out.samples)
         }
-        None => empty_plan(
+        Err(rrt::Stopped::MaxSamples) => empty_plan(
             sc,
             name,
             PlanStatus::MaxIterations,

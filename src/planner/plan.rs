@@ -1,10 +1,10 @@
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use super::certificate::{Certificate, Verification};
 use crate::trajectory::Trajectory;
 
 /// The outcome of planning. Not an error: every planner returns one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PlanStatus {
     /// A trajectory whose certificate passed both independent checks.
     Certified,
@@ -16,9 +16,20 @@ pub enum PlanStatus {
     MaxIterations,
     /// The conic solver failed.
     SolverError,
+    /// The wall-clock budget (`PlanOptions::time_limit`) ran out.
+    TimeLimit,
 }
 
 impl PlanStatus {
+    pub const ALL: [PlanStatus; 6] = [
+        PlanStatus::Certified,
+        PlanStatus::Infeasible,
+        PlanStatus::NotCertified,
+        PlanStatus::MaxIterations,
+        PlanStatus::SolverError,
+        PlanStatus::TimeLimit,
+    ];
+
     pub fn as_str(&self) -> &'static str {
         match self {
             PlanStatus::Certified => "Certified",
@@ -26,29 +37,31 @@ impl PlanStatus {
             PlanStatus::NotCertified => "NotCertified",
             PlanStatus::MaxIterations => "MaxIterations",
             PlanStatus::SolverError => "SolverError",
+            PlanStatus::TimeLimit => "TimeLimit",
         }
     }
 }
 
 /// Risk figures of one obstacle along the plan.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ObstacleReport {
     pub name: String,
     pub delta: f64,
     /// Largest Cantelli bound `Var/(Var + E²)` along the trajectory (exact).
+    #[serde(deserialize_with = "nullable_f64")]
     pub max_risk_bound: f64,
     pub max_risk_time: f64,
 }
 
 /// Where an infeasible problem is blocked.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Blocking {
     pub obstacle: String,
     pub piece: Option<usize>,
 }
 
 /// A planned trajectory with its status, figures and certificate.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Plan {
     pub planner: String,
     pub status: PlanStatus,
@@ -66,8 +79,34 @@ pub struct Plan {
     pub obstacles: Vec<ObstacleReport>,
     pub blocking: Option<Blocking>,
     pub verification: Option<Verification>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub certificate: Option<Certificate>,
+    /// `Scenario::hash` (FNV-1a of the scenario file's text) of the scenario
+    /// the plan was made for; absent in plans written before it was recorded.
+    #[serde(default)]
+    pub scenario_hash: Option<u64>,
+}
+
+/// A plan file that cannot be read as a plan.
+#[derive(Debug, thiserror::Error)]
+#[error("{source_name}: not a plan ({reason})")]
+pub struct PlanFileError {
+    pub source_name: String,
+    pub reason: String,
+}
+
+/// `f64` fields that JSON writes as `null` when they are not finite
+/// (serde_json's rule) read back as NaN.
+pub(crate) fn nullable_f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// As [`nullable_f64`], for lists.
+pub(crate) fn nullable_f64s<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    Ok(Vec::<Option<f64>>::deserialize(d)?
+        .into_iter()
+        .map(|x| x.unwrap_or(f64::NAN))
+        .collect())
 }
 
 impl Plan {
@@ -80,6 +119,15 @@ impl Plan {
 
     pub fn is_certified(&self) -> bool {
         self.status == PlanStatus::Certified
+    }
+
+    /// Reads a plan written by [`Plan::to_json`] (with or without its
+    /// certificate); `source_name` names the input in the error.
+    pub fn from_json(text: &str, source_name: &str) -> Result<Self, PlanFileError> {
+        serde_json::from_str(text).map_err(|e| PlanFileError {
+            source_name: source_name.to_string(),
+            reason: e.to_string(),
+        })
     }
 
     /// JSON (without the Gram matrices unless `with_certificate`).

@@ -58,6 +58,15 @@ pub struct Rrt<'a> {
     hi: [f64; 2],
 }
 
+/// Why a search stopped without a path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stopped {
+    /// `max_samples` were drawn.
+    MaxSamples,
+    /// The plan's time budget ran out.
+    TimeLimit,
+}
+
 /// What the search returns.
 pub struct RrtOutcome {
     pub waypoints: Vec<[f64; 2]>,
@@ -215,8 +224,9 @@ impl<'a> Rrt<'a> {
         Some([(n.x[0] - q.x[0]) / h, (n.x[1] - q.x[1]) / h])
     }
 
-    /// Runs the search; `None` when no path was found within the budget.
-    pub fn search(&self) -> Option<RrtOutcome> {
+    /// Runs the search until a path is found, `max_samples` are drawn or
+    /// `deadline` passes (checked before every sample).
+    pub fn search(&self, deadline: Option<std::time::Instant>) -> Result<RrtOutcome, Stopped> {
         let sc = self.sc;
         let mut rng = SmallRng::seed_from_u64(sc.hash ^ 0x0005_EED0_FA11);
         let v0 = sc.ego.speed.map(|s| [s, 0.0]);
@@ -234,6 +244,9 @@ impl<'a> Rrt<'a> {
             }
         };
         for it in 0..self.set.max_samples {
+            if super::out_of_time(deadline) {
+                return Err(Stopped::TimeLimit);
+            }
             // Try the goal from the newest node first.
             let last = nodes.len() - 1;
             let goal = self.goal_from(nodes[last], prev(&nodes, last), &mut rng);
@@ -249,7 +262,7 @@ impl<'a> Rrt<'a> {
                     t: sc.tf,
                     parent: Some(last),
                 });
-                return Some(self.finish(&nodes, nodes.len() - 1, it + 1, v0));
+                return Ok(self.finish(&nodes, nodes.len() - 1, it + 1, v0));
             }
             let (target, tt) = if rng.random::<f64>() < self.set.goal_bias {
                 (goal, sc.tf)
@@ -298,10 +311,19 @@ impl<'a> Rrt<'a> {
                 });
             }
         }
-        None
+        Err(Stopped::MaxSamples)
     }
 
-    /// The path to `goal`, shortened greedily.
+    /// The path to `goal`, shortened greedily: from each kept node, the
+    /// farthest later node of the path reachable by an edge that keeps every
+    /// limit with the velocity the node is entered with, *and* from which
+    /// the path's own next edge still keeps the velocity-change limit with
+    /// the shortcut's velocity. The path's own edge `i → i+1` always
+    /// qualifies when `i` is entered with the path's velocity, so every kept
+    /// node has a valid way on and the returned path keeps every limit
+    /// (a shortcut that only checked its own edge could leave the next edge
+    /// breaking `velocity_change_max`: the highway scenario once had a jump
+    /// of 6.46 m/s against a limit of 5).
     fn finish(
         &self,
         nodes: &[Node],
@@ -315,19 +337,27 @@ impl<'a> Rrt<'a> {
         }
         path.reverse();
         let pts: Vec<([f64; 2], f64)> = path.iter().map(|&i| (nodes[i].x, nodes[i].t)).collect();
+        let vel_of = |i: usize, j: usize| {
+            let h = pts[j].1 - pts[i].1;
+            [
+                (pts[j].0[0] - pts[i].0[0]) / h,
+                (pts[j].0[1] - pts[i].0[1]) / h,
+            ]
+        };
+        let last = pts.len() - 1;
+        let edge =
+            |i: usize, j: usize, vel| self.edge_ok(pts[i].0, pts[i].1, pts[j].0, pts[j].1, vel);
         let mut out = vec![pts[0]];
         let mut i = 0;
         let mut vel = v0;
-        while i < pts.len() - 1 {
-            let mut j = pts.len() - 1;
-            while j > i + 1 && !self.edge_ok(pts[i].0, pts[i].1, pts[j].0, pts[j].1, vel) {
+        while i < last {
+            let mut j = last;
+            while j > i + 1
+                && !(edge(i, j, vel) && (j == last || edge(j, j + 1, Some(vel_of(i, j)))))
+            {
                 j -= 1;
             }
-            let h = pts[j].1 - pts[i].1;
-            vel = Some([
-                (pts[j].0[0] - pts[i].0[0]) / h,
-                (pts[j].0[1] - pts[i].0[1]) / h,
-            ]);
+            vel = Some(vel_of(i, j));
             out.push(pts[j]);
             i = j;
         }

@@ -87,6 +87,8 @@ pub struct ScpOutcome {
     pub worst: Option<(usize, usize)>,
     pub converged: bool,
     pub solver_error: Option<String>,
+    /// Stopped because the plan's time budget ran out.
+    pub timed_out: bool,
 }
 
 impl<'a> Problem<'a> {
@@ -324,8 +326,10 @@ pub fn run(
     init: Vec<[f64; 2]>,
     enforcement: Enforcement,
     set: &ScpSettings,
+    deadline: Option<std::time::Instant>,
 ) -> ScpOutcome {
     let l = pb.length_scale;
+    let mut timed_out = false;
     let margin = set.margin;
     let mut w = init;
     let mut mu = set.penalty * l;
@@ -343,6 +347,10 @@ pub fn run(
     // when a trial step violates one left out (acceptance always uses all).
     let mut active = pb.near_active(&w, enforcement, set.activity);
     while it < set.max_iterations {
+        if super::out_of_time(deadline) {
+            timed_out = true;
+            break;
+        }
         it += 1;
         match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
             Err(e) => {
@@ -417,6 +425,7 @@ pub fn run(
         worst,
         converged,
         solver_error,
+        timed_out,
     }
 }
 

@@ -14,7 +14,7 @@ use super::conic::{Conic, Row};
 use crate::poly::UPoly;
 
 /// The multiplier of one Gram block.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Weight {
     One,

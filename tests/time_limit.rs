@@ -1,0 +1,56 @@
+//! The planning time budget (`PlanOptions::time_limit`): a budget that runs
+//! out gives the status `TimeLimit`, never a hang.
+
+mod common;
+use common::scenario;
+
+use std::time::{Duration, Instant};
+
+use deltalane::planner::{plan, PlanOptions, PlanStatus, PlannerKind, DEFAULT_TIME_LIMIT};
+
+fn with_budget(budget: Duration) -> PlanOptions {
+    PlanOptions {
+        time_limit: budget,
+        ..PlanOptions::default()
+    }
+}
+
+#[test]
+fn the_default_budget_is_a_minute() {
+    assert_eq!(PlanOptions::default().time_limit, DEFAULT_TIME_LIMIT);
+    assert_eq!(DEFAULT_TIME_LIMIT, Duration::from_secs(60));
+}
+
+#[test]
+fn a_tiny_budget_stops_the_scp_iterations_with_time_limit() {
+    // No start of the highway scenario keeps every contour, so it needs SCP
+    // iterations: with the default budget it is certified after some, with
+    // 1 µs it stops before the first. (Where a start is already feasible,
+    // e.g. Example C's detours, that start is certified and returned.)
+    let sc = scenario("highway_lane_change.toml");
+    let full = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
+    assert_eq!(full.status, PlanStatus::Certified, "{}", full.message);
+    assert!(full.iterations > 0);
+    let t = Instant::now();
+    let p = plan(
+        &sc,
+        PlannerKind::Sos,
+        &with_budget(Duration::from_micros(1)),
+    );
+    assert_eq!(p.status, PlanStatus::TimeLimit, "{}", p.message);
+    assert_eq!(p.iterations, 0);
+    assert!(p.message.contains("time limit"), "{}", p.message);
+    assert!(t.elapsed() < Duration::from_secs_f64(full.solve_time_s + 5.0));
+}
+
+#[test]
+fn a_tiny_budget_stops_the_rrt_sampling_with_time_limit() {
+    let sc = scenario("highway_lane_change.toml");
+    let p = plan(
+        &sc,
+        PlannerKind::RrtSos,
+        &with_budget(Duration::from_micros(1)),
+    );
+    assert_eq!(p.status, PlanStatus::TimeLimit, "{}", p.message);
+    assert!(p.certificate.is_none());
+}
