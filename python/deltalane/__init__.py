@@ -16,6 +16,7 @@ from deltalane._core import (
 )
 from deltalane.planning import plan, planners
 from deltalane.validation import validate
+from deltalane.verification import VerifyReport, verify
 
 __all__ = [
     "Plan",
@@ -28,4 +29,6 @@ __all__ = [
     "load_scenario",
     "scenario_from_str",
     "validate",
+    "verify",
+    "VerifyReport",
 ]

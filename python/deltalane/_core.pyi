@@ -74,10 +74,32 @@ class Plan:
     max_risk_bound: list[tuple[str, float]]
     def position(self, t: float) -> tuple[float, float]: ...
     def to_json(self, certificate: bool = False) -> str: ...
+    @staticmethod
+    def from_json(text: str, source: str = "<string>") -> Plan: ...
 
 def plan_scenario(
-    scenario: Scenario, delta: float | None = None, planner: str = "sos", segments: int | None = None
+    scenario: Scenario,
+    delta: float | None = None,
+    planner: str = "sos",
+    segments: int | None = None,
+    time_limit: float | None = None,
 ) -> Plan: ...
+
+class VerifyReport:
+    verified: bool
+    planner: str
+    stored_status: str
+    checked_status: str | None
+    problems: list[str]
+    limit_violations: list[str]
+    certificate_entries: tuple[int, int, int] | None
+    risk: list[tuple[str, float, float]]
+    verify_time_s: float
+    def to_json(self) -> str: ...
+
+def verify_plan(
+    plan: Plan, scenario: Scenario, delta: float | None = None, segments: int | None = None
+) -> VerifyReport: ...
 def planners() -> list[str]: ...
 def clopper_pearson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]: ...
 def validate_json(

@@ -10,9 +10,9 @@ import argparse
 import sys
 
 from deltalane import DeltalaneError, __version__
-from deltalane.commands import contours, demo, logs, plan, replay, run, scenario, sweep, validate
+from deltalane.commands import contours, demo, logs, plan, replay, run, scenario, sweep, validate, verify
 
-COMMANDS = (scenario, contours, plan, validate, sweep, demo, replay, logs, run)
+COMMANDS = (scenario, contours, plan, verify, validate, sweep, demo, replay, logs, run)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -19,11 +19,17 @@ def plan(
     delta: float | None = None,
     planner: str = "sos",
     segments: int | None = None,
+    time_limit: float | None = None,
 ) -> Plan:
     """Plans a trajectory; ``delta`` and ``segments`` override the scenario's.
 
-    ``planner`` is one of :func:`planners` (``sos``, ``mean``, ``grid``). The
-    result's ``status`` is ``Certified`` only when the SOS certificate of every
-    piece × obstacle × constraint passed both independent checks.
+    ``planner`` is one of :func:`planners` (``sos``, ``rrt-sos``, ``mean``,
+    ``grid``). The result's ``status`` is ``Certified`` only when the SOS
+    certificate of every piece × obstacle × constraint passed both
+    independent checks and the trajectory keeps every limit of the scenario.
+    ``time_limit`` is the wall-clock budget in seconds (default 60); when it
+    runs out the status is ``TimeLimit``.
     """
-    return plan_scenario(as_scenario(scenario), delta=delta, planner=planner, segments=segments)
+    return plan_scenario(
+        as_scenario(scenario), delta=delta, planner=planner, segments=segments, time_limit=time_limit
+    )

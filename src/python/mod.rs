@@ -8,6 +8,7 @@ mod montecarlo_py;
 mod plan_py;
 mod scenario_py;
 mod sim_py;
+mod verify_py;
 
 use pyo3::prelude::*;
 
@@ -26,6 +27,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan_py::PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan_py::plan_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(plan_py::planners, m)?)?;
+    m.add_class::<verify_py::PyVerifyReport>()?;
+    m.add_function(wrap_pyfunction!(verify_py::verify_plan, m)?)?;
     m.add_function(wrap_pyfunction!(
         montecarlo_py::clopper_pearson_interval,
         m

@@ -1,3 +1,5 @@
+use std::time::Duration;
+
 use pyo3::prelude::*;
 
 use super::scenario_py::PyScenario;
@@ -16,7 +18,7 @@ impl PyPlan {
     fn planner(&self) -> &str {
         &self.inner.planner
     }
-    /// "Certified", "Infeasible", "NotCertified", "MaxIterations" or "SolverError".
+    /// "Certified", "Infeasible", "NotCertified", "MaxIterations", "SolverError" or "TimeLimit".
     #[getter]
     fn status(&self) -> &'static str {
         self.inner.status.as_str()
@@ -71,6 +73,16 @@ impl PyPlan {
     fn position(&self, t: f64) -> [f64; 2] {
         self.inner.trajectory().position(t)
     }
+    /// Reads a plan written by `to_json` (`source` names it in errors).
+    #[staticmethod]
+    #[pyo3(signature = (text, source = "<string>"))]
+    fn from_json(text: &str, source: &str) -> PyResult<Self> {
+        guard("Plan.from_json", || {
+            let inner = Plan::from_json(text, source)
+                .map_err(|e| DeltalaneError::new_err(e.to_string()))?;
+            Ok(PyPlan { inner })
+        })
+    }
     /// The plan as JSON (`certificate=True` adds every Gram matrix).
     #[pyo3(signature = (certificate = false))]
     fn to_json(&self, certificate: bool) -> String {
@@ -90,13 +102,14 @@ impl PyPlan {
 /// Plans on a scenario with the chosen planner; `delta` and `segments`
 /// override the scenario's.
 #[pyfunction]
-#[pyo3(signature = (scenario, delta = None, planner = "sos", segments = None))]
+#[pyo3(signature = (scenario, delta = None, planner = "sos", segments = None, time_limit = None))]
 pub fn plan_scenario(
     py: Python<'_>,
     scenario: &PyScenario,
     delta: Option<f64>,
     planner: &str,
     segments: Option<usize>,
+    time_limit: Option<f64>,
 ) -> PyResult<PyPlan> {
     guard("plan", || {
         let kind = PlannerKind::parse(planner).ok_or_else(|| {
@@ -113,7 +126,18 @@ pub fn plan_scenario(
         if let Some(s) = segments {
             sc = sc.with_segments(s).map_err(scenario_err)?;
         }
-        let p = py.detach(|| plan(&sc, kind, &PlanOptions::default()));
+        let mut opts = PlanOptions::default();
+        if let Some(t) = time_limit {
+            opts.time_limit = Duration::try_from_secs_f64(t)
+                .ok()
+                .filter(|d| !d.is_zero())
+                .ok_or_else(|| {
+                    DeltalaneError::new_err(format!(
+                        "time_limit = {t}: expected a positive number of seconds"
+                    ))
+                })?;
+        }
+        let p = py.detach(|| plan(&sc, kind, &opts));
         Ok(PyPlan { inner: p })
     })
 }

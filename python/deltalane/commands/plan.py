@@ -19,6 +19,7 @@ def add(sub) -> None:
         help=f"one of {', '.join(planners())}, or 'all' to compare them (default sos)",
     )
     p.add_argument("--segments", type=int, help="number of linear pieces (default: the scenario's)")
+    p.add_argument("--time-limit", type=float, help="wall-clock budget of each plan in seconds (default 60)")
     p.add_argument("--json", help="write the plan as JSON (with the certificate) to this file")
     p.add_argument("--plot", help="draw the plan over the risk contours into this PNG")
     p.set_defaults(func=run)
@@ -35,7 +36,10 @@ def summary(p) -> str:
 def run(args) -> int:
     sc = as_scenario(args.scenario)
     names = planners() if args.planner == "all" else [args.planner]
-    plans = [plan(sc, delta=args.delta, planner=n, segments=args.segments) for n in names]
+    plans = [
+        plan(sc, delta=args.delta, planner=n, segments=args.segments, time_limit=args.time_limit)
+        for n in names
+    ]
     for p in plans:
         print(summary(p))
     if args.json:

@@ -1,13 +1,20 @@
-"""``deltalane validate SCENARIO``: Monte Carlo validation of a plan (planned on the fly by default)."""
+"""``deltalane validate SCENARIO``: Monte Carlo validation of a plan (planned on the fly by default).
+
+A ``--plan`` file is re-verified against the scenario first (``deltalane
+verify``, at the plan's own Δ); a plan that fails is refused before any
+Monte Carlo.
+"""
 
 from __future__ import annotations
 
 from deltalane import DeltalaneError
 from deltalane.commands.plan import summary
+from deltalane.commands.verify import describe
 from deltalane.figures.calibration import risk_over_time_figure
 from deltalane.planning import as_scenario, plan, planners
 from deltalane.sweep import write_atomic
 from deltalane.validation import NO_TRAJECTORY, ValidationResult, load_plan, validate
+from deltalane.verification import verify
 
 
 def add(sub) -> None:
@@ -56,6 +63,16 @@ def run(args) -> int:
             raise DeltalaneError("--delta applies when planning now; a --plan file brings its own Δ")
         source = load_plan(args.plan, planner=args.planner)
         print(f"plan {args.plan}: {source.get('planner', '?')} {source.get('status', '?')}")
+        # Verified at the Δ and number of pieces the plan says it was made with.
+        # (Fields of the wrong type are left to the plan reader, which names them.)
+        delta, times = source.get("delta"), source.get("times")
+        delta = delta if isinstance(delta, float) else None
+        own_knots = source.get("planner") != "rrt-sos" and isinstance(times, list) and len(times) > 1
+        report = verify(source, sc, delta=delta, segments=len(times) - 1 if own_knots else None)
+        print(describe(report))
+        if not report.verified:
+            print("the plan fails verification: not validated")
+            return 1
     else:
         source = plan(sc, delta=args.delta, planner=args.planner or "sos")
         print(summary(source))
