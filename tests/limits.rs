@@ -209,3 +209,31 @@ fn a_velocity_change_just_inside_the_tolerance_passes_and_just_outside_fails() {
     assert_eq!(v(&with(0.0)), 0);
     assert!(v(&with(1e-3)) > 0);
 }
+
+#[test]
+fn messages_give_the_values_in_the_scenarios_units() {
+    // Two pieces of 2/3 s: 30.5 m/s after the initial 25 m/s, then 14 m/s.
+    let sc = scenario("highway_lane_change.toml")
+        .with_segments(2)
+        .unwrap();
+    let h = 4.0 / 6.0;
+    let x1 = [0.0, 30.5 * h, 30.5 * h + 14.0 * h];
+    let t = Trajectory {
+        times: vec![0.0, h, 2.0 * h],
+        waypoints: x1.iter().map(|&x| [x, 0.0]).collect(),
+    };
+    let messages: Vec<String> = check(&sc, &t).iter().map(|v| v.to_string()).collect();
+    let has = |m: &str| messages.iter().any(|x| x.starts_with(m));
+    for m in [
+        "limits.velocity_change_max on piece 0: x1 velocity increase = 5.5",
+        "limits.velocity_change_max on piece 1: x1 velocity decrease = 16.5",
+        "limits.x1_speed_min on piece 1: x1 speed = 14",
+        "ego.goal_lane/goal_x1 on waypoint 2: x2 = 0 must equal 4",
+    ] {
+        assert!(has(m), "no {m:?} in {messages:?}");
+    }
+    assert!(
+        messages.iter().any(|m| m.contains("is below 15")),
+        "{messages:?}"
+    );
+}

@@ -228,7 +228,7 @@ pub fn linear_limits(sc: &Scenario, times: &[f64]) -> Vec<LinearLimit> {
             // |Δx2| ≤ tan(θ_max) Δx1 (implies Δx1 ≥ 0).
             for (sign, what) in [
                 (1.0, "x2 speed - tan(heading_max) x1 speed"),
-                (-1.0, "-x2 speed - tan(heading_max) x1 speed"),
+                (-1.0, "(-x2 speed) - tan(heading_max) x1 speed"),
             ] {
                 let mut t = d(1, sign);
                 t.extend(d(0, -th));
@@ -320,6 +320,18 @@ pub fn add_length_objective(conic: &mut Conic, sc: &Scenario, times: &[f64]) -> 
 /// constraints to about 1e-8 relative.
 pub const TOLERANCE: f64 = 1e-6;
 
+/// How a broken limit's value stands to its bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Relation {
+    /// `value ≤ bound` is required.
+    AtMost,
+    /// `value ≥ bound` is required.
+    AtLeast,
+    /// `value = bound` is required.
+    Equal,
+}
+
 /// A limit a trajectory breaks.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LimitViolation {
@@ -327,6 +339,7 @@ pub struct LimitViolation {
     /// The piece (for waypoint limits: the waypoint).
     pub index: usize,
     pub what: String,
+    pub relation: Relation,
     pub value: f64,
     pub bound: f64,
 }
@@ -339,10 +352,20 @@ impl std::fmt::Display for LimitViolation {
             }
             _ => "piece",
         };
-        let rel = match self.limit {
-            Limit::Start | Limit::Goal => "must equal",
-            _ if self.what == "x2" && self.limit == Limit::GoalLane => "must equal",
-            _ => "exceeds",
+        let rel = match self.relation {
+            Relation::AtMost => "exceeds",
+            Relation::AtLeast => "is below",
+            Relation::Equal => "must equal",
+        };
+        // Six decimals, without trailing zeros: 13.999999999999998 shows as 14.
+        let show = |x: f64| {
+            let s = format!("{x:.6}");
+            let s = s.trim_end_matches('0').trim_end_matches('.');
+            if s == "-0" {
+                "0".to_string()
+            } else {
+                s.to_string()
+            }
         };
         write!(
             f,
@@ -350,8 +373,8 @@ impl std::fmt::Display for LimitViolation {
             self.limit.field(),
             self.index,
             self.what,
-            self.value,
-            self.bound
+            show(self.value),
+            show(self.bound)
         )
     }
 }
@@ -375,12 +398,20 @@ pub fn check(sc: &Scenario, traj: &Trajectory) -> Vec<LimitViolation> {
         let value: f64 = l.row.terms.iter().map(|&(j, a)| a * x[j]).sum();
         let scale: f64 = l.row.terms.iter().map(|&(j, a)| (a * x[j]).abs()).sum();
         if !passes(value, l.row.rhs, scale, l.equality) {
+            let (value, bound) = ((value - l.shift) / l.per, (l.row.rhs - l.shift) / l.per);
+            // A row `−y ≤ −b` is reported as `y` below `b`.
+            let (what, relation, value, bound) = match l.what.strip_prefix('-') {
+                _ if l.equality => (l.what, Relation::Equal, value, bound),
+                Some(y) => (y, Relation::AtLeast, -value, -bound),
+                None => (l.what, Relation::AtMost, value, bound),
+            };
             out.push(LimitViolation {
                 limit: l.limit,
                 index: l.index,
-                what: l.what.to_string(),
-                value: (value - l.shift) / l.per,
-                bound: (l.row.rhs - l.shift) / l.per,
+                what: what.to_string(),
+                relation,
+                value,
+                bound,
             });
         }
     }
@@ -394,6 +425,7 @@ pub fn check(sc: &Scenario, traj: &Trajectory) -> Vec<LimitViolation> {
                     limit: Limit::SpeedMax,
                     index: i,
                     what: "speed".to_string(),
+                    relation: Relation::AtMost,
                     value: speed,
                     bound: v,
                 });
