@@ -6,7 +6,8 @@ use common::scenario;
 
 use std::time::{Duration, Instant};
 
-use deltalane::planner::{plan, PlanOptions, PlanStatus, PlannerKind, DEFAULT_TIME_LIMIT};
+use deltalane::planner::verify::verify;
+use deltalane::planner::{plan, Plan, PlanOptions, PlanStatus, PlannerKind, DEFAULT_TIME_LIMIT};
 
 fn with_budget(budget: Duration) -> PlanOptions {
     PlanOptions {
@@ -41,6 +42,11 @@ fn a_tiny_budget_stops_the_scp_iterations_with_time_limit() {
     assert_eq!(p.iterations, 0);
     assert!(p.message.contains("time limit"), "{}", p.message);
     assert!(t.elapsed() < Duration::from_secs_f64(full.solve_time_s + 5.0));
+    // Saved and re-verified, it is what it states: not certified.
+    let saved = Plan::from_json(&p.to_json(true), "plan.json").unwrap();
+    let r = verify(&saved, &sc);
+    assert!(r.verified(), "{:?}", r.problems);
+    assert_eq!(r.checked_status, Some(PlanStatus::NotCertified));
 }
 
 #[test]
@@ -53,4 +59,5 @@ fn a_tiny_budget_stops_the_rrt_sampling_with_time_limit() {
     );
     assert_eq!(p.status, PlanStatus::TimeLimit, "{}", p.message);
     assert!(p.certificate.is_none());
+    assert!(verify(&p, &sc).verified(), "{:?}", verify(&p, &sc).problems);
 }
