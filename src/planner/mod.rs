@@ -120,17 +120,49 @@ pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
             deadline,
         )
     };
-    let mut p = match kind {
-        PlannerKind::Sos => scp_plan(contours.constraints.clone(), Enforcement::Sos),
-        PlannerKind::RrtSos => plan_rrt(sc, &contours, opts, deadline),
-        PlannerKind::Mean => scp_plan(mean_obstacle_constraints(sc), Enforcement::Sos),
-        PlannerKind::Grid => scp_plan(
-            contours.constraints.clone(),
-            Enforcement::Samples(opts.grid_samples),
-        ),
+    let mut p = match scp_acceptance(sc, &contours, kind, opts) {
+        Some((constraints, enforcement)) => scp_plan(constraints, enforcement),
+        None => plan_rrt(sc, &contours, opts, deadline),
     };
     p.solve_time_s = t.elapsed().as_secs_f64();
     p
+}
+
+/// The constraints and their enforcement an SCP planner optimises with and
+/// accepts its trajectory on (`None` for `rrt-sos`, which is not SCP).
+pub(crate) fn scp_acceptance(
+    sc: &Scenario,
+    contours: &Contours,
+    kind: PlannerKind,
+    opts: &PlanOptions,
+) -> Option<(Vec<PathConstraint>, Enforcement)> {
+    match kind {
+        PlannerKind::Sos => Some((contours.constraints.clone(), Enforcement::Sos)),
+        PlannerKind::RrtSos => None,
+        PlannerKind::Mean => Some((mean_obstacle_constraints(sc), Enforcement::Sos)),
+        PlannerKind::Grid => Some((
+            contours.constraints.clone(),
+            Enforcement::Samples(opts.grid_samples),
+        )),
+    }
+}
+
+/// Whether an SCP planner's own acceptance test passes on `waypoints` at
+/// knot times `times`: every constraint keeps the margin under its
+/// enforcement, normalised on the obstacle-free shortest path as in
+/// `plan_scp`. `None` when that path does not exist (the planner then
+/// returns no trajectory).
+pub(crate) fn scp_accepts(
+    sc: &Scenario,
+    constraints: Vec<PathConstraint>,
+    enforcement: Enforcement,
+    times: &[f64],
+    waypoints: &[[f64; 2]],
+    opts: &PlanOptions,
+) -> Option<bool> {
+    let free = scp::shortest_without_obstacles(sc, times).ok()?;
+    let pb = scp::Problem::new(sc, constraints, times.to_vec(), &free);
+    Some(pb.violation(waypoints, enforcement, opts.scp.margin).0 == 0.0)
 }
 
 /// Whether `deadline` has passed.

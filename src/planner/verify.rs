@@ -3,8 +3,8 @@
 //! scenario and the waypoints, its stored Gram matrices re-checked
 //! ([`certificate::verify`]), the exact minima, the limits
 //! ([`limits::check`]) and the risk figures recomputed, and every stored
-//! figure (status, message, Δ, allocation, knots, scenario hash) compared
-//! with what the checks give.
+//! figure (status, message, the planner's own acceptance, Δ, allocation,
+//! knots, scenario hash) compared with what the checks give.
 
 use std::time::Instant;
 
@@ -12,7 +12,10 @@ use serde::Serialize;
 
 use super::certificate::{self, Verification};
 use super::limits::{self, LimitViolation};
-use super::{knot_times, report, status_of, Contours, Plan, PlanStatus, PlannerKind};
+use super::{
+    knot_times, report, scp_acceptance, scp_accepts, status_of, Contours, Plan, PlanOptions,
+    PlanStatus, PlannerKind,
+};
 use crate::scenario::Scenario;
 
 /// Relative tolerance for stored figures recomputed by the same code on the
@@ -111,7 +114,7 @@ pub fn verify(plan: &Plan, sc: &Scenario) -> VerifyReport {
     let knots_ok = knots.is_empty();
     problems.extend(knots);
     if knots_ok {
-        check_trajectory(plan, sc, &mut report_out, &mut problems);
+        check_trajectory(plan, sc, kind, &mut report_out, &mut problems);
     }
     report_out.problems = problems;
     report_out.verify_time_s = t.elapsed().as_secs_f64();
@@ -183,10 +186,12 @@ fn knot_problems(plan: &Plan, sc: &Scenario, kind: Option<PlannerKind>) -> Vec<S
     p
 }
 
-/// The certificate, limits and risk figures of a plan whose knots are sound.
+/// The certificate, limits, risk figures and acceptance of a plan whose
+/// knots are sound.
 fn check_trajectory(
     plan: &Plan,
     sc: &Scenario,
+    kind: Option<PlannerKind>,
     out: &mut VerifyReport,
     problems: &mut Vec<String>,
 ) {
@@ -278,6 +283,28 @@ fn check_trajectory(
                 ));
             }
         }
+    }
+    // The planner's own acceptance test (at the default settings, which
+    // every front end plans with): `rrt-sos` accepts every path it returns.
+    let accepted = match kind.filter(|_| has_trajectory) {
+        Some(k) => match scp_acceptance(sc, &contours, k, &PlanOptions::default()) {
+            Some((constraints, enforcement)) => scp_accepts(
+                sc,
+                constraints,
+                enforcement,
+                &plan.times,
+                &plan.waypoints,
+                &PlanOptions::default(),
+            ),
+            None => Some(true),
+        },
+        None => None,
+    };
+    if let Some(a) = accepted.filter(|&a| a != plan.accepted_by_planner) {
+        problems.push(format!(
+            "accepted_by_planner = {} but the {} planner's own test gives {a}",
+            plan.accepted_by_planner, plan.planner
+        ));
     }
     if plan.status == PlanStatus::Certified {
         for o in &figures {
