@@ -7,6 +7,7 @@ function that registers it and a ``run(args)`` that does the work.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from deltalane import DeltalaneError, __version__
@@ -26,11 +27,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+BROKEN_PIPE = 128 + 13
+"""The exit code when stdout is closed early (``deltalane … | head``): a process ended by SIGPIPE
+reports the same, as the coreutils do; nothing more is printed."""
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # a usage error (2), or --help/--version (0): argparse printed it
+        return e.code if isinstance(e.code, int) else 0
+    try:
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a reader gone shows here, not as a traceback at exit
+        return code
+    except BrokenPipeError:
+        # stdout goes nowhere from now on, so the interpreter's last flush cannot fail again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return BROKEN_PIPE
     except DeltalaneError as e:
         print(f"deltalane {args.command}: {e}", file=sys.stderr)
         return 2

@@ -1,6 +1,7 @@
 """The ``deltalane`` command line, run as a user would."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -56,3 +57,76 @@ def test_plan_all_draws_the_comparison(scenarios_dir, tmp_path):
     rc = main(["plan", str(scenarios_dir / "example_c.toml"), "--planner", "all", "--plot", str(png)])
     assert rc == 0
     assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        # each of these used to be an OverflowError with exit code 1, the code of "not certified"
+        (
+            ["plan", "example_c.toml", "--segments", "-1"],
+            "argument --segments: '-1': expected an integer ≥ 1",
+        ),
+        (["plan", "example_c.toml", "--segments", "99999999999999999999"], "argument --segments: '9999"),
+        (
+            ["plan", "example_c.toml", "--segments", "four"],
+            "argument --segments: 'four': expected an integer",
+        ),
+        (["sweep", "example_c.toml", "--out", "x", "--samples", "0"], "argument --samples: '0'"),
+        (["sweep", "example_c.toml", "--out", "x", "--seed", "-5"], "argument --seed: '-5'"),
+        (["sweep", "example_c.toml", "--out", "x", "--grid", "-1"], "argument --grid: '-1'"),
+        (["sweep", "example_c.toml", "--out", "x", "--sim", "--episodes", "0"], "argument --episodes: '0'"),
+        (["sweep", "example_c.toml", "--out", "x", "--sim", "--workers", "-2"], "argument --workers: '-2'"),
+        (["contours", "example_a.toml", "--out", "x.png", "--resolution", "0"], "argument --resolution: '0'"),
+        (["demo", "highway_lane_change.toml", "--episodes", "-300"], "argument --episodes: '-300'"),
+        (
+            ["run", "highway_lane_change.toml", "--episodes", str(2**64)],
+            "argument --episodes: '18446744073709551616'",
+        ),
+    ],
+)
+def test_integer_arguments_out_of_range_are_usage_errors(
+    scenarios_dir, tmp_path, monkeypatch, capsys, args, named
+):
+    monkeypatch.chdir(tmp_path)  # nothing may be written, here or anywhere
+    args = [str(scenarios_dir / a) if a.endswith(".toml") else a for a in args]
+    assert main(args) == 2
+    assert named in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_core_checks_the_number_of_pieces(scenarios_dir, capsys):
+    """The argument type lets any u64 through; how many pieces a plan may have is the scenario rules'."""
+    assert main(["plan", str(scenarios_dir / "example_c.toml"), "--segments", str(2**64 - 1)]) == 2
+    assert f"segments = {2**64 - 1}: expected 1 to 64" in capsys.readouterr().err
+
+
+def run_into_closed_pipe(*args):
+    """Runs the CLI with its stdout a pipe nobody reads any more (``deltalane … | head -1`` once
+    head has gone): every write fails with EPIPE."""
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        return subprocess.run(
+            [sys.executable, "-m", "deltalane.cli", *map(str, args)],
+            stdout=write,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=300,
+        )
+    finally:
+        os.close(write)
+
+
+@pytest.mark.parametrize("command", ["scenario", "run"])
+def test_a_reader_that_goes_away_ends_the_command_quietly(scenarios_dir, tmp_path, command):
+    """``deltalane scenario check scenarios/*.toml | head -1`` used to end in a BrokenPipeError
+    traceback; now the command stops with the code of a process ended by SIGPIPE (141)."""
+    if command == "scenario":
+        args = ["scenario", "check", *sorted(scenarios_dir.glob("*.toml"))]
+    else:
+        args = ["run", scenarios_dir / "highway_lane_change.toml", "--episodes", "2", "--workers", "1",
+                "--no-progress", "--no-logs", "--out", tmp_path / "run"]  # fmt: skip
+    r = run_into_closed_pipe(*args)
+    assert r.returncode == 141, r.stderr
+    assert r.stderr == ""

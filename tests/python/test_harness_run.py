@@ -19,7 +19,7 @@ import deltalane
 import numpy as np
 import pytest
 from deltalane.cli import main
-from deltalane.harness import read_jsonl, summarise
+from deltalane.harness import Campaign, read_jsonl, run_campaign, summarise
 from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv, run_mobil_episode
 from deltalane.harness.output import new_run_dir
 from deltalane.replay import read_episode
@@ -216,8 +216,12 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
     for extra, named in (
         (["--delta", "1.5"], "--delta=1.5"),
         (["--planner", "astar"], "--planner='astar'"),
-        (["--episodes", "0"], "--episodes=0"),
-        (["--workers", "0"], "--workers=0"),
+        (["--episodes", "0"], "argument --episodes: '0': expected an integer ≥ 1"),
+        (["--episodes", "100001"], "--episodes=100001: expected an integer from 1 to 100000"),
+        (["--workers", "0"], "argument --workers: '0': expected an integer ≥ 1"),
+        # these used to end in an OverflowError once the run folder was made
+        (["--seed", "-1"], "argument --seed: '-1': expected an integer ≥ 0 (at most 2^64 − 1)"),
+        (["--seed", str(2**64)], f"argument --seed: '{2**64}': expected an integer ≥ 0 (at most 2^64 − 1)"),
         (["--vehicles", "ghost"], "--vehicles='ghost'"),
         (["--tracking", "psychic"], "--tracking='psychic'"),
         (["--no-logs", "--logs", "all"], "--no-logs and --logs all"),
@@ -227,6 +231,17 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert not (tmp_path / "bad").exists()
     assert main(["run", str(HIGHWAY.parent / "example_a.toml"), "--out", str(tmp_path / "bad")]) == 2
     assert "needs a [road]" in capsys.readouterr().err
+
+
+def test_a_seed_beyond_u64_is_refused_before_the_run_folder_is_made(tmp_path: Path) -> None:
+    """From Python as from the command line: 2^64 used to reach the sampler (an OverflowError)
+    after the run folder and its run.json were written."""
+    c = Campaign(scenario=HIGHWAY, seed=2**64, out=tmp_path / "bad", progress=False)
+    with pytest.raises(
+        deltalane.DeltalaneError, match="--seed=18446744073709551616: expected an integer ≥ 0"
+    ):
+        run_campaign(c, echo=lambda _: None)
+    assert not (tmp_path / "bad").exists()
 
 
 def test_mobil_is_highway_envs_driver_in_the_same_loop() -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from deltalane import load_scenario
+from deltalane.commands._args import positive_int
 from deltalane.figures.contours import contour_map
 
 
@@ -15,7 +16,7 @@ def add(sub) -> None:
     p.add_argument(
         "--times", type=float, nargs="+", help="times to draw moving obstacles at (default t0, mid, tf)"
     )
-    p.add_argument("--resolution", type=int, default=400, help="grid points per axis (default 400)")
+    p.add_argument("--resolution", type=positive_int, default=400, help="grid points per axis (default 400)")
     p.add_argument("--out", required=True, help="output PNG file")
     p.set_defaults(func=run)
 

@@ -8,6 +8,7 @@ empirical collision rates with Clopper–Pearson intervals against Δ.
 from __future__ import annotations
 
 from deltalane import load_scenario
+from deltalane.commands._args import positive_int
 from deltalane.commands.plan import summary
 from deltalane.commands.scenario import describe
 from deltalane.figures.contours import contour_map
@@ -18,7 +19,7 @@ from deltalane.planning import plan, planners
 def add(sub) -> None:
     p = sub.add_parser("demo", help="plans, figures and the Monte Carlo campaign on a scenario, into logs/")
     p.add_argument("scenario", help="scenario TOML file (with a [road] for the campaign)")
-    p.add_argument("--episodes", type=int, default=300, help="episodes per planner (default 300)")
+    p.add_argument("--episodes", type=positive_int, default=300, help="episodes per planner (default 300)")
     p.add_argument("--delta", type=float, default=0.05, help="risk bound Δ (default 0.05)")
     p.add_argument("--out", default=None, help="run folder (default logs/<scenario>-<timestamp>)")
     p.set_defaults(func=run)

@@ -6,6 +6,8 @@ the choices are checked by :func:`deltalane.harness.run_campaign`.
 
 from __future__ import annotations
 
+from deltalane.commands._args import positive_int, seed
+
 
 def add(sub) -> None:
     p = sub.add_parser(
@@ -16,7 +18,7 @@ def add(sub) -> None:
         "per episode into the run folder.",
     )
     p.add_argument("scenario", nargs="?", help="scenario TOML file (with a [road]); not with --resume")
-    p.add_argument("--episodes", type=int, default=100, help="episodes per planner (default 100)")
+    p.add_argument("--episodes", type=positive_int, default=100, help="episodes per planner (default 100)")
     p.add_argument(
         "--delta", type=float, help="risk bound Δ to plan with and compare to (default: the scenario's)"
     )
@@ -29,9 +31,11 @@ def add(sub) -> None:
     )
     p.add_argument("--vehicles", default="scripted", help="surrounding vehicles: scripted (default) or idm")
     p.add_argument("--tracking", default="ideal", help="plan tracking: ideal (default) or controller")
-    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="sampler seed (default 0)")
     p.add_argument(
-        "--workers", type=int, help="worker processes (default: one per 200 episodes, at most the CPU count)"
+        "--workers",
+        type=positive_int,
+        help="worker processes (default: one per 200 episodes, at most the CPU count)",
     )
     p.add_argument(
         "--executor", help="local (default: this process or a process pool) or ray (Ray tasks in batches)"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from deltalane.commands._args import positive_int, seed
 from deltalane.figures.calibration import calibration_figure
 from deltalane.planning import as_scenario, planners
 from deltalane.sweep import DEFAULT_DELTAS, Sweep, run_sweep, write_atomic
@@ -37,22 +38,28 @@ def add(sub) -> None:
         action="append",
         help=f"one of {', '.join(planners())} or all; repeat or separate by commas to overlay (default sos)",
     )
-    p.add_argument("--segments", type=int, help="number of linear pieces (default: the scenario's)")
-    p.add_argument("--samples", type=int, default=200_000, help="samples per plan (default 200000)")
-    p.add_argument("--seed", type=int, default=0, help="sampler seed, the same for every plan (default 0)")
+    p.add_argument("--segments", type=positive_int, help="number of linear pieces (default: the scenario's)")
+    p.add_argument("--samples", type=positive_int, default=200_000, help="samples per plan (default 200000)")
+    p.add_argument("--seed", type=seed, default=0, help="sampler seed, the same for every plan (default 0)")
     p.add_argument(
         "--confidence", type=float, default=0.95, help="confidence of the intervals (default 0.95)"
     )
-    p.add_argument("--grid", type=int, default=101, help="grid times of the pointwise curves (default 101)")
+    p.add_argument(
+        "--grid", type=positive_int, default=101, help="grid times of the pointwise curves (default 101)"
+    )
     p.add_argument("--out", required=True, help="output folder for calibration.{csv,json,png}")
     sim = p.add_argument_group("through the simulator (--sim)")
     sim.add_argument(
         "--sim", action="store_true", help="run highway-env campaigns instead of the model-level validator"
     )
-    sim.add_argument("--episodes", type=int, default=200, help="episodes per planner and Δ (default 200)")
+    sim.add_argument(
+        "--episodes", type=positive_int, default=200, help="episodes per planner and Δ (default 200)"
+    )
     sim.add_argument("--vehicles", default="scripted", help="scripted (default) or idm")
     sim.add_argument("--tracking", default="ideal", help="ideal (default) or controller")
-    sim.add_argument("--workers", type=int, help="worker processes (default: chosen from the episodes)")
+    sim.add_argument(
+        "--workers", type=positive_int, help="worker processes (default: chosen from the episodes)"
+    )
     sim.add_argument("--executor", default="local", help="local (default) or ray")
     sim.add_argument("--address", help="with --executor ray: the address of an existing Ray cluster")
     p.set_defaults(func=run)

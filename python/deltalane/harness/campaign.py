@@ -28,6 +28,7 @@ from typing import Any
 from tqdm import tqdm
 
 from deltalane._core import DeltalaneError, Plan, __version__, clopper_pearson_interval
+from deltalane.commands._args import check_integer
 from deltalane.harness.baseline import MOBIL, MOBIL_STATUS
 from deltalane.harness.output import JsonlAppender, new_run_dir, write_json_atomic, write_jsonl_atomic
 from deltalane.harness.summary import summarise
@@ -49,6 +50,11 @@ EPISODES_PER_WORKER = 200
 One worker plays in this process. More are forked from a fork server that imports
 highway-env once (about a second of wall time, as long as ~200–300 logged episodes take);
 each worker then loads the scenario and plans (tens of milliseconds) before its first episode."""
+
+MAX_EPISODES = 100_000
+"""At most this many episodes per planner in one run (checked before anything is planned or
+written): a run keeps its rows in memory, about 5 kB each, to order and summarise them. A larger
+campaign is several runs with different seeds."""
 
 SUMMARY_EVERY_S = 5.0
 """[s] how often ``summary.json`` is refreshed during a run (and always at the end)."""
@@ -124,14 +130,10 @@ class CampaignResult:
 def _check(c: Campaign) -> list[str]:
     """Validates the request; the planners without duplicates, in the given order."""
 
-    def integer(name: str, value: Any, low: int) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise DeltalaneError(f"{name}={value!r}: expected an integer ≥ {low}")
-
-    integer("--episodes", c.episodes, 1)
-    integer("--seed", c.seed, 0)
+    check_integer("--episodes", c.episodes, 1, MAX_EPISODES)
+    check_integer("--seed", c.seed, 0)
     if c.workers is not None:
-        integer("--workers", c.workers, 1)
+        check_integer("--workers", c.workers, 1)
     if c.delta is not None and not (isinstance(c.delta, (int, float)) and 0.0 < c.delta < 1.0):
         raise DeltalaneError(f"--delta={c.delta!r}: expected a risk bound in (0, 1)")
     if not 0.0 < c.confidence < 1.0:
