@@ -12,13 +12,22 @@ from __future__ import annotations
 import json
 import os
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any, TextIO
 
 from deltalane._core import DeltalaneError
 
-__all__ = ["JsonlAppender", "dumps", "new_run_dir", "read_jsonl", "write_json_atomic", "write_jsonl_atomic"]
+__all__ = [
+    "JsonlAppender",
+    "dumps",
+    "new_run_dir",
+    "numbered_rows",
+    "read_jsonl",
+    "type_problem",
+    "write_json_atomic",
+    "write_jsonl_atomic",
+]
 
 
 def dumps(obj: Any, indent: int | None = None) -> str:
@@ -76,21 +85,63 @@ def write_jsonl_atomic(path: str | os.PathLike[str], rows: Iterable[dict[str, An
     return path
 
 
+def type_problem(name: str, value: Any, types: tuple[type, ...]) -> str | None:
+    """``name=value: expected …`` if ``value`` (read from JSON) is none of ``types``, else None.
+
+    A JSON ``true`` is not a number here, though Python's ``bool`` is an ``int``."""
+    if isinstance(value, types) and (bool in types or not isinstance(value, bool)):
+        return None
+    kinds = " or ".join("null" if t is type(None) else t.__name__ for t in types)
+    return f"{name}={value!r}: expected {kinds}"
+
+
 def read_jsonl(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """The rows of a jsonl file; a last line cut short (a run killed mid-write) is skipped."""
-    rows = []
-    with open(path, encoding="utf-8") as f:
-        lines = f.read().split("\n")
-    for i, line in enumerate(lines):
+    """The rows of a jsonl file (see :func:`numbered_rows`)."""
+    return [row for _, row in numbered_rows(path)]
+
+
+def numbered_rows(path: str | os.PathLike[str]) -> Iterator[tuple[int, dict[str, Any]]]:
+    """(line number, row) for each JSON object of a jsonl file, one a line.
+
+    A last line without its newline that is not JSON is skipped: the row a run killed in the middle
+    of an append left (a row is written in one go, its newline last). Any other line that is not a
+    JSON object (NaN and infinity are not JSON) is a :class:`~deltalane.DeltalaneError` naming the
+    file and the line.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as e:
+        raise DeltalaneError(
+            f"{path}: not UTF-8 text (byte {e.start}); expected one JSON object per line"
+        ) from None
+    lines = text.split("\n")
+    for i, line in enumerate(lines, 1):
         if not line.strip():
             continue
         try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:
-            if i >= len(lines) - 2:  # the unterminated last line only
-                break
-            raise
-    return rows
+            row = json.loads(line, parse_constant=_not_json)
+        except json.JSONDecodeError as e:
+            if i == len(lines):  # after the last newline: cut short
+                return
+            raise DeltalaneError(
+                f"{path}: line {i}: not JSON ({e.msg} at column {e.colno}); expected one JSON object per line"
+            ) from None
+        except _NotJson as e:
+            raise DeltalaneError(f"{path}: line {i}: {e}; expected one JSON object per line") from None
+        if not isinstance(row, dict):
+            raise DeltalaneError(
+                f"{path}: line {i}: a JSON {type(row).__name__}; expected one JSON object per line"
+            )
+        yield i, row
+
+
+class _NotJson(ValueError):
+    pass
+
+
+def _not_json(name: str) -> Any:
+    raise _NotJson(f"{name} is not a JSON number")
 
 
 class JsonlAppender:

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError
+from deltalane.commands._args import in_range
 from deltalane.harness.campaign import (
     Campaign,
     CampaignResult,
@@ -31,10 +32,95 @@ from deltalane.harness.campaign import (
     run_spec,
     summary_maker,
 )
-from deltalane.harness.output import read_jsonl, write_json_atomic, write_jsonl_atomic
+from deltalane.harness.output import numbered_rows, type_problem, write_json_atomic, write_jsonl_atomic
+from deltalane.harness.summary import row_problem
 from deltalane.planning import as_scenario
 
-__all__ = ["resume_campaign"]
+__all__ = ["RUN_KEYS", "finished_rows", "read_run_doc", "resume_campaign"]
+
+
+RUN_KEYS: dict[str, tuple[type, ...]] = {
+    "scenario_path": (str,),
+    "scenario_hash": (str,),
+    "episodes": (int,),
+    "delta": (int, float),
+    "planners": (list,),
+    "vehicles": (str,),
+    "tracking": (str,),
+    "seed": (int,),
+    "workers": (int,),
+    "logs": (str,),
+    "confidence": (int, float),
+    "plans": (dict,),
+}
+"""The keys of ``run.json`` a resume reads (as :func:`~deltalane.harness.campaign.run_campaign`
+writes them), and their JSON types."""
+
+
+def read_run_doc(run_dir: Path) -> dict[str, Any]:
+    """``run_dir/run.json``, checked for the keys a resume needs."""
+    path = run_dir / "run.json"
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DeltalaneError(f"--resume={str(run_dir)!r}: no run.json there (not a run folder)") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise DeltalaneError(f"{path}: cannot be read ({e}); expected the run's settings") from None
+    except json.JSONDecodeError as e:
+        raise DeltalaneError(
+            f"{path}: not JSON ({e.msg} at line {e.lineno}, column {e.colno}); expected the run's settings"
+        ) from None
+    if not isinstance(doc, dict):
+        raise DeltalaneError(f"{path}: a JSON {type(doc).__name__}; expected an object (the run's settings)")
+    for key, types in RUN_KEYS.items():
+        if key not in doc:
+            raise DeltalaneError(f"{path}: no {key!r}; expected the settings `deltalane run` writes")
+        problem = type_problem(key, doc[key], types)
+        if problem is not None:
+            raise DeltalaneError(f"{path}: {problem}")
+    if not all(isinstance(p, str) for p in doc["planners"]):
+        raise DeltalaneError(f"{path}: planners={doc['planners']!r}: expected a list of planner names")
+    if not all(isinstance(p, dict) for p in doc["plans"].values()):
+        raise DeltalaneError(f"{path}: plans: expected an object of plans by planner")
+    if not isinstance(doc.get("resumed", []), list):
+        raise DeltalaneError(f"{path}: resumed={doc['resumed']!r}: expected a list of earlier resumes")
+    return doc
+
+
+def finished_rows(path: Path, c: Campaign, names: list[str]) -> list[dict[str, Any]]:
+    """The rows of ``episodes.jsonl`` (none if it is missing), each checked to be an episode of this run.
+
+    Rows from elsewhere are refused rather than skipped: a planner the run does not have, a sample
+    ``k`` outside ``0 … episodes − 1``, another seed or Δ, an episode given twice, or a row the
+    summary cannot read each name the line. Skipping them would report a run as complete, or not,
+    from rows that are not its own.
+    """
+    if not path.exists():
+        return []
+    first: dict[tuple[str, int], int] = {}
+    rows = []
+    for line, row in numbered_rows(path):
+        where = f"{path}: line {line}"
+        planner, k = row.get("planner"), row.get("k")
+        if not isinstance(planner, str) or planner not in names:
+            raise DeltalaneError(
+                f"{where}: planner={planner!r}: expected one of this run's ({', '.join(names)})"
+            )
+        if not in_range(k, 0, c.episodes - 1):
+            raise DeltalaneError(f"{where}: k={k!r}: expected an episode of this run, 0 to {c.episodes - 1}")
+        for key, want in (("seed", c.seed), ("delta", c.delta)):
+            if row.get(key) != want:
+                raise DeltalaneError(f"{where}: {key}={row.get(key)!r}: expected this run's {key}, {want!r}")
+        if (planner, k) in first:
+            raise DeltalaneError(
+                f"{where}: episode k={k} of {planner} again (line {first[planner, k]} has it already)"
+            )
+        problem = row_problem(row)
+        if problem is not None:
+            raise DeltalaneError(f"{where}: {problem}; expected an episode row of `deltalane run`")
+        first[planner, k] = line
+        rows.append(row)
+    return rows
 
 
 def resume_campaign(
@@ -47,13 +133,12 @@ def resume_campaign(
 ) -> CampaignResult:
     """Runs the episodes of ``run_dir`` not in its ``episodes.jsonl`` yet; the result of the whole run.
 
-    ``workers``/``executor``/``address`` None: those of ``run.json``.
+    ``workers``/``executor``/``address`` None: those of ``run.json``. A damaged ``run.json`` or
+    ``episodes.jsonl`` (apart from a last line cut short) is a :class:`~deltalane.DeltalaneError`
+    naming the file and line, before anything is changed.
     """
     run_dir = Path(run_dir)
-    try:
-        doc = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
-    except FileNotFoundError as e:
-        raise DeltalaneError(f"--resume={str(run_dir)!r}: no run.json there (not a run folder)") from e
+    doc = read_run_doc(run_dir)
     c = Campaign(
         scenario=doc["scenario_path"],
         episodes=doc["episodes"],
@@ -72,7 +157,12 @@ def resume_campaign(
     )
     if c.address is None and c.executor == "ray":
         c.address = doc.get("address")  # the run's cluster, unless told otherwise
-    names = _check(c)
+    try:
+        names = _check(c)
+    except DeltalaneError as e:
+        raise DeltalaneError(f"{run_dir / 'run.json'}: {e}") from None
+    episodes = run_dir / "episodes.jsonl"
+    prior = finished_rows(episodes, c, names)
     scenario = as_scenario(c.scenario)
     if scenario.hash != doc["scenario_hash"]:
         raise DeltalaneError(
@@ -83,18 +173,12 @@ def resume_campaign(
     plans = _plan_all(scenario, names, delta)
     for name, p in plans.items():
         want = doc["plans"].get(name, {})
-        if (p.status, [list(map(float, w)) for w in p.waypoints]) != (
-            want.get("status"),
-            [list(map(float, w)) for w in want.get("waypoints", [])],
-        ):
+        mine = {"status": p.status, "waypoints": [[float(a), float(b)] for a, b in p.waypoints]}
+        if {"status": want.get("status"), "waypoints": want.get("waypoints")} != mine:
             raise DeltalaneError(f"--resume: planner {name!r} now gives another plan than run.json's")
 
-    episodes = run_dir / "episodes.jsonl"
-    done: dict[tuple[str, int], dict[str, Any]] = {}
-    for row in read_jsonl(episodes) if episodes.exists() else []:
-        done.setdefault((row["planner"], row["k"]), row)
-    prior = list(done.values())
     write_jsonl_atomic(episodes, prior)  # drops a line cut short, so the appends start on a new line
+    done = {(row["planner"], row["k"]) for row in prior}
     all_tasks = [(p, k) for k in range(c.episodes) for p in names]
     tasks = [t for t in all_tasks if t not in done]
     echo(f"resuming {run_dir}: {len(prior)} of {len(all_tasks)} episodes done, {len(tasks)} to run")

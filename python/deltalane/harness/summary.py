@@ -30,11 +30,54 @@ from typing import Any
 import numpy as np
 
 from deltalane._core import DeltalaneError, clopper_pearson_interval
+from deltalane.harness.output import type_problem
 
-__all__ = ["PERCENTILES", "binomial", "format_table", "percentiles", "planner_summary", "summarise"]
+__all__ = [
+    "PERCENTILES",
+    "ROW_INPUT",
+    "binomial",
+    "format_table",
+    "percentiles",
+    "planner_summary",
+    "row_problem",
+    "summarise",
+]
 
 PERCENTILES = (50, 90, 99)
 """Timing percentiles reported."""
+
+_COUNT, _FLAG, _NUMBER, _TEXT = (int,), (bool,), (int, float), (str,)
+ROW_INPUT: dict[str, tuple[type, ...]] = {
+    "instants": _COUNT,
+    "overlap_steps": _COUNT,
+    "containment_violations": _COUNT,
+    "sim_collision": _FLAG,
+    "footprint_overlap_any": _FLAG,
+    "model_collision": _FLAG,
+    "fallback": _FLAG,
+    "goal_reached": _FLAG,
+    "sim_without_model": _FLAG,
+    "plan_status": _TEXT,
+    "planning_time": (*_NUMBER, type(None)),
+    "wall_time": _NUMBER,
+    "min_clearance": (dict,),
+}
+"""The fields of an ``episodes.jsonl`` row that :func:`planner_summary` reads, and their JSON types."""
+
+
+def row_problem(row: dict[str, Any]) -> str | None:
+    """What keeps :func:`planner_summary` from reading ``row`` (a missing field, a wrong type), or None."""
+    for field, types in ROW_INPUT.items():
+        if field not in row:
+            return f"no {field!r} field"
+        problem = type_problem(field, row[field], types)
+        if problem is not None:
+            return problem
+    for vehicle, clearance in row["min_clearance"].items():
+        problem = type_problem(f"min_clearance.{vehicle}", clearance, (*_NUMBER, type(None)))
+        if problem is not None:
+            return problem
+    return None
 
 
 def binomial(count: int, n: int, confidence: float = 0.95, delta: float | None = None) -> dict[str, Any]:
