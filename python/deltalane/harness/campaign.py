@@ -286,6 +286,10 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
     order, and then ``KeyboardInterrupt`` is raised (a second Ctrl-C raises it at once). On an
     error no new task is started, the running ones finish and are recorded, and the error is
     re-raised.
+
+    The workers end with this process, also when it is killed (SIGKILL): see
+    :func:`~deltalane.harness.workers.die_with`. The fork server and the resource tracker then
+    end by themselves (they live while a process holds their pipes).
     """
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload([WORKER_MODULE])
@@ -293,7 +297,9 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
     with (
         single_threaded_children(),
         _first_ctrl_c_stops() as stopped,
-        ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker, initargs=(spec,)) as pool,
+        ProcessPoolExecutor(
+            workers, mp_context=context, initializer=init_worker, initargs=(spec, os.getpid())
+        ) as pool,
     ):
         pending = iter(tasks)
         running: dict[Future, int] = {}  # the task's place in ``tasks``

@@ -11,13 +11,17 @@ from the wall-clock ``wall_time``). A worker keeps one environment per
 planner and resets it for each episode.
 
 Workers ignore SIGINT: Ctrl-C reaches the parent, which stops handing out
-episodes and lets the running ones finish.
+episodes and lets the running ones finish. They end with the campaign's process
+(:func:`die_with`), also when it is killed with SIGKILL.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import select
 import signal
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +34,15 @@ from deltalane.planning import plan as make_plan
 from deltalane.sim import LaneChangeEnv
 from deltalane.sim.episode import episode_summary, play
 
-__all__ = ["EpisodeRunner", "PlanRecord", "RunSpec", "episode_row", "init_worker", "run_in_worker"]
+__all__ = [
+    "EpisodeRunner",
+    "PlanRecord",
+    "RunSpec",
+    "die_with",
+    "episode_row",
+    "init_worker",
+    "run_in_worker",
+]
 
 
 @dataclass(frozen=True)
@@ -225,9 +237,55 @@ _RUNNER: EpisodeRunner | None = None
 _INIT_ERROR: BaseException | None = None
 
 
-def init_worker(spec: RunSpec) -> None:
-    """Worker-process initialiser: ignore Ctrl-C, load the scenario, plan (errors are kept for ``run``)."""
+def die_with(pid: int) -> None:
+    """Ends this process as soon as process ``pid`` has ended (at once if it has already).
+
+    A daemon thread waits on a pidfd of ``pid`` (Linux ≥ 5.3; elsewhere it checks every
+    :data:`WATCH_EVERY_S` seconds) and calls ``os._exit``: a worker is a child of the fork server,
+    not of the campaign, so the campaign's death reaches it no other way; a worker blocked on
+    its task queue would otherwise live on, and with it the fork server and the resource tracker.
+    """
+    try:
+        fd: int | None = os.pidfd_open(pid)
+    except ProcessLookupError:
+        os._exit(DIED_WITH_PARENT)
+    except (AttributeError, OSError):  # no pidfds here: poll
+        fd = None
+
+    def watch() -> None:
+        if fd is not None:
+            select.select([fd], [], [])  # readable once the process has ended
+        else:
+            while _exists(pid):
+                time.sleep(WATCH_EVERY_S)
+        os._exit(DIED_WITH_PARENT)
+
+    threading.Thread(target=watch, name=f"die-with-{pid}", daemon=True).start()
+
+
+def _exists(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    return True
+
+
+WATCH_EVERY_S = 0.5
+"""[s] How often :func:`die_with` checks its process where there are no pidfds."""
+
+DIED_WITH_PARENT = 128 + signal.SIGKILL
+"""The exit code of a worker ended by :func:`die_with` (that of a process killed by SIGKILL)."""
+
+
+def init_worker(spec: RunSpec, parent: int | None = None) -> None:
+    """Worker-process initialiser: end with ``parent`` (the campaign's process, see :func:`die_with`),
+    ignore Ctrl-C, load the scenario, plan (errors are kept for ``run``)."""
     global _RUNNER, _INIT_ERROR
+    if parent is not None:
+        die_with(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         _RUNNER = EpisodeRunner(spec)
