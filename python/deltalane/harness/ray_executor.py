@@ -27,7 +27,7 @@ from typing import Any
 from deltalane._core import DeltalaneError
 from deltalane.harness.workers import EpisodeRunner, RunSpec
 
-__all__ = ["MAX_RETRIES", "batches", "run_batch", "run_on_ray"]
+__all__ = ["MAX_RETRIES", "batches", "join", "run_batch", "run_on_ray"]
 
 MAX_RETRIES = 3
 """How many times the batch of a worker that died is run again (Ray's ``max_retries``)."""
@@ -53,6 +53,38 @@ def run_batch(spec: RunSpec, batch: Sequence[tuple[str, int]]) -> list[dict[str,
         _STATE = (spec, EpisodeRunner(spec))
     runner = _STATE[1]
     return [runner.run(planner, k) for planner, k in batch]
+
+
+def join(ray: Any, address: str) -> None:
+    """Connects this process to the Ray cluster at ``address``, with a token when one is at hand.
+
+    Ray sends its token (``RAY_AUTH_TOKEN``, the file ``RAY_AUTH_TOKEN_PATH`` names, or
+    ``~/.ray/auth_token``) only with ``RAY_AUTH_MODE=token``, which it sets by itself when it
+    finds a token for a cluster started on this machine, not for an address given: here, as for
+    that cluster, a token at hand sets it (an explicit ``RAY_AUTH_MODE`` is kept; a cluster without
+    token authentication accepts a token too). A cluster that cannot be joined, or refuses the
+    token or its absence, is a :class:`~deltalane.DeltalaneError` that says what it needs.
+    """
+    from ray.exceptions import AuthenticationError
+
+    try:
+        from ray._private.authentication.authentication_token_setup import (
+            maybe_enable_token_auth_if_token_available as use_token_at_hand,
+        )
+    except ImportError:  # pragma: no cover - another Ray: its own rules, and the error below
+        use_token_at_hand = None
+    try:
+        if use_token_at_hand is not None:
+            use_token_at_hand(warn_if_disabled=False)
+        ray.init(address=address, log_to_driver=False)
+    except (ConnectionError, RuntimeError, AuthenticationError) as e:
+        raise DeltalaneError(
+            f"--address {address}: no Ray cluster could be joined there ({e}). Start one with "
+            "`ray start --head`; `--address auto` joins the one started on this machine. A cluster "
+            "with token authentication needs its token: in RAY_AUTH_TOKEN or in ~/.ray/auth_token "
+            "(`ray get-auth-token` prints it on the head node); a token there sets RAY_AUTH_MODE=token, "
+            "which an explicit RAY_AUTH_MODE=disabled overrides"
+        ) from None
 
 
 def run_on_ray(
@@ -83,15 +115,7 @@ def run_on_ray(
         if address is None:
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
         else:
-            try:
-                ray.init(address=address, log_to_driver=False)
-            except (ConnectionError, RuntimeError) as e:
-                raise DeltalaneError(
-                    f"--address {address}: no Ray cluster could be joined there ({e}). Start one with "
-                    "`ray start --head`; `--address auto` joins the one started on this machine. A "
-                    "cluster with token authentication (Ray's default) also needs RAY_AUTH_MODE=token "
-                    "and its token (RAY_AUTH_TOKEN, or ~/.ray/auth_token)"
-                ) from e
+            join(ray, address)
         started_here = True
     try:
         remote = ray.remote(num_cpus=1, max_retries=max_retries, retry_exceptions=False)(run_batch)
