@@ -231,6 +231,9 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert not (tmp_path / "bad").exists()
     assert main(["run", str(HIGHWAY.parent / "example_a.toml"), "--out", str(tmp_path / "bad")]) == 2
     assert "needs a [road]" in capsys.readouterr().err
+    (tmp_path / "a-file").write_text("")  # an --out below a file used to be a FileExistsError traceback
+    assert main(run_args(tmp_path / "a-file" / "run", "--episodes", "1")) == 2
+    assert f"--out='{tmp_path / 'a-file' / 'run'}': cannot make the run folder" in capsys.readouterr().err
 
 
 def test_a_seed_beyond_u64_is_refused_before_the_run_folder_is_made(tmp_path: Path) -> None:

@@ -51,14 +51,19 @@ def new_run_dir(out: str | os.PathLike[str] | None, scenario_name: str, now: flo
         base = Path(out)
         if not base.name:
             raise DeltalaneError(f"--out={str(out)!r}: expected a folder path")
-    base.parent.mkdir(parents=True, exist_ok=True)
-    for n in range(1, 10_000):
-        path = base if n == 1 else base.with_name(f"{base.name}-{n}")
-        try:
-            path.mkdir()
-        except FileExistsError:
-            continue
-        return path
+    try:
+        base.parent.mkdir(parents=True, exist_ok=True)
+        for n in range(1, 10_000):
+            path = base if n == 1 else base.with_name(f"{base.name}-{n}")
+            try:
+                path.mkdir()
+            except FileExistsError:
+                continue
+            return path
+    except OSError as e:  # a file on the way, no permission, a read-only disk
+        raise DeltalaneError(
+            f"--out={str(base)!r}: cannot make the run folder ({e}); expected a folder path"
+        ) from None
     raise DeltalaneError(f"--out={str(base)!r}: 10 000 folders of that name exist already")
 
 
