@@ -217,7 +217,7 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
         (["--delta", "1.5"], "--delta=1.5"),
         (["--planner", "astar"], "--planner='astar'"),
         (["--episodes", "0"], "argument --episodes: '0': expected an integer ≥ 1"),
-        (["--episodes", "100001"], "--episodes=100001: expected an integer from 1 to 100000"),
+        (["--episodes", "100001"], "--episodes = 100001: expected an integer from 1 to 100000"),
         (["--workers", "0"], "argument --workers: '0': expected an integer ≥ 1"),
         # these used to end in an OverflowError once the run folder was made
         (["--seed", "-1"], "argument --seed: '-1': expected an integer ≥ 0 (at most 2^64 − 1)"),
@@ -241,7 +241,7 @@ def test_a_seed_beyond_u64_is_refused_before_the_run_folder_is_made(tmp_path: Pa
     after the run folder and its run.json were written."""
     c = Campaign(scenario=HIGHWAY, seed=2**64, out=tmp_path / "bad", progress=False)
     with pytest.raises(
-        deltalane.DeltalaneError, match="--seed=18446744073709551616: expected an integer ≥ 0"
+        deltalane.DeltalaneError, match="--seed = 18446744073709551616: expected an integer ≥ 0"
     ):
         run_campaign(c, echo=lambda _: None)
     assert not (tmp_path / "bad").exists()

@@ -116,7 +116,7 @@ CASES = {
     ),
     "run.json with a seed beyond u64": (
         edit_run_json(lambda d: d.update(seed=2**64)),
-        "run.json: --seed=18446744073709551616: expected an integer ≥ 0",
+        "run.json: --seed = 18446744073709551616: expected an integer ≥ 0",
     ),
     "run.json with planners as text": (
         edit_run_json(lambda d: d.update(planners="sos")),

@@ -14,6 +14,7 @@ import argparse
 from collections.abc import Callable
 
 from deltalane._core import DeltalaneError
+from deltalane.validation import _whole as whole_number
 
 __all__ = ["U64_MAX", "check_integer", "describe", "in_range", "non_negative_int", "positive_int", "seed"]
 
@@ -22,16 +23,18 @@ U64_MAX = 2**64 - 1
 
 
 def check_integer(name: str, value: object, low: int, high: int = U64_MAX) -> int:
-    """``value`` if it is an integer in ``low … high``; otherwise a :class:`~deltalane.DeltalaneError`
-    naming ``name`` and the range."""
-    if not in_range(value, low, high):
-        raise DeltalaneError(f"{name}={value!r}: expected {describe(low, high)}")
-    return value  # type: ignore[return-value]
+    """``value`` as an ``int`` if it is an integer in ``low … high``; otherwise a
+    :class:`~deltalane.DeltalaneError` naming ``name`` and the range (the validator's rule)."""
+    return whole_number(name, value, low, high, describe(low, high))
 
 
 def in_range(value: object, low: int, high: int) -> bool:
     """Whether ``value`` is an integer (not a bool) in ``low … high``."""
-    return not isinstance(value, bool) and isinstance(value, int) and low <= value <= high
+    try:
+        check_integer("", value, low, high)
+    except DeltalaneError:
+        return False
+    return True
 
 
 def describe(low: int, high: int = U64_MAX) -> str:
