@@ -15,31 +15,39 @@ Process = tuple[int, int]
 """(pid, start time in clock ticks since boot)."""
 
 
-def _stat(pid: int) -> tuple[int, int] | None:
-    """(parent pid, start time) of ``pid``, or None when it is gone (a zombie counts as gone)."""
+def _stat(pid: int) -> tuple[int, int, int] | None:
+    """(parent pid, session id, start time) of ``pid``, or None when it is gone (a zombie counts as gone)."""
     try:
         fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     except (OSError, IndexError):
         return None
     if fields[0] in ("Z", "X"):
         return None
-    return int(fields[1]), int(fields[19])
+    return int(fields[1]), int(fields[3]), int(fields[19])
+
+
+def _everyone() -> dict[int, tuple[int, int, int]]:
+    """:func:`_stat` of every living process."""
+    found = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            stat = _stat(int(entry))
+            if stat is not None:
+                found[int(entry)] = stat
+    return found
 
 
 def process(pid: int) -> Process | None:
     """``pid`` as a :data:`Process`, or None when it is gone."""
     stat = _stat(pid)
-    return None if stat is None else (pid, stat[1])
+    return None if stat is None else (pid, stat[2])
 
 
 def descendants(pid: int) -> set[Process]:
     """The living descendants of ``pid`` (children, their children, …), by their parent links now."""
     children: dict[int, list[Process]] = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            stat = _stat(int(entry))
-            if stat is not None:
-                children.setdefault(stat[0], []).append((int(entry), stat[1]))
+    for child, (parent, _, start) in _everyone().items():
+        children.setdefault(parent, []).append((child, start))
     found: set[Process] = set()
     todo = [pid]
     while todo:
@@ -50,8 +58,14 @@ def descendants(pid: int) -> set[Process]:
     return found
 
 
+def session(sid: int) -> set[Process]:
+    """The living processes of session ``sid`` (a process started in it keeps it when its parent ends)."""
+    return {(pid, start) for pid, (_, s, start) in _everyone().items() if s == sid}
+
+
 def alive(p: Process) -> bool:
-    return _stat(p[0]) is not None and _stat(p[0])[1] == p[1]  # type: ignore[index]
+    """Whether ``p`` is still running (its pid alive, with its start time)."""
+    return process(p[0]) == p
 
 
 def wait_gone(processes: set[Process], timeout: float) -> set[Process]:

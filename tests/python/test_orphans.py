@@ -50,7 +50,7 @@ def test_killing_the_run_ends_its_workers_and_keeps_its_rows(tmp_path: Path) -> 
         left = wait_gone(family, GONE_WITHIN_S)
         took = time.monotonic() - killed
     finally:
-        kill({p for p in family})  # only if the test failed: what it started, by pid
+        kill(family)  # only if the test failed: what it started, by pid
         if run.poll() is None:
             run.kill()
         run.wait()

@@ -27,7 +27,7 @@ from pathlib import Path
 import pytest
 from deltalane.cli import main
 from deltalane.harness import read_jsonl
-from processes import descendants, kill, process, wait_gone
+from processes import descendants, kill, process, session, wait_gone
 
 pytest.importorskip("ray")
 
@@ -63,22 +63,6 @@ class Cluster:
     token: str
 
 
-def session_members(sid: int) -> set:
-    """The processes of session ``sid`` (those started in it keep it when their parent ends)."""
-    found = set()
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[3]) == sid:
-                p = process(int(entry))
-                if p is not None:
-                    found.add(p)
-    return found
-
-
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
     """A one-node Ray cluster with token authentication; its GCS address and token."""
@@ -101,7 +85,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
         yield Cluster(f"127.0.0.1:{port}", token)
     finally:
         # everything `ray start` started: its descendants, and whatever of its session outlived its parent
-        started = descendants(head.pid) | session_members(head.pid) | {process(head.pid)} - {None}
+        started = descendants(head.pid) | session(head.pid) | {process(head.pid)} - {None}
         stopped = time.monotonic()
         head.send_signal(signal.SIGTERM)  # `ray start --block` stops its processes
         left = wait_gone(started, STOP_WITHIN_S)

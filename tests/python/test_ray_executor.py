@@ -20,6 +20,7 @@ from deltalane.harness.workers import PlanRecord, RunSpec
 from deltalane.planning import as_scenario
 from deltalane.planning import plan as make_plan
 from deltalane.replay import read_episode
+from processes import descendants
 
 ray = pytest.importorskip("ray")
 
@@ -90,26 +91,15 @@ def test_ray_and_local_give_the_same_rows(tmp_path: Path, ray_runtime: None, loc
 
 def _batch_workers() -> list[int]:
     """Pids of this process's descendants that are Ray workers running a batch (their process title)."""
-    parent: dict[int, int] = {}
-    title: dict[int, str] = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
+    busy = []
+    for pid, _ in descendants(os.getpid()):
         try:
-            stat = Path(f"/proc/{entry}/stat").read_text()
-            title[int(entry)] = Path(f"/proc/{entry}/cmdline").read_bytes().decode(errors="replace")
+            title = Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace")
         except OSError:
             continue
-        parent[int(entry)] = int(stat.rsplit(")", 1)[1].split()[1])
-
-    def mine(pid: int) -> bool:
-        while pid > 1:
-            pid = parent.get(pid, 0)
-            if pid == os.getpid():
-                return True
-        return False
-
-    return [pid for pid, t in title.items() if t.startswith("ray::run_batch") and mine(pid)]
+        if title.startswith("ray::run_batch"):
+            busy.append(pid)
+    return busy
 
 
 def test_a_killed_worker_loses_no_episode_and_counts_none_twice(
