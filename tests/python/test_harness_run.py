@@ -21,6 +21,7 @@ import pytest
 from deltalane.cli import main
 from deltalane.harness import Campaign, read_jsonl, run_campaign, summarise
 from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv, run_mobil_episode
+from deltalane.harness.campaign import max_local_workers
 from deltalane.harness.output import new_run_dir
 from deltalane.replay import read_episode
 from deltalane.sim import run_episode
@@ -219,6 +220,8 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
         (["--episodes", "0"], "argument --episodes: '0': expected an integer ≥ 1"),
         (["--episodes", "100001"], "--episodes = 100001: expected an integer from 1 to 100000"),
         (["--workers", "0"], "argument --workers: '0': expected an integer ≥ 1"),
+        # each worker is a process of its own: a run would have forked 100 000 of them
+        (["--workers", "100000"], f"--workers = 100000: expected an integer from 1 to {max_local_workers()}"),
         # these used to end in an OverflowError once the run folder was made
         (["--seed", "-1"], "argument --seed: '-1': expected an integer ≥ 0 (at most 2^64 − 1)"),
         (["--seed", str(2**64)], f"argument --seed: '{2**64}': expected an integer ≥ 0 (at most 2^64 − 1)"),

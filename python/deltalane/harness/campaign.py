@@ -28,7 +28,7 @@ from typing import Any
 from tqdm import tqdm
 
 from deltalane._core import DeltalaneError, Plan, __version__, clopper_pearson_interval
-from deltalane.commands._args import check_integer
+from deltalane.commands._args import U64_MAX, check_integer
 from deltalane.harness.baseline import MOBIL, MOBIL_STATUS
 from deltalane.harness.output import JsonlAppender, new_run_dir, write_json_atomic, write_jsonl_atomic
 from deltalane.harness.summary import summarise
@@ -133,7 +133,7 @@ def _check(c: Campaign) -> list[str]:
     check_integer("--episodes", c.episodes, 1, MAX_EPISODES)
     check_integer("--seed", c.seed, 0)
     if c.workers is not None:
-        check_integer("--workers", c.workers, 1)
+        check_integer("--workers", c.workers, 1, max_local_workers() if c.executor == "local" else U64_MAX)
     if c.delta is not None and not (isinstance(c.delta, (int, float)) and 0.0 < c.delta < 1.0):
         raise DeltalaneError(f"--delta={c.delta!r}: expected a risk bound in (0, 1)")
     if not 0.0 < c.confidence < 1.0:
@@ -173,6 +173,16 @@ def log_mode(logs: str | bool) -> str:
     if logs is False:
         return "none"
     return logs
+
+
+LOCAL_WORKERS_PER_CPU = 4
+"""The local executor starts at most this many worker processes per CPU: more only share the same
+cores, and each holds its own highway-env (about 100 MB)."""
+
+
+def max_local_workers() -> int:
+    """The most ``--workers`` the local executor takes (:data:`LOCAL_WORKERS_PER_CPU` per CPU)."""
+    return LOCAL_WORKERS_PER_CPU * (os.cpu_count() or 1)
 
 
 def default_workers(tasks: int) -> int:
