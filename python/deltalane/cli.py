@@ -33,13 +33,9 @@ reports the same, as the coreutils do; nothing more is printed."""
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    """Runs the command line ``argv`` (default ``sys.argv[1:]``); its exit code."""
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as e:  # a usage error (2), or --help/--version (0): argparse printed it
-        return e.code if isinstance(e.code, int) else 0
-    try:
-        code = int(args.func(args) or 0)
+        code = _run(argv)
         sys.stdout.flush()  # a reader gone shows here, not as a traceback at exit
         return code
     except BrokenPipeError:
@@ -48,6 +44,16 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         os.close(devnull)
         return BROKEN_PIPE
+
+
+def _run(argv: list[str] | None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # a usage error (2), or --help/--version (0): argparse printed it
+        return e.code if isinstance(e.code, int) else 0
+    try:
+        return int(args.func(args) or 0)
     except DeltalaneError as e:
         print(f"deltalane {args.command}: {e}", file=sys.stderr)
         return 2
