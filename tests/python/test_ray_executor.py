@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import shutil
 import signal
 import threading
@@ -19,6 +20,7 @@ from deltalane.harness.workers import PlanRecord, RunSpec
 from deltalane.planning import as_scenario
 from deltalane.planning import plan as make_plan
 from deltalane.replay import read_episode
+from processes import descendants
 
 ray = pytest.importorskip("ray")
 
@@ -41,10 +43,23 @@ def strip(rows: list[dict]) -> list[dict]:
 
 @pytest.fixture(scope="module")
 def ray_runtime():
-    """A local Ray runtime for the whole module: the executor uses it rather than starting its own."""
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    yield
-    ray.shutdown()
+    """A local Ray runtime for the whole module: the executor uses it rather than starting its own.
+
+    Ray 2.60 protects a local runtime with a token, and writes one into ~/.ray/auth_token unless
+    RAY_AUTH_TOKEN gives it: the module gives one made for it, so that no file is left behind
+    (a later run would take it for the user's)."""
+    saved = {v: os.environ.get(v) for v in ("RAY_AUTH_MODE", "RAY_AUTH_TOKEN")}
+    os.environ["RAY_AUTH_TOKEN"] = secrets.token_hex(32)
+    try:
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)  # sets RAY_AUTH_MODE=token
+        yield
+    finally:
+        ray.shutdown()
+        for v, old in saved.items():
+            if old is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = old
 
 
 @pytest.fixture(scope="module")
@@ -76,26 +91,15 @@ def test_ray_and_local_give_the_same_rows(tmp_path: Path, ray_runtime: None, loc
 
 def _batch_workers() -> list[int]:
     """Pids of this process's descendants that are Ray workers running a batch (their process title)."""
-    parent: dict[int, int] = {}
-    title: dict[int, str] = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
+    busy = []
+    for pid, _ in descendants(os.getpid()):
         try:
-            stat = Path(f"/proc/{entry}/stat").read_text()
-            title[int(entry)] = Path(f"/proc/{entry}/cmdline").read_bytes().decode(errors="replace")
+            title = Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace")
         except OSError:
             continue
-        parent[int(entry)] = int(stat.rsplit(")", 1)[1].split()[1])
-
-    def mine(pid: int) -> bool:
-        while pid > 1:
-            pid = parent.get(pid, 0)
-            if pid == os.getpid():
-                return True
-        return False
-
-    return [pid for pid, t in title.items() if t.startswith("ray::run_batch") and mine(pid)]
+        if title.startswith("ray::run_batch"):
+            busy.append(pid)
+    return busy
 
 
 def test_a_killed_worker_loses_no_episode_and_counts_none_twice(

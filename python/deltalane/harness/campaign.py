@@ -28,6 +28,7 @@ from typing import Any
 from tqdm import tqdm
 
 from deltalane._core import DeltalaneError, Plan, __version__, clopper_pearson_interval
+from deltalane.commands._args import U64_MAX, check_integer
 from deltalane.harness.baseline import MOBIL, MOBIL_STATUS
 from deltalane.harness.output import JsonlAppender, new_run_dir, write_json_atomic, write_jsonl_atomic
 from deltalane.harness.summary import summarise
@@ -49,6 +50,11 @@ EPISODES_PER_WORKER = 200
 One worker plays in this process. More are forked from a fork server that imports
 highway-env once (about a second of wall time, as long as ~200–300 logged episodes take);
 each worker then loads the scenario and plans (tens of milliseconds) before its first episode."""
+
+MAX_EPISODES = 100_000
+"""At most this many episodes per planner in one run (checked before anything is planned or
+written): a run keeps its rows in memory, about 5 kB each, to order and summarise them. A larger
+campaign is several runs with different seeds."""
 
 SUMMARY_EVERY_S = 5.0
 """[s] how often ``summary.json`` is refreshed during a run (and always at the end)."""
@@ -124,14 +130,10 @@ class CampaignResult:
 def _check(c: Campaign) -> list[str]:
     """Validates the request; the planners without duplicates, in the given order."""
 
-    def integer(name: str, value: Any, low: int) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise DeltalaneError(f"{name}={value!r}: expected an integer ≥ {low}")
-
-    integer("--episodes", c.episodes, 1)
-    integer("--seed", c.seed, 0)
+    check_integer("--episodes", c.episodes, 1, MAX_EPISODES)
+    check_integer("--seed", c.seed, 0)
     if c.workers is not None:
-        integer("--workers", c.workers, 1)
+        check_integer("--workers", c.workers, 1, max_local_workers() if c.executor == "local" else U64_MAX)
     if c.delta is not None and not (isinstance(c.delta, (int, float)) and 0.0 < c.delta < 1.0):
         raise DeltalaneError(f"--delta={c.delta!r}: expected a risk bound in (0, 1)")
     if not 0.0 < c.confidence < 1.0:
@@ -171,6 +173,16 @@ def log_mode(logs: str | bool) -> str:
     if logs is False:
         return "none"
     return logs
+
+
+LOCAL_WORKERS_PER_CPU = 4
+"""The local executor starts at most this many worker processes per CPU: more only share the same
+cores, and each holds its own highway-env (about 100 MB)."""
+
+
+def max_local_workers() -> int:
+    """The most ``--workers`` the local executor takes (:data:`LOCAL_WORKERS_PER_CPU` per CPU)."""
+    return LOCAL_WORKERS_PER_CPU * (os.cpu_count() or 1)
 
 
 def default_workers(tasks: int) -> int:
@@ -284,6 +296,10 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
     order, and then ``KeyboardInterrupt`` is raised (a second Ctrl-C raises it at once). On an
     error no new task is started, the running ones finish and are recorded, and the error is
     re-raised.
+
+    The workers end with this process, also when it is killed (SIGKILL): see
+    :func:`~deltalane.harness.workers.die_with`. The fork server and the resource tracker then
+    end by themselves (they live while a process holds their pipes).
     """
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload([WORKER_MODULE])
@@ -291,7 +307,9 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
     with (
         single_threaded_children(),
         _first_ctrl_c_stops() as stopped,
-        ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker, initargs=(spec,)) as pool,
+        ProcessPoolExecutor(
+            workers, mp_context=context, initializer=init_worker, initargs=(spec, os.getpid())
+        ) as pool,
     ):
         pending = iter(tasks)
         running: dict[Future, int] = {}  # the task's place in ``tasks``
