@@ -247,7 +247,10 @@ fn reserved_parameter_names_are_rejected() {
 fn negative_vehicle_size_is_rejected() {
     err(
         &vehicle_width(HIGHWAY, "-2.0"),
-        &["vehicle[0] 'leader'.width = -2", "positive"],
+        &[
+            "vehicle[0] 'leader'.width = -2",
+            "expected a finite number > 0 [m]",
+        ],
     );
 }
 
@@ -276,4 +279,320 @@ fn degree_overflow_is_an_error_not_a_wrap() {
         &GOOD.replace("x1^2", "x1^40 * x1^40"),
         &["degree exceed 64"],
     );
+}
+
+// Numbers that TOML can write but no scenario can use: `nan`, `inf`, `-inf`,
+// wrong signs. Each of these used to load (and `deltalane run` then failed
+// inside highway-env with a TypeError, or planned from a NaN start).
+
+/// HIGHWAY with one `key = value` line (the first with that key) replaced.
+fn set(text: &str, key: &str, value: &str) -> String {
+    let i = text
+        .find(&format!("\n{key} = "))
+        .unwrap_or_else(|| panic!("no {key} in the fixture"))
+        + 1;
+    let end = i + text[i..].find('\n').unwrap();
+    format!("{}{key} = {value}{}", &text[..i], &text[end..])
+}
+
+/// HIGHWAY with limits and an ego speed, as `scenarios/highway_lane_change.toml` has.
+fn highway_with_limits() -> String {
+    HIGHWAY.replace("length = 5.0\n", "length = 5.0\nspeed = 25.0\n")
+        + "[limits]\nx1_speed_min = 15.0\nx1_speed_max = 32.0\nx2 = [-1.0, 5.0]\n"
+}
+
+#[test]
+fn the_highway_fixture_with_limits_loads() {
+    let sc = load(&highway_with_limits()).unwrap();
+    assert_eq!(sc.ego.speed, Some(25.0));
+    assert_eq!(sc.limits.x2, Some([-1.0, 5.0]));
+}
+
+#[test]
+fn ego_speed_must_be_finite_and_not_negative() {
+    let hw = highway_with_limits();
+    err(
+        &set(&hw, "speed", "nan"),
+        &["ego.speed = NaN: expected a finite number ≥ 0 [m/s]"],
+    );
+    err(&set(&hw, "speed", "inf"), &["ego.speed = inf: expected"]);
+    err(&set(&hw, "speed", "-25"), &["ego.speed = -25: expected"]);
+}
+
+#[test]
+fn ego_size_must_be_finite() {
+    err(
+        &set(HIGHWAY, "length", "nan"),
+        &["ego.length = NaN: expected a finite number ≥ 0 [m]"],
+    );
+    err(&set(HIGHWAY, "width", "-inf"), &["ego.width = -inf"]);
+}
+
+#[test]
+fn road_sizes_must_be_finite_and_positive() {
+    let with = |line: &str| HIGHWAY.replace("lanes = 2\n", &format!("lanes = 2\n{line}\n"));
+    err(
+        &with("lane_width = inf"),
+        &["road.lane_width = inf: expected a number in (0, 100] [m]"],
+    );
+    err(&with("lane_width = 101.0"), &["road.lane_width = 101"]);
+    err(
+        &with("length = inf"),
+        &["road.length = inf: expected a finite number > 0 [m]"],
+    );
+    err(&with("length = -1.0"), &["road.length = -1"]);
+}
+
+/// `road.lanes = 1000000000000000000` used to load and `deltalane run` then
+/// hung drawing the lanes. The float `1e18` is refused by the schema (an
+/// integer field).
+#[test]
+fn lanes_are_capped() {
+    err(
+        &HIGHWAY.replace("lanes = 2", "lanes = 1000000000000000000"),
+        &["road.lanes = 1000000000000000000: expected 1 to 16 lanes"],
+    );
+    err(
+        &HIGHWAY.replace("lanes = 2", "lanes = 1e18"),
+        &["line 7", "expected i64"],
+    );
+    err(
+        &HIGHWAY.replace("lanes = 2", "lanes = 0"),
+        &["road.lanes = 0"],
+    );
+    let sixteen = HIGHWAY.replace("lanes = 2", "lanes = 16");
+    assert_eq!(load(&sixteen).unwrap().road.unwrap().lanes, 16);
+}
+
+#[test]
+fn goals_must_be_finite() {
+    err(
+        &set(HIGHWAY, "goal_x1", "[-inf, inf]"),
+        &["ego.goal_x1 = [-inf, inf]: expected [min, max], finite with min < max [m]"],
+    );
+    err(
+        &set(GOOD, "goal", "[nan, 1]"),
+        &["ego.goal = [NaN, 1]: expected two finite numbers [m]"],
+    );
+}
+
+#[test]
+fn limits_must_be_finite_with_a_sign() {
+    let hw = highway_with_limits();
+    err(
+        &set(&hw, "x1_speed_min", "nan"),
+        &["limits.x1_speed_min = NaN: expected a finite number ≥ 0 [m/s]"],
+    );
+    err(
+        &set(&hw, "x1_speed_min", "-1.0"),
+        &["limits.x1_speed_min = -1"],
+    );
+    err(
+        &set(&hw, "x1_speed_max", "inf"),
+        &["limits.x1_speed_max = inf: expected a finite number > 0 [m/s]"],
+    );
+    err(
+        &set(&hw, "x2", "[-1.0, nan]"),
+        &["limits.x2 = [-1, NaN]: expected [min, max]"],
+    );
+}
+
+#[test]
+fn heading_max_stays_below_a_right_angle() {
+    // A point robot has no atan(width/length) bound; π/2 itself is refused.
+    let point = GOOD.replace(
+        "goal = [-1.0, 1.0]",
+        "goal = [-1.0, 1.0]\nheading_max = 1.5707963267948966",
+    );
+    err(
+        &point,
+        &["ego.heading_max = 1.5707963267948966", "below π/2"],
+    );
+    err(
+        &set(HIGHWAY, "goal_lane", "1\nheading_max = nan"),
+        &["ego.heading_max = NaN"],
+    );
+}
+
+#[test]
+fn distribution_parameters_must_be_valid() {
+    let with = |d: &str| GOOD.replace(r#"{ dist = "normal", mean = 0.0, std = 0.1 }"#, d);
+    err(
+        &with(r#"{ dist = "normal", mean = nan, std = 0.1 }"#),
+        &["parameters.eta2: mean = NaN"],
+    );
+    err(
+        &with(r#"{ dist = "normal", mean = 0.0, std = inf }"#),
+        &["std > 0"],
+    );
+    err(
+        &with(r#"{ dist = "beta", a = 0.0, b = 1.0 }"#),
+        &["beta needs a > 0"],
+    );
+    err(
+        &with(r#"{ dist = "gamma", shape = 1.0, scale = nan }"#),
+        &["gamma needs"],
+    );
+    err(
+        &with(r#"{ dist = "constant", value = -inf }"#),
+        &["value = -inf"],
+    );
+    err(
+        &with(r#"{ dist = "uniform", low = -1e308, high = 1e308 }"#),
+        &["parameters.eta2: uniform needs a finite width"],
+    );
+}
+
+/// `mean = 1e300, std = 1e300` used to load; its moments are infinite and
+/// so were the contours.
+#[test]
+fn overflowing_moments_are_rejected_naming_obstacle_and_parameter() {
+    let with = |d: &str| GOOD.replace(r#"{ dist = "normal", mean = 0.0, std = 0.1 }"#, d);
+    err(
+        &with(r#"{ dist = "normal", mean = 1e300, std = 1e300 }"#),
+        &["parameters.eta2", "finite variance"],
+    );
+    // A valid distribution whose fourth moment (eta2^4 in E[P²]) overflows.
+    err(
+        &with(r#"{ dist = "normal", mean = 1e100, std = 1.0 }"#),
+        &[
+            "obstacle[0] 'disk'",
+            "E[P²]",
+            "parameter eta2 (normal(",
+            "E[eta2^4] overflows",
+        ],
+    );
+    // Finite moments whose products with the coefficients overflow.
+    err(
+        &GOOD.replace("eta1^2 + eta2^2", "1e300 * eta1^2 + eta2^2"),
+        &["obstacle[0] 'disk'", "E[P²]", "eta1"],
+    );
+}
+
+#[test]
+fn vehicle_quantities_must_be_finite_with_sensible_signs() {
+    err(
+        &HIGHWAY.replace("x1 = 30.0", "x1 = nan"),
+        &["vehicle[0] 'leader'.x1 = NaN: expected a finite number [m]"],
+    );
+    err(
+        &HIGHWAY.replace("speed = 18.0", "speed = -18.0"),
+        &["vehicle[0] 'leader'.speed = -18: expected a finite number ≥ 0 [m/s]"],
+    );
+    err(
+        &HIGHWAY.replace("low = -3.0, high = 3.0", "low = -inf, high = 3.0"),
+        &["vehicle[0] 'leader'.offset: low = -inf"],
+    );
+    // A size whose distribution reaches below 0 where it is bounded.
+    err(
+        &vehicle_width(HIGHWAY, r#"{ dist = "uniform", low = -1.0, high = 3.0 }"#),
+        &["vehicle[0] 'leader'.width = uniform(-1, 3): expected a distribution with mean > 0 and no values below 0"],
+    );
+    // A normal size keeps its (negligible) chance of a negative draw.
+    load(&vehicle_width(
+        HIGHWAY,
+        r#"{ dist = "normal", mean = 2.0, std = 0.1 }"#,
+    ))
+    .unwrap();
+}
+
+#[test]
+fn the_start_and_goal_lie_inside_the_environment_bounds() {
+    let bounded = GOOD.replace(
+        "segments = 2\n",
+        "segments = 2\n[limits]\nx1 = [-1.0, 1.0]\nx2 = [-1.0, 1.0]\n",
+    );
+    load(&bounded).unwrap();
+    // A start outside limits.x1 used to give a Certified plan starting there.
+    err(
+        &bounded.replace("start = [1.0, -1.0]", "start = [3.0, -1.0]"),
+        &["ego.start = [3, -1]: x1 = 3: outside limits.x1 = [-1, 1]"],
+    );
+    err(
+        &bounded.replace("goal = [-1.0, 1.0]", "goal = [-1.0, 2.0]"),
+        &["ego.goal = [-1, 2]: x2 = 2: outside limits.x2 = [-1, 1]"],
+    );
+    let hw = highway_with_limits();
+    err(
+        &hw.replace("x2 = [-1.0, 5.0]", "x2 = [-1.0, 3.0]"),
+        &["ego.goal_lane = 1: its centre x2 = 4: outside limits.x2 = [-1, 3]"],
+    );
+    err(
+        &format!("{hw}x1 = [-10.0, 100.0]\n"),
+        &["ego.goal_x1 = [60, 120]: outside limits.x1 = [-10, 100]"],
+    );
+}
+
+#[test]
+fn parameters_and_obstacles_are_capped() {
+    let params = |n: usize| -> String {
+        let extra: String = (0..n - 2)
+            .map(|i| format!("p{i:02} = {{ dist = \"uniform\", low = 0.0, high = 1.0 }}\n"))
+            .collect();
+        GOOD.replace("[parameters]\n", &format!("[parameters]\n{extra}"))
+    };
+    let at_cap = load(&params(64)).unwrap();
+    assert_eq!(at_cap.params.len(), 64);
+    err(
+        &params(65),
+        &["parameters: 65 declared, expected at most 64"],
+    );
+
+    let obstacles = |n: usize| -> String {
+        (1..n).fold(GOOD.to_string(), |s, i| {
+            format!("{s}[[obstacle]]\nname = \"d{i}\"\nexpr = \"eta1^2 - (x1 - {i})^2 - x2^2\"\n")
+        })
+    };
+    assert_eq!(load(&obstacles(32)).unwrap().obstacles.len(), 32);
+    err(
+        &obstacles(33),
+        &["33 obstacles and 0 vehicles: expected at most 32"],
+    );
+}
+
+#[test]
+fn a_file_over_one_mebibyte_is_refused_before_parsing() {
+    let big = format!("{GOOD}#{}\n", "x".repeat(1 << 20));
+    let e = load(&big).unwrap_err();
+    assert!(matches!(e, ScenarioError::TooLarge { .. }), "{e}");
+    assert!(e
+        .to_string()
+        .starts_with("scenarios/bad.toml: the file has 1048"));
+    // The same through the file reader (which stops reading past the limit).
+    let path = std::env::temp_dir().join(format!("deltalane-big-{}.toml", std::process::id()));
+    std::fs::write(&path, &big).unwrap();
+    let e = Scenario::load(&path).unwrap_err();
+    std::fs::remove_file(&path).unwrap();
+    assert!(matches!(e, ScenarioError::TooLarge { .. }), "{e}");
+}
+
+/// 100,000 nested `[` (or inline tables, or dotted keys) could overflow the
+/// parser's stack; the toml crate stops at its recursion limit instead.
+#[test]
+fn deep_nesting_is_a_syntax_error_not_a_stack_overflow() {
+    let n = 100_000;
+    for deep in [
+        format!("x = {}", "[".repeat(n)),
+        format!("x = {}", "{a = ".repeat(n)),
+        format!("{} = 1", vec!["a"; n].join(".")),
+        format!("[{}]", vec!["a"; n].join(".")),
+    ] {
+        let e = load(&deep).unwrap_err();
+        assert!(matches!(e, ScenarioError::Syntax { .. }), "{e}");
+        assert!(e.to_string().contains("recursion"), "{e}");
+    }
+}
+
+#[test]
+fn every_shipped_scenario_loads() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 7, "{n} scenarios");
 }

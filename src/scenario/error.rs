@@ -8,6 +8,11 @@ pub enum ScenarioError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error(
+        "{path}: the file has {bytes} bytes, more than the {} accepted",
+        super::MAX_FILE_BYTES
+    )]
+    TooLarge { path: PathBuf, bytes: u64 },
     #[error("{path}: {message}")]
     Syntax { path: PathBuf, message: String },
     #[error("{path}: {} problem{}:\n{}", problems.len(), if problems.len() == 1 { "" } else { "s" }, bullet(problems))]

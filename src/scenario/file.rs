@@ -78,7 +78,8 @@ pub struct PlannerFile {
     /// Number of linear pieces s ≥ 1 (seed eq. (6)).
     pub segments: i64,
     /// "per_obstacle" (each obstacle gets Δ, as in the seed) or "total"
-    /// (Δ is split evenly so the union bound gives Δ over all obstacles).
+    /// (the obstacles without their own `delta` share evenly what those
+    /// with one leave of Δ, so the union bound gives Δ over all obstacles).
     #[serde(default = "default_allocation")]
     pub allocation: String,
 }
@@ -131,7 +132,8 @@ pub struct ObstacleFile {
     pub name: String,
     /// `P(x1, x2, t, η)`: the obstacle is `{x : P ≥ 0}` (seed eq. (2), (3)).
     pub expr: String,
-    /// Per-obstacle risk bound (overrides `planner.delta`).
+    /// Per-obstacle risk bound: kept whatever `planner.delta` or a run's
+    /// `--delta` is.
     #[serde(default)]
     pub delta: Option<f64>,
 }
@@ -156,6 +158,7 @@ pub struct VehicleFile {
     /// "ellipse" (default) or "circle" (the seed's director circle).
     #[serde(default = "default_shape")]
     pub shape: String,
+    /// Per-vehicle risk bound, as for `[[obstacle]]`.
     #[serde(default)]
     pub delta: Option<f64>,
 }

@@ -1,10 +1,14 @@
+use std::collections::BTreeMap;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
+use super::check::{self, Expect};
 use super::{
-    ego_extent, Quantity, ScenarioError, ScenarioFile, VehicleFile, VehicleModel, VehicleShape,
+    allocate, ego_extent, Delta, EgoFile, LimitsFile, Quantity, RoadFile, ScenarioError,
+    ScenarioFile, VehicleFile, VehicleModel, VehicleShape,
 };
-use crate::obstacle::{Obstacle, ObstacleSource};
-use crate::poly::{parse_expr, FIRST_PARAM};
+use crate::obstacle::{MomentPolys, Obstacle, ObstacleSource};
+use crate::poly::{parse_expr, Poly, FIRST_PARAM};
 use crate::uncertainty::Distribution;
 
 /// One declared uncertain parameter η_i.
@@ -98,6 +102,10 @@ pub struct Scenario {
     /// Declared parameters, then the vehicles' own uncertain quantities.
     pub params: Vec<Param>,
     pub obstacles: Vec<Obstacle>,
+    /// The Δ_j set in the file (`delta` of an obstacle or vehicle), by
+    /// obstacle name: kept by [`Scenario::with_delta`]; the other obstacles
+    /// share the scenario's Δ (see [`allocate`]).
+    pub own_delta: BTreeMap<String, Delta>,
     /// FNV-1a hash of the file's text (identifies the scenario in logs).
     pub hash: u64,
 }
@@ -117,18 +125,46 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 impl Scenario {
-    /// Reads, validates and compiles a scenario file.
+    /// Reads, validates and compiles a scenario file (at most
+    /// [`MAX_FILE_BYTES`], checked before reading it).
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref().to_path_buf();
-        let text = std::fs::read_to_string(&path).map_err(|source| ScenarioError::Io {
+        let io = |source| ScenarioError::Io {
             path: path.clone(),
             source,
-        })?;
+        };
+        let file = std::fs::File::open(&path).map_err(io)?;
+        let too_large = |bytes| ScenarioError::TooLarge {
+            path: path.clone(),
+            bytes,
+        };
+        let declared = file.metadata().map_err(io)?.len();
+        if declared > MAX_FILE_BYTES as u64 {
+            return Err(too_large(declared));
+        }
+        // The size can change between the check and the read (or not be
+        // known, for special files): read at most one byte past the limit.
+        let mut text = String::new();
+        file.take(MAX_FILE_BYTES as u64 + 1)
+            .read_to_string(&mut text)
+            .map_err(io)?;
+        if text.len() > MAX_FILE_BYTES {
+            return Err(too_large(text.len() as u64));
+        }
         Self::from_toml_str(&text, &path)
     }
 
     /// Parses a scenario from TOML text; `path` names it in error messages.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        if text.len() > MAX_FILE_BYTES {
+            return Err(ScenarioError::TooLarge {
+                path: path.to_path_buf(),
+                bytes: text.len() as u64,
+            });
+        }
+        // The toml parser refuses nesting deeper than its own recursion
+        // limit (arrays, inline tables, dotted keys) with a syntax error, so
+        // no pre-scan is needed (tests/scenario_errors.rs checks it).
         let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
             path: path.to_path_buf(),
             message: describe_toml_error(&e, text),
@@ -164,22 +200,22 @@ impl Scenario {
         }
     }
 
-    /// The same scenario with a different risk bound Δ (reallocated per obstacle).
+    /// The same scenario with a different default risk bound Δ: the
+    /// obstacles whose Δ is set in the file keep it, the others are
+    /// allocated from the new Δ by the scenario's rule ([`allocate`]).
     pub fn with_delta(&self, delta: f64) -> Result<Self, ScenarioError> {
-        if !(delta > 0.0 && delta < 1.0) {
-            return Err(ScenarioError::Invalid {
-                path: self.path.clone(),
-                problems: vec![format!("delta = {delta}: the risk bound must be in (0, 1)")],
-            });
-        }
+        let invalid = |problem: String| ScenarioError::Invalid {
+            path: self.path.clone(),
+            problems: vec![problem],
+        };
+        let delta = Delta::new(delta).map_err(|e| invalid(e.to_string()))?;
+        let names: Vec<&str> = self.obstacles.iter().map(|o| o.name.as_str()).collect();
+        let deltas = allocate(delta, self.planner.allocation, &names, &self.own_delta)
+            .map_err(|p| invalid(format!("with delta = {delta}: {p}")))?;
         let mut s = self.clone();
-        s.planner.delta = delta;
-        let n = s.obstacles.len().max(1) as f64;
-        for o in &mut s.obstacles {
-            o.delta = match s.planner.allocation {
-                Allocation::PerObstacle => delta,
-                Allocation::Total => delta / n,
-            };
+        s.planner.delta = delta.get();
+        for (o, d) in s.obstacles.iter_mut().zip(deltas) {
+            o.delta = d;
         }
         Ok(s)
     }
@@ -202,6 +238,17 @@ impl Scenario {
 
 /// Largest number of pieces accepted.
 pub const MAX_SEGMENTS: usize = 64;
+/// Largest scenario file read [bytes] (the shipped ones are under 3 KiB).
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+/// Largest number of declared `[parameters]` (vehicles add up to four
+/// each on top of these).
+pub const MAX_PARAMETERS: usize = 64;
+/// Largest number of obstacles, `[[obstacle]]` and `[[vehicle]]` together.
+pub const MAX_OBSTACLES: usize = 32;
+/// Largest number of road lanes (highway-env draws every lane).
+pub const MAX_LANES: i64 = 16;
+/// Largest lane width [m].
+pub const MAX_LANE_WIDTH: f64 = 100.0;
 
 fn describe_toml_error(e: &toml::de::Error, text: &str) -> String {
     let msg = e.message().trim().to_string();
@@ -220,111 +267,107 @@ fn describe_toml_error(e: &toml::de::Error, text: &str) -> String {
     }
 }
 
-fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, ScenarioError> {
-    let mut problems: Vec<String> = Vec::new();
-    macro_rules! bad {
-        ($e:expr) => {
-            problems.push($e)
-        };
-    }
-
-    if f.name.trim().is_empty() {
-        bad!("name: must not be empty".into());
-    }
-    let (t0, tf) = (f.horizon.t0, f.horizon.tf);
-    if !(t0.is_finite() && tf.is_finite()) || t0 >= tf {
-        bad!(format!(
-            "horizon: expected t0 < tf (finite), got t0 = {t0}, tf = {tf}"
-        ));
-    }
-    let delta = f.planner.delta;
-    if !(delta > 0.0 && delta < 1.0) {
-        bad!(format!(
-            "planner.delta = {delta}: the risk bound must be in (0, 1)"
-        ));
-    }
-    if f.planner.segments < 1 || f.planner.segments as usize > MAX_SEGMENTS {
-        bad!(format!(
-            "planner.segments = {}: expected 1 to {MAX_SEGMENTS} pieces",
-            f.planner.segments
-        ));
-    }
-    let allocation = match f.planner.allocation.as_str() {
-        "per_obstacle" => Allocation::PerObstacle,
-        "total" => Allocation::Total,
-        other => {
-            bad!(format!(
-                "planner.allocation = \"{other}\": expected \"per_obstacle\" or \"total\""
+impl Road {
+    /// Checks that `field = lane` is one of the road's lanes.
+    fn check_lane(&self, field: &str, lane: i64, problems: &mut Vec<String>) {
+        if !(lane >= 0 && (lane as usize) < self.lanes) {
+            problems.push(format!(
+                "{field} = {lane}: the road has lanes 0 to {}",
+                self.lanes - 1
             ));
-            Allocation::PerObstacle
         }
+    }
+}
+
+fn compile_road(r: &RoadFile, problems: &mut Vec<String>) -> Road {
+    if !(1..=MAX_LANES).contains(&r.lanes) {
+        problems.push(format!(
+            "road.lanes = {}: expected 1 to {MAX_LANES} lanes",
+            r.lanes
+        ));
+    }
+    check::number(
+        problems,
+        "road.lane_width",
+        r.lane_width,
+        Expect::PositiveUpTo(MAX_LANE_WIDTH),
+        "m",
+    );
+    check::number(problems, "road.length", r.length, Expect::Positive, "m");
+    Road {
+        lanes: r.lanes.clamp(1, MAX_LANES) as usize,
+        lane_width: r.lane_width,
+        length: r.length,
+    }
+}
+
+fn compile_limits(l: &LimitsFile, problems: &mut Vec<String>) -> Limits {
+    for (name, v) in [
+        ("speed_max", l.speed_max),
+        ("lateral_speed_max", l.lateral_speed_max),
+        ("velocity_change_max", l.velocity_change_max),
+        ("x1_speed_max", l.x1_speed_max),
+    ] {
+        check::optional(
+            problems,
+            &format!("limits.{name}"),
+            v,
+            Expect::Positive,
+            "m/s",
+        );
+    }
+    check::optional(
+        problems,
+        "limits.x1_speed_min",
+        l.x1_speed_min,
+        Expect::AtLeastZero,
+        "m/s",
+    );
+    if let (Some(a), Some(b)) = (l.x1_speed_min, l.x1_speed_max) {
+        if a > b {
+            problems.push(format!(
+                "limits: x1_speed_min = {a} is above x1_speed_max = {b}"
+            ));
+        }
+    }
+    let mut window = |name: &str, w: Option<[f64; 2]>| {
+        w.filter(|&w| check::window(problems, &format!("limits.{name}"), w, "m"))
     };
-
-    // Road.
-    let road = f.road.as_ref().map(|r| {
-        if r.lanes < 1 {
-            bad!(format!(
-                "road.lanes = {}: expected at least 1 lane",
-                r.lanes
-            ));
-        }
-        if !(r.lane_width > 0.0) {
-            bad!(format!(
-                "road.lane_width = {}: expected a positive width in metres",
-                r.lane_width
-            ));
-        }
-        if !(r.length > 0.0) {
-            bad!(format!(
-                "road.length = {}: expected a positive length in metres",
-                r.length
-            ));
-        }
-        Road {
-            lanes: r.lanes.max(1) as usize,
-            lane_width: r.lane_width,
-            length: r.length,
-        }
-    });
-    let lane_ok = |lane: i64| {
-        road.as_ref()
-            .is_some_and(|r| lane >= 0 && (lane as usize) < r.lanes)
-    };
-    let lane_range = road
-        .as_ref()
-        .map(|r| format!("0 to {}", r.lanes - 1))
-        .unwrap_or_default();
-
-    // Ego and goal.
-    let e = &f.ego;
-    if !(e.start[0].is_finite() && e.start[1].is_finite()) {
-        bad!(format!(
-            "ego.start = {:?}: expected two finite numbers",
-            e.start
-        ));
+    Limits {
+        speed_max: l.speed_max,
+        x1_speed_min: l.x1_speed_min,
+        x1_speed_max: l.x1_speed_max,
+        lateral_speed_max: l.lateral_speed_max,
+        velocity_change_max: l.velocity_change_max,
+        x1: window("x1", l.x1),
+        x2: window("x2", l.x2),
     }
-    if e.length < 0.0 || e.width < 0.0 {
-        bad!(format!(
-            "ego.length/width = {}/{}: expected non-negative sizes in metres",
-            e.length, e.width
-        ));
-    }
+}
+
+/// The ego, its goal and heading bound; the start and goal must lie inside
+/// the environment bounds `limits` (only its valid windows are set).
+fn compile_ego(
+    e: &EgoFile,
+    road: Option<&Road>,
+    limits: &Limits,
+    problems: &mut Vec<String>,
+) -> Ego {
+    let start_ok = check::point(problems, "ego.start", e.start);
+    let size_ok = check::number(problems, "ego.length", e.length, Expect::AtLeastZero, "m")
+        & check::number(problems, "ego.width", e.width, Expect::AtLeastZero, "m");
+    check::optional(problems, "ego.speed", e.speed, Expect::AtLeastZero, "m/s");
     let goal = match (e.goal, e.goal_lane, e.goal_x1) {
-        (Some(g), None, None) => Goal::Point(g),
+        (Some(g), None, None) => {
+            check::point(problems, "ego.goal", g);
+            Goal::Point(g)
+        }
         (None, Some(lane), Some(w)) => {
-            if road.is_none() {
-                bad!("ego.goal_lane: a goal lane needs a [road] table".into());
-            } else if !lane_ok(lane) {
-                bad!(format!(
-                    "ego.goal_lane = {lane}: the road has lanes {lane_range}"
-                ));
+            match road {
+                None => problems.push("ego.goal_lane: a goal lane needs a [road] table".into()),
+                Some(r) => r.check_lane("ego.goal_lane", lane, problems),
             }
-            if !(w[0] < w[1]) {
-                bad!(format!(
-                    "ego.goal_x1 = {w:?}: expected [min, max] with min < max"
-                ));
-            }
-            let lw = road.as_ref().map(|r| r.lane_width).unwrap_or(4.0);
+            check::window(problems, "ego.goal_x1", w, "m");
+            let lw = road.map(|r| r.lane_width).unwrap_or(4.0);
             Goal::Lane {
                 lane,
                 x2: lw * lane as f64,
@@ -333,162 +376,200 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
             }
         }
         (None, Some(_), None) => {
-            bad!(
-                "ego.goal_x1: a goal lane needs a longitudinal window goal_x1 = [min, max]".into()
+            problems.push(
+                "ego.goal_x1: a goal lane needs a longitudinal window goal_x1 = [min, max]".into(),
             );
             Goal::Point(e.start)
         }
         (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-            bad!("ego: give either goal = [x1, x2] or goal_lane with goal_x1, not both".into());
+            problems.push(
+                "ego: give either goal = [x1, x2] or goal_lane with goal_x1, not both".into(),
+            );
             Goal::Point(e.start)
         }
         (None, None, _) => {
-            bad!("ego: missing the goal: give goal = [x1, x2], or goal_lane and goal_x1".into());
+            problems.push(
+                "ego: missing the goal: give goal = [x1, x2], or goal_lane and goal_x1".into(),
+            );
             Goal::Point(e.start)
         }
     };
-    let has_footprint = e.length > 0.0 || e.width > 0.0;
+
+    // Inside the environment bounds (each field once, when it is finite).
+    let mut within = |what: String, lo: f64, hi: f64, axis: &str, bound: Option<[f64; 2]>| {
+        if lo.is_finite() && hi.is_finite() && !check::inside(lo, hi, bound) {
+            let [a, b] = bound.unwrap_or_default();
+            problems.push(format!(
+                "{what}: outside limits.{axis} = [{a}, {b}]; the plan could not keep to its bounds"
+            ));
+        }
+    };
+    if start_ok {
+        let [s1, s2] = e.start;
+        within(
+            format!("ego.start = [{s1}, {s2}]: x1 = {s1}"),
+            s1,
+            s1,
+            "x1",
+            limits.x1,
+        );
+        within(
+            format!("ego.start = [{s1}, {s2}]: x2 = {s2}"),
+            s2,
+            s2,
+            "x2",
+            limits.x2,
+        );
+    }
+    match goal {
+        Goal::Point([g1, g2]) if e.goal.is_some() => {
+            within(
+                format!("ego.goal = [{g1}, {g2}]: x1 = {g1}"),
+                g1,
+                g1,
+                "x1",
+                limits.x1,
+            );
+            within(
+                format!("ego.goal = [{g1}, {g2}]: x2 = {g2}"),
+                g2,
+                g2,
+                "x2",
+                limits.x2,
+            );
+        }
+        Goal::Lane {
+            lane,
+            x2,
+            x1_min,
+            x1_max,
+        } if x1_min < x1_max => {
+            within(
+                format!("ego.goal_x1 = [{x1_min}, {x1_max}]"),
+                x1_min,
+                x1_max,
+                "x1",
+                limits.x1,
+            );
+            within(
+                format!("ego.goal_lane = {lane}: its centre x2 = {x2}"),
+                x2,
+                x2,
+                "x2",
+                limits.x2,
+            );
+        }
+        _ => {}
+    }
+
+    let (length, width) = (e.length, e.width);
+    // Both extents of the ego's box grow with the heading up to atan(W/L).
+    let limit = if size_ok && length > 0.0 {
+        (width / length).atan()
+    } else {
+        std::f64::consts::FRAC_PI_2
+    };
+    let has_footprint = size_ok && (length > 0.0 || width > 0.0);
     let heading_max = match e.heading_max {
         Some(h) => {
-            let limit = if e.length > 0.0 {
-                (e.width / e.length).atan()
-            } else {
-                std::f64::consts::FRAC_PI_2
-            };
-            if !(h > 0.0 && h <= limit) {
-                bad!(format!(
-                    "ego.heading_max = {h}: expected 0 < heading_max <= atan(width/length) = {limit:.4} rad"
+            if !(h > 0.0 && h <= limit && h < std::f64::consts::FRAC_PI_2) {
+                problems.push(format!(
+                    "ego.heading_max = {h}: expected 0 < heading_max <= atan(width/length) = {limit:.4} rad, below π/2"
                 ));
             }
             Some(h)
         }
-        None if has_footprint => Some(0.15f64.min(if e.length > 0.0 {
-            (e.width / e.length).atan()
-        } else {
-            0.15
-        })),
+        None if has_footprint => Some(0.15f64.min(limit)),
         None => None,
     };
-    let ego = Ego {
+    Ego {
         start: e.start,
         goal,
-        length: e.length,
-        width: e.width,
+        length,
+        width,
         speed: e.speed,
         heading_max,
-    };
+    }
+}
 
-    // Limits.
-    let l = &f.limits;
-    for (name, v) in [
-        ("speed_max", l.speed_max),
-        ("lateral_speed_max", l.lateral_speed_max),
-        ("velocity_change_max", l.velocity_change_max),
-        ("x1_speed_max", l.x1_speed_max),
-    ] {
-        if let Some(v) = v {
-            if !(v > 0.0) {
-                bad!(format!("limits.{name} = {v}: expected a positive bound"));
+/// Checks a vehicle quantity; an uncertain one becomes a parameter and its
+/// variable index is returned. `size`: a length or width, which must be
+/// positive — for a distribution, its mean must be and its support may not
+/// reach below 0 where it is bounded (a normal size keeps a negligible
+/// chance of a negative draw, as a polynomial in the size the obstacle
+/// stays defined).
+fn vehicle_quantity(
+    vehicle: &str,
+    at: &str,
+    field: &str,
+    q: &Quantity,
+    (expect, unit): (Expect, &str),
+    params: &mut Vec<Param>,
+    problems: &mut Vec<String>,
+) -> Option<usize> {
+    match q {
+        Quantity::Fixed(x) => {
+            check::number(problems, &format!("{at}.{field}"), *x, expect, unit);
+            None
+        }
+        Quantity::Uncertain(d) => {
+            for p in d.problems() {
+                problems.push(format!("{at}.{field}: {p}"));
             }
-        }
-    }
-    if let (Some(a), Some(b)) = (l.x1_speed_min, l.x1_speed_max) {
-        if a > b {
-            bad!(format!(
-                "limits: x1_speed_min = {a} is above x1_speed_max = {b}"
-            ));
-        }
-    }
-    for (name, v) in [("x1", l.x1), ("x2", l.x2)] {
-        if let Some([a, b]) = v {
-            if !(a < b) {
-                bad!(format!(
-                    "limits.{name} = [{a}, {b}]: expected [min, max] with min < max"
+            let mean = d.mean();
+            let (low, _) = d.support();
+            let bad_sign = match expect {
+                Expect::Finite => false,
+                Expect::AtLeastZero => mean < 0.0 || low < 0.0 && low.is_finite(),
+                Expect::Positive | Expect::PositiveUpTo(_) => {
+                    mean <= 0.0 || low < 0.0 && low.is_finite()
+                }
+            };
+            if bad_sign {
+                problems.push(format!(
+                    "{at}.{field} = {}: expected a distribution with mean {} and no values below 0",
+                    d.describe(),
+                    if expect == Expect::AtLeastZero {
+                        "≥ 0"
+                    } else {
+                        "> 0"
+                    },
                 ));
             }
+            params.push(Param {
+                name: format!("{vehicle}_{field}"),
+                dist: *d,
+            });
+            Some(FIRST_PARAM + params.len() - 1)
         }
     }
-    let limits = Limits {
-        speed_max: l.speed_max,
-        x1_speed_min: l.x1_speed_min,
-        x1_speed_max: l.x1_speed_max,
-        lateral_speed_max: l.lateral_speed_max,
-        velocity_change_max: l.velocity_change_max,
-        x1: l.x1,
-        x2: l.x2,
-    };
+}
 
-    // Declared parameters.
-    let mut params: Vec<Param> = Vec::new();
-    for (name, dist) in &f.parameters {
-        if !valid_ident(name) || RESERVED.contains(&name.as_str()) {
-            bad!(format!(
-                "parameters.{name}: not a usable name (letters, digits, _; not x1, x2 or t)"
-            ));
-        }
-        for p in dist.problems() {
-            bad!(format!("parameters.{name}: {p}"));
-        }
-        params.push(Param {
-            name: name.clone(),
-            dist: *dist,
-        });
-    }
-
-    // Vehicles add their uncertain quantities as parameters.
-    let mut vehicle_models: Vec<(String, VehicleModel, Option<f64>)> = Vec::new();
-    let (e1, e2) = ego_extent(e.length, e.width, heading_max.unwrap_or(0.0));
+/// The vehicles' models (with their own Δ, if set); their uncertain
+/// quantities are appended to `params`.
+fn compile_vehicles(
+    f: &ScenarioFile,
+    road: Option<&Road>,
+    ego: &Ego,
+    params: &mut Vec<Param>,
+    problems: &mut Vec<String>,
+) -> Vec<(String, VehicleModel, Option<f64>)> {
+    let (e1, e2) = ego_extent(ego.length, ego.width, ego.heading_max.unwrap_or(0.0));
+    let mut models = Vec::new();
     for (i, v) in f.vehicles.iter().enumerate() {
         let at = format!("vehicle[{i}] '{}'", v.name);
-        if road.is_none() {
-            bad!(format!("{at}: vehicles need a [road] table (lanes)"));
-        } else if !lane_ok(v.lane) {
-            bad!(format!(
-                "{at}.lane = {}: the road has lanes {lane_range}",
-                v.lane
-            ));
+        match road {
+            None => problems.push(format!("{at}: vehicles need a [road] table (lanes)")),
+            Some(r) => r.check_lane(&format!("{at}.lane"), v.lane, problems),
         }
         let shape = match v.shape.as_str() {
             "ellipse" => VehicleShape::Ellipse,
             "circle" => VehicleShape::Circle,
             other => {
-                bad!(format!(
+                problems.push(format!(
                     "{at}.shape = \"{other}\": expected \"ellipse\" or \"circle\""
                 ));
                 VehicleShape::Ellipse
-            }
-        };
-        let mut add = |field: &str,
-                       q: &Quantity,
-                       positive: bool,
-                       problems: &mut Vec<String>|
-         -> Option<usize> {
-            match q {
-                Quantity::Fixed(x) => {
-                    if !x.is_finite() || (positive && *x <= 0.0) {
-                        problems.push(format!(
-                            "{at}.{field} = {x}: expected a {}number",
-                            if positive { "positive " } else { "finite " }
-                        ));
-                    }
-                    None
-                }
-                Quantity::Uncertain(d) => {
-                    for p in d.problems() {
-                        problems.push(format!("{at}.{field}: {p}"));
-                    }
-                    if positive && d.mean() <= 0.0 {
-                        problems.push(format!(
-                            "{at}.{field}: the mean {} must be positive",
-                            d.mean()
-                        ));
-                    }
-                    params.push(Param {
-                        name: format!("{}_{field}", v.name),
-                        dist: *d,
-                    });
-                    Some(FIRST_PARAM + params.len() - 1)
-                }
             }
         };
         let VehicleFile {
@@ -499,19 +580,17 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
             ..
         } = v;
         let offset = offset.unwrap_or(Quantity::Fixed(0.0));
-        let offset_var = add("offset", &offset, false, &mut problems);
-        let speed_var = add("speed", speed, false, &mut problems);
-        let length_var = add("length", length, true, &mut problems);
-        let width_var = add("width", width, true, &mut problems);
-        if !v.x1.is_finite() {
-            problems.push(format!(
-                "{at}.x1 = {}: expected a finite position in metres",
-                v.x1
-            ));
-        }
+        let mut add = |field: &str, q: &Quantity, expect: (Expect, &str)| {
+            vehicle_quantity(&v.name, &at, field, q, expect, params, problems)
+        };
+        let offset_var = add("offset", &offset, (Expect::Finite, "m"));
+        let speed_var = add("speed", speed, (Expect::AtLeastZero, "m/s"));
+        let length_var = add("length", length, (Expect::Positive, "m"));
+        let width_var = add("width", width, (Expect::Positive, "m"));
+        check::number(problems, &format!("{at}.x1"), v.x1, Expect::Finite, "m");
         let model = VehicleModel {
             lane: v.lane,
-            lane_width: road.as_ref().map(|r| r.lane_width).unwrap_or(4.0),
+            lane_width: road.map(|r| r.lane_width).unwrap_or(4.0),
             x1: v.x1,
             offset,
             speed: *speed,
@@ -524,8 +603,150 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
             width_var,
             ego_extent: (e1, e2),
         };
-        vehicle_models.push((v.name.clone(), model, v.delta));
+        models.push((v.name.clone(), model, v.delta));
     }
+    models
+}
+
+/// Every coefficient of `P`, `E[P]` and `E[P²]` must be finite: huge
+/// parameters (a normal with mean 1e300) or positions make the moments
+/// overflow, and the contours built from them would mean nothing.
+fn check_moments(
+    at: &str,
+    obstacle: &Obstacle,
+    params: &[Param],
+    dists: &[Distribution],
+    problems: &mut Vec<String>,
+) {
+    let finite = |p: &Poly| p.terms().all(|(_, c)| c.is_finite());
+    let used = || {
+        obstacle
+            .params_used()
+            .iter()
+            .map(|&v| params[v - FIRST_PARAM].name.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if !finite(&obstacle.poly) {
+        problems.push(format!(
+            "{at}: P has a coefficient that is not a finite number; expected positions and sizes small enough to square"
+        ));
+        return;
+    }
+    let m = MomentPolys::of(obstacle, dists);
+    if finite(&m.mean) && finite(&m.second) {
+        return;
+    }
+    // Name the parameters whose raw moments (up to the order they take in
+    // E[P²]) overflow; else the products of moments and coefficients did.
+    let p2 = obstacle.poly.mul(&obstacle.poly);
+    let table = crate::obstacle::moment_table(p2.nvars(), dists, &p2);
+    let overflowing: Vec<String> = obstacle
+        .params_used()
+        .iter()
+        .filter(|&&v| table[v].iter().any(|m| !m.is_finite()))
+        .map(|&v| {
+            let p = &params[v - FIRST_PARAM];
+            format!(
+                "{} ({}: E[{}^{}] overflows)",
+                p.name,
+                p.dist.describe(),
+                p.name,
+                table[v].len() - 1
+            )
+        })
+        .collect();
+    let which = if overflowing.is_empty() {
+        format!(
+            "the moments of its parameters ({}) times its coefficients",
+            used()
+        )
+    } else {
+        format!("parameter {}", overflowing.join(", "))
+    };
+    problems.push(format!(
+        "{at}: E[P] or E[P²] has a coefficient that is not a finite number because of {which}; \
+         expected parameters whose moments up to order {} are finite",
+        p2.degree()
+    ));
+}
+
+fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, ScenarioError> {
+    let mut problems: Vec<String> = Vec::new();
+    let invalid = |problems| ScenarioError::Invalid {
+        path: path.to_path_buf(),
+        problems,
+    };
+
+    if f.name.trim().is_empty() {
+        problems.push("name: must not be empty".into());
+    }
+    let (t0, tf) = (f.horizon.t0, f.horizon.tf);
+    if !(t0.is_finite() && tf.is_finite()) || t0 >= tf {
+        problems.push(format!(
+            "horizon: expected t0 < tf (finite), got t0 = {t0}, tf = {tf}"
+        ));
+    }
+    let delta = Delta::new(f.planner.delta)
+        .map_err(|e| problems.push(format!("planner.{e}")))
+        .ok();
+    if f.planner.segments < 1 || f.planner.segments as usize > MAX_SEGMENTS {
+        problems.push(format!(
+            "planner.segments = {}: expected 1 to {MAX_SEGMENTS} pieces",
+            f.planner.segments
+        ));
+    }
+    let allocation = match f.planner.allocation.as_str() {
+        "per_obstacle" => Allocation::PerObstacle,
+        "total" => Allocation::Total,
+        other => {
+            problems.push(format!(
+                "planner.allocation = \"{other}\": expected \"per_obstacle\" or \"total\""
+            ));
+            Allocation::PerObstacle
+        }
+    };
+    // The counts bound the work below (expressions, moments): check them first.
+    let n_obstacles = f.obstacles.len() + f.vehicles.len();
+    if n_obstacles > MAX_OBSTACLES {
+        problems.push(format!(
+            "{} obstacles and {} vehicles: expected at most {MAX_OBSTACLES} together",
+            f.obstacles.len(),
+            f.vehicles.len()
+        ));
+    }
+    if f.parameters.len() > MAX_PARAMETERS {
+        problems.push(format!(
+            "parameters: {} declared, expected at most {MAX_PARAMETERS}",
+            f.parameters.len()
+        ));
+    }
+    if n_obstacles > MAX_OBSTACLES || f.parameters.len() > MAX_PARAMETERS {
+        return Err(invalid(problems));
+    }
+
+    let road = f.road.as_ref().map(|r| compile_road(r, &mut problems));
+    let limits = compile_limits(&f.limits, &mut problems);
+    let ego = compile_ego(&f.ego, road.as_ref(), &limits, &mut problems);
+
+    // Declared parameters.
+    let mut params: Vec<Param> = Vec::new();
+    for (name, dist) in &f.parameters {
+        if !valid_ident(name) || RESERVED.contains(&name.as_str()) {
+            problems.push(format!(
+                "parameters.{name}: not a usable name (letters, digits, _; not x1, x2 or t)"
+            ));
+        }
+        for p in dist.problems() {
+            problems.push(format!("parameters.{name}: {p}"));
+        }
+        params.push(Param {
+            name: name.clone(),
+            dist: *dist,
+        });
+    }
+    // Vehicles add their uncertain quantities as parameters.
+    let vehicle_models = compile_vehicles(&f, road.as_ref(), &ego, &mut params, &mut problems);
 
     // Obstacle names must be unique.
     let mut names: Vec<&str> = f.obstacles.iter().map(|o| o.name.as_str()).collect();
@@ -540,6 +761,30 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         }
     }
 
+    // Each obstacle's own Δ, if set.
+    let mut own_delta = BTreeMap::new();
+    let own = f
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (format!("obstacle[{i}] '{}'", o.name), &o.name, o.delta))
+        .chain(
+            f.vehicles
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (format!("vehicle[{i}] '{}'", v.name), &v.name, v.delta)),
+        );
+    for (at, name, d) in own {
+        if let Some(d) = d {
+            match Delta::new(d) {
+                Ok(d) => {
+                    own_delta.insert(name.clone(), d);
+                }
+                Err(e) => problems.push(format!("{at}.{e}")),
+            }
+        }
+    }
+
     let nvars = FIRST_PARAM + params.len();
     let var_names: Vec<String> = RESERVED
         .iter()
@@ -548,23 +793,10 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         .collect();
     let var_refs: Vec<&str> = var_names.iter().map(|s| s.as_str()).collect();
     let lookup = |s: &str| var_refs.iter().position(|v| *v == s);
-    let n_obs = (f.obstacles.len() + f.vehicles.len()).max(1) as f64;
-    let alloc = |own: Option<f64>| -> f64 {
-        own.unwrap_or(match allocation {
-            Allocation::PerObstacle => delta,
-            Allocation::Total => delta / n_obs,
-        })
-    };
     let mut obstacles = Vec::new();
+    let mut places = Vec::new();
     for (i, o) in f.obstacles.iter().enumerate() {
         let at = format!("obstacle[{i}] '{}'", o.name);
-        if let Some(d) = o.delta {
-            if !(d > 0.0 && d < 1.0) {
-                problems.push(format!(
-                    "{at}.delta = {d}: the risk bound must be in (0, 1)"
-                ));
-            }
-        }
         match parse_expr(&o.expr, nvars, &lookup, &var_refs) {
             Ok(poly) => {
                 if poly.degree_in(crate::poly::X1) == 0 && poly.degree_in(crate::poly::X2) == 0 {
@@ -573,9 +805,10 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
                 obstacles.push(Obstacle {
                     name: o.name.clone(),
                     poly,
-                    delta: alloc(o.delta),
+                    delta: f.planner.delta,
                     source: ObstacleSource::Expr(o.expr.clone()),
-                })
+                });
+                places.push(at);
             }
             Err(err) => problems.push(format!(
                 "{at}.expr, {err}\n      {}\n      {}^",
@@ -584,27 +817,37 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
             )),
         }
     }
-    for (name, model, own) in vehicle_models {
-        if let Some(d) = own {
-            if !(d > 0.0 && d < 1.0) {
-                problems.push(format!(
-                    "vehicle '{name}'.delta = {d}: the risk bound must be in (0, 1)"
-                ));
-            }
-        }
+    for (i, (name, model, _)) in vehicle_models.into_iter().enumerate() {
+        places.push(format!("vehicle[{i}] '{name}'"));
         obstacles.push(Obstacle {
             name,
             poly: model.polynomial(nvars),
-            delta: alloc(own),
+            delta: f.planner.delta,
             source: ObstacleSource::Vehicle(model),
         });
     }
 
+    if let Some(delta) = delta {
+        let names: Vec<&str> = obstacles.iter().map(|o| o.name.as_str()).collect();
+        match allocate(delta, allocation, &names, &own_delta) {
+            Ok(deltas) => {
+                for (o, d) in obstacles.iter_mut().zip(deltas) {
+                    o.delta = d;
+                }
+            }
+            Err(p) => problems.push(p),
+        }
+    }
+    // The moments need valid distributions: only then are they computed.
+    if problems.is_empty() {
+        let dists: Vec<Distribution> = params.iter().map(|p| p.dist).collect();
+        for (o, at) in obstacles.iter().zip(&places) {
+            check_moments(at, o, &params, &dists, &mut problems);
+        }
+    }
+
     if !problems.is_empty() {
-        return Err(ScenarioError::Invalid {
-            path: path.to_path_buf(),
-            problems,
-        });
+        return Err(invalid(problems));
     }
     Ok(Scenario {
         path: path.to_path_buf(),
@@ -614,7 +857,7 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         tf,
         ego,
         planner: PlannerSettings {
-            delta,
+            delta: f.planner.delta,
             segments: f.planner.segments as usize,
             allocation,
         },
@@ -622,6 +865,7 @@ fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, Scenario
         road,
         params,
         obstacles,
+        own_delta,
         hash,
     })
 }

@@ -3,12 +3,15 @@
 //! problem it finds at once) and compiles a file into uncertain polynomial
 //! obstacles.
 
+mod check;
+mod delta;
 mod error;
 mod file;
 mod load;
 mod quantity;
 mod vehicle;
 
+pub use delta::*;
 pub use error::*;
 pub use file::*;
 pub use load::*;

@@ -41,12 +41,20 @@ impl Distribution {
                     out.push(format!(
                         "uniform needs low < high, got low = {low}, high = {high}"
                     ));
+                } else if !(high - low).is_finite() {
+                    out.push(format!(
+                        "uniform needs a finite width high − low, got low = {low}, high = {high}"
+                    ));
                 }
             }
             Distribution::Normal { mean, std } => {
                 finite(mean, "mean", &mut out);
                 if !(std > 0.0 && std.is_finite()) {
                     out.push(format!("normal needs std > 0, got std = {std}"));
+                } else if !(std * std).is_finite() {
+                    out.push(format!(
+                        "normal needs a finite variance std², got std = {std}"
+                    ));
                 }
             }
             Distribution::Beta { a, b } => {
