@@ -53,7 +53,7 @@ impl Distribution {
                     out.push(format!("normal needs std > 0, got std = {std}"));
                 } else if !(std * std).is_finite() {
                     out.push(format!(
-                        "normal needs a finite variance std², got std = {std}"
+                        "normal needs a finite variance std², got std = {std:e}"
                     ));
                 }
             }

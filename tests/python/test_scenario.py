@@ -104,3 +104,26 @@ def test_moving_obstacle_expected_path_follows_the_seed(scenarios_dir):
 
 def test_version_is_exposed():
     assert deltalane.__version__
+
+
+def test_non_finite_numbers_are_scenario_errors():
+    """TOML writes nan and inf; the loader refuses them with the field named (they used to load)."""
+    bad = GOOD.replace("goal = [-1.0, 1.0]", "goal = [-1.0, 1.0]\nspeed = nan").replace(
+        "tf = 1.0", "tf = inf"
+    )
+    with pytest.raises(ScenarioError) as e:
+        scenario_from_str(bad, "mine.toml")
+    msg = str(e.value)
+    assert msg.startswith("mine.toml: 2 problems:")
+    assert "ego.speed = NaN: expected a finite number ≥ 0 [m/s]" in msg
+    assert "horizon: expected t0 < tf (finite), got t0 = 0, tf = inf" in msg
+
+
+def test_plan_at_another_delta_keeps_an_obstacles_own_delta():
+    """`plan(sc, delta=0.3)` used to plan an obstacle declared at Δ = 0.01 at 0.3."""
+    sc = scenario_from_str(GOOD.replace('name = "disk"\n', 'name = "disk"\ndelta = 0.01\n'), "own.toml")
+    assert sc.obstacles()[0]["delta"] == 0.01
+    p = deltalane.plan(sc, delta=0.3, planner="sos")
+    assert p.delta == 0.3 and p.certified, p.message
+    [(name, bound)] = p.max_risk_bound
+    assert name == "disk" and bound <= 0.01 + 1e-9

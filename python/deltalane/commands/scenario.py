@@ -1,8 +1,10 @@
-"""``deltalane scenario check SCENARIO``: validate a file, print its compiled polynomials and moments."""
+"""``deltalane scenario check SCENARIO...``: validate files, print their compiled polynomials and moments."""
 
 from __future__ import annotations
 
-from deltalane import load_scenario
+import sys
+
+from deltalane import DeltalaneError, load_scenario
 
 
 def add(sub) -> None:
@@ -42,6 +44,16 @@ def describe(sc) -> str:
 
 
 def run_check(args) -> int:
+    """Checks every file given (a bad one does not stop the others); 2 if any failed."""
+    failed = 0
     for path in args.scenario:
-        print(describe(load_scenario(path)))
-    return 0
+        try:
+            sc = load_scenario(path)
+        except DeltalaneError as e:
+            failed += 1
+            print(f"deltalane scenario: {e}", file=sys.stderr)
+            continue
+        print(describe(sc))
+    if failed:
+        print(f"deltalane scenario: {failed} of {len(args.scenario)} files failed", file=sys.stderr)
+    return 2 if failed else 0
