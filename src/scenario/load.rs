@@ -7,8 +7,8 @@ use super::{
     allocate, ego_extent, Delta, EgoFile, LimitsFile, Quantity, RoadFile, ScenarioError,
     ScenarioFile, VehicleFile, VehicleModel, VehicleShape,
 };
-use crate::obstacle::{MomentPolys, Obstacle, ObstacleSource};
-use crate::poly::{parse_expr, Poly, FIRST_PARAM};
+use crate::obstacle::{Obstacle, ObstacleSource};
+use crate::poly::{parse_expr, FIRST_PARAM};
 use crate::uncertainty::Distribution;
 
 /// One declared uncertain parameter η_i.
@@ -611,6 +611,12 @@ fn compile_vehicles(
 /// Every coefficient of `P`, `E[P]` and `E[P²]` must be finite: huge
 /// parameters (a normal with mean 1e300) or positions make the moments
 /// overflow, and the contours built from them would mean nothing.
+///
+/// Checked by a bound instead of by computing `E[P²]` (which needs `P²`,
+/// the costly part of building the contours): with `P = Σ c_α x^β η^γ`
+/// and independent parameters, Cauchy–Schwarz gives for every coefficient
+/// `|E[P]|, |E[P²]| ≤ S²` (and `≤ S`) where
+/// `S = Σ |c_α| Π_v √E[η_v^(2 γ_v)]`; a finite `2 S²` keeps both finite.
 fn check_moments(
     at: &str,
     obstacle: &Obstacle,
@@ -618,56 +624,61 @@ fn check_moments(
     dists: &[Distribution],
     problems: &mut Vec<String>,
 ) {
-    let finite = |p: &Poly| p.terms().all(|(_, c)| c.is_finite());
-    let used = || {
-        obstacle
-            .params_used()
-            .iter()
-            .map(|&v| params[v - FIRST_PARAM].name.clone())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    if !finite(&obstacle.poly) {
+    let p = &obstacle.poly;
+    if !p.terms().all(|(_, c)| c.is_finite()) {
         problems.push(format!(
             "{at}: P has a coefficient that is not a finite number; expected positions and sizes small enough to square"
         ));
         return;
     }
-    let m = MomentPolys::of(obstacle, dists);
-    if finite(&m.mean) && finite(&m.second) {
+    // Raw moments up to the order each parameter takes in P².
+    let moments: Vec<Vec<f64>> = (0..params.len())
+        .map(|i| dists[i].raw_moments(2 * p.degree_in(FIRST_PARAM + i)))
+        .collect();
+    let s: f64 = p
+        .terms()
+        .map(|(e, c)| {
+            e[FIRST_PARAM..]
+                .iter()
+                .zip(&moments)
+                .fold(c.abs(), |acc, (&k, m)| acc * m[2 * k as usize].sqrt())
+        })
+        .sum();
+    if (2.0 * s * s).is_finite() {
         return;
     }
-    // Name the parameters whose raw moments (up to the order they take in
-    // E[P²]) overflow; else the products of moments and coefficients did.
-    let p2 = obstacle.poly.mul(&obstacle.poly);
-    let table = crate::obstacle::moment_table(p2.nvars(), dists, &p2);
     let overflowing: Vec<String> = obstacle
         .params_used()
         .iter()
-        .filter(|&&v| table[v].iter().any(|m| !m.is_finite()))
-        .map(|&v| {
-            let p = &params[v - FIRST_PARAM];
+        .map(|&v| (&params[v - FIRST_PARAM], &moments[v - FIRST_PARAM]))
+        .filter(|(_, m)| m.iter().any(|m| !m.is_finite()))
+        .map(|(p, m)| {
             format!(
                 "{} ({}: E[{}^{}] overflows)",
                 p.name,
                 p.dist.describe(),
                 p.name,
-                table[v].len() - 1
+                m.len() - 1
             )
         })
         .collect();
     let which = if overflowing.is_empty() {
+        let used: Vec<String> = obstacle
+            .params_used()
+            .iter()
+            .map(|&v| params[v - FIRST_PARAM].name.clone())
+            .collect();
         format!(
-            "the moments of its parameters ({}) times its coefficients",
-            used()
+            "its coefficients times the moments of its parameters ({})",
+            used.join(", ")
         )
     } else {
         format!("parameter {}", overflowing.join(", "))
     };
     problems.push(format!(
-        "{at}: E[P] or E[P²] has a coefficient that is not a finite number because of {which}; \
-         expected parameters whose moments up to order {} are finite",
-        p2.degree()
+        "{at}: E[P] or E[P²] would have coefficients beyond the floating-point range because of {which}; \
+         expected parameters and coefficients whose moments up to order {} are finite",
+        2 * p.degree()
     ));
 }
 

@@ -76,7 +76,7 @@ BAD = [
         "example_c.toml",
         "eta2 =",
         'eta2 = { dist = "normal", mean = 1e100, std = 1.0 }',
-        "obstacle[0] 'disk': E[P] or E[P²] has a coefficient that is not a finite number",
+        "obstacle[0] 'disk': E[P] or E[P²] would have coefficients beyond the floating-point range",
     ),
 ]
 
