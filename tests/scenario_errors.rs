@@ -596,3 +596,21 @@ fn every_shipped_scenario_loads() {
     }
     assert!(n >= 7, "{n} scenarios");
 }
+
+/// A special file of unknown size (`/dev/zero` reports 0 bytes) is read only
+/// up to the limit.
+#[cfg(unix)]
+#[test]
+fn an_endless_file_is_refused_at_the_limit() {
+    let e = Scenario::load("/dev/zero").unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ScenarioError::TooLarge {
+                bytes: 1_048_577,
+                ..
+            }
+        ),
+        "{e}"
+    );
+}

@@ -4,6 +4,7 @@
 //! obstacles.
 
 mod check;
+mod compile;
 mod delta;
 mod error;
 mod file;
