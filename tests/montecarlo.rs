@@ -4,7 +4,7 @@ use std::path::Path;
 
 use deltalane::montecarlo::{
     clopper_pearson, validate_trajectory, CompiledTrajectory, MonteCarloError, StoppedBy,
-    ValidationReport, ValidationSettings,
+    ValidationReport, ValidationSettings, DEFAULT_TIME_LIMIT_S, TIME_CHECK_SAMPLES,
 };
 use deltalane::scenario::Scenario;
 use deltalane::trajectory::Trajectory;
@@ -736,6 +736,68 @@ fn without_a_rule_the_run_uses_every_sample() {
     assert_eq!(r.trajectory_risk, r2.trajectory_risk);
 }
 
+#[test]
+fn a_spent_time_limit_ends_the_run_with_the_samples_drawn() {
+    // 10^15 samples would take years; a 1 ms budget stops the run after the
+    // first slice of samples that outlasts it.
+    let s = disk();
+    let traj = horizontal(&[0.4, 0.4], 0.0); // risk 0.5
+    let st = ValidationSettings {
+        time_limit_s: Some(1e-3),
+        batch: 1 << 40,
+        ..settings(1_000_000_000_000_000, 0.95)
+    };
+    let started = std::time::Instant::now();
+    let r = validate_trajectory(&s, &traj, &st).unwrap();
+    let took = started.elapsed().as_secs_f64();
+    assert_eq!(r.stopped_by, StoppedBy::TimeLimit);
+    assert!(took < 5.0, "took {took} s");
+    // Even the huge batch is drawn in slices that read the clock.
+    assert!(r.samples >= TIME_CHECK_SAMPLES && r.samples < st.samples);
+    assert_eq!(r.samples % TIME_CHECK_SAMPLES, 0);
+    // The intervals are those of the samples drawn.
+    let e = r.trajectory_risk;
+    assert_eq!(e.n, r.samples);
+    assert_eq!((e.lo, e.hi), clopper_pearson(e.hits, r.samples, 0.95));
+    // The same samples without a budget give the same counts.
+    let exact = validate_trajectory(
+        &s,
+        &traj,
+        &ValidationSettings {
+            samples: r.samples,
+            time_limit_s: None,
+            ..settings(0, 0.95)
+        },
+    )
+    .unwrap();
+    assert_eq!(exact.stopped_by, StoppedBy::MaxSamples);
+    assert_eq!(exact.trajectory_risk, r.trajectory_risk);
+    assert_eq!(exact.pointwise, r.pointwise);
+}
+
+#[test]
+fn a_budget_that_is_not_spent_changes_nothing() {
+    let s = disk();
+    let traj = horizontal(&[0.4, 0.4], 0.0);
+    let limited = validate_trajectory(&s, &traj, &settings(20_000, 0.95)).unwrap();
+    let unlimited = validate_trajectory(
+        &s,
+        &traj,
+        &ValidationSettings {
+            time_limit_s: None,
+            ..settings(20_000, 0.95)
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        ValidationSettings::default().time_limit_s,
+        Some(DEFAULT_TIME_LIMIT_S)
+    );
+    assert_eq!(limited.stopped_by, StoppedBy::MaxSamples);
+    assert_eq!(limited.trajectory_risk, unlimited.trajectory_risk);
+    assert_eq!(limited.pointwise, unlimited.pointwise);
+}
+
 // ------------------------------------------------- (v) errors
 
 fn setting_error(st: ValidationSettings) -> (&'static str, String) {
@@ -801,6 +863,27 @@ fn settings_validation_names_the_field_and_what_is_expected() {
                 ..d()
             },
             "half_width",
+        ),
+        (
+            ValidationSettings {
+                time_limit_s: Some(0.0),
+                ..d()
+            },
+            "time_limit_s",
+        ),
+        (
+            ValidationSettings {
+                time_limit_s: Some(f64::NAN),
+                ..d()
+            },
+            "time_limit_s",
+        ),
+        (
+            ValidationSettings {
+                time_limit_s: Some(f64::INFINITY),
+                ..d()
+            },
+            "time_limit_s",
         ),
     ];
     for (st, field) in cases {

@@ -35,6 +35,6 @@ pub use collision::{Collision, CompiledTrajectory, Workspace};
 pub use error::MonteCarloError;
 pub use interval::{clopper_pearson, Estimate};
 pub use report::{ObstacleRisk, ValidationReport};
-pub use settings::{ValidationSettings, MAX_GRID};
+pub use settings::{ValidationSettings, DEFAULT_TIME_LIMIT_S, MAX_GRID};
 pub use stopping::{stopping_rule, StoppedBy};
-pub use validate::validate_trajectory;
+pub use validate::{validate_trajectory, TIME_CHECK_SAMPLES};

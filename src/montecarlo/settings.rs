@@ -7,12 +7,16 @@ use super::MonteCarloError;
 /// Largest accepted number of grid times for the pointwise risk curve.
 pub const MAX_GRID: usize = 1_000_000;
 
+/// The default wall-clock budget of one validation run [s].
+pub const DEFAULT_TIME_LIMIT_S: f64 = 600.0;
+
 /// How a trajectory is validated by sampling the uncertain parameters.
 ///
 /// Samples are processed in batches of `batch` (batch `b` holds samples
 /// `b·batch .. (b+1)·batch`); after each batch the optional stopping rules
 /// are checked on the trajectory-level risk, and the run ends at `samples`
-/// at the latest.
+/// at the latest, or earlier once its wall-clock budget `time_limit_s` is
+/// spent (see [`super::StoppedBy::TimeLimit`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValidationSettings {
     /// The largest number of samples N (≥ 1).
@@ -32,11 +36,19 @@ pub struct ValidationSettings {
     /// Stop once the half-width of the trajectory-level interval is below
     /// this ε, in (0, 0.5].
     pub half_width: Option<f64>,
+    /// Wall-clock budget of the run [s], finite and > 0, or `None` for no
+    /// limit. The clock is read between slices of at most
+    /// [`TIME_CHECK_SAMPLES`](super::TIME_CHECK_SAMPLES) samples; once the
+    /// budget is spent the run stops with the samples drawn so far (at
+    /// least one slice). A report without the field had no limit.
+    #[serde(default)]
+    pub time_limit_s: Option<f64>,
 }
 
 impl Default for ValidationSettings {
     /// One million samples, seed 0, 95 % intervals, 101 grid times,
-    /// batches of 4096, no early stopping.
+    /// batches of 4096, no early stopping, a budget of
+    /// [`DEFAULT_TIME_LIMIT_S`] (600 s).
     fn default() -> Self {
         Self {
             samples: 1_000_000,
@@ -46,6 +58,7 @@ impl Default for ValidationSettings {
             batch: 4096,
             stop_below: None,
             half_width: None,
+            time_limit_s: Some(DEFAULT_TIME_LIMIT_S),
         }
     }
 }
@@ -67,7 +80,7 @@ impl ValidationSettings {
         if !(self.confidence > 0.0 && self.confidence < 1.0) {
             return bad(
                 "confidence",
-                self.confidence.to_string(),
+                format!("{:?}", self.confidence),
                 "a confidence level strictly between 0 and 1, e.g. 0.95",
             );
         }
@@ -89,14 +102,23 @@ impl ValidationSettings {
             if !(d > 0.0 && d < 1.0) {
                 return bad(
                     "stop_below",
-                    d.to_string(),
+                    format!("{d:?}"),
                     "a target risk strictly between 0 and 1",
                 );
             }
         }
         if let Some(e) = self.half_width {
             if !(e > 0.0 && e <= 0.5) {
-                return bad("half_width", e.to_string(), "a half-width in (0, 0.5]");
+                return bad("half_width", format!("{e:?}"), "a half-width in (0, 0.5]");
+            }
+        }
+        if let Some(s) = self.time_limit_s {
+            if !(s > 0.0 && s.is_finite()) {
+                return bad(
+                    "time_limit_s",
+                    format!("{s:?}"),
+                    "a finite wall-clock budget in seconds > 0, or none",
+                );
             }
         }
         Ok(())
@@ -104,6 +126,6 @@ impl ValidationSettings {
 
     /// Whether a rule other than the sample limit can end the run early.
     pub fn stops_early(&self) -> bool {
-        self.stop_below.is_some() || self.half_width.is_some()
+        self.stop_below.is_some() || self.half_width.is_some() || self.time_limit_s.is_some()
     }
 }

@@ -16,6 +16,11 @@ pub enum StoppedBy {
     HalfWidth,
     /// `settings.samples` samples were drawn.
     MaxSamples,
+    /// The wall-clock budget `settings.time_limit_s` was spent first: the
+    /// report holds the samples drawn until then (`0 .. samples`, not
+    /// necessarily a whole number of batches), and its intervals are those
+    /// of these samples. Checked after the rules above.
+    TimeLimit,
 }
 
 /// The rule that stops the run after a batch with trajectory-level

@@ -1,6 +1,8 @@
 //! [`validate_trajectory`]: batches of samples until a stopping rule holds,
 //! then the report.
 
+use std::time::{Duration, Instant};
+
 use super::collision::CompiledTrajectory;
 use super::grid::TimeGrid;
 use super::sampling::{count_samples, Counts};
@@ -12,22 +14,34 @@ use crate::contour::RiskContour;
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 
+/// The most samples drawn between two readings of the clock when the run
+/// has a wall-clock budget.
+pub const TIME_CHECK_SAMPLES: u64 = 16_384;
+
 /// Estimates the risks of `traj` in `scenario` by sampling the parameters η
 /// (sample `k` of `settings.seed`, `k = 0, 1, …`) and testing every sample
 /// exactly: the trajectory-level risk (any obstacle, any time) and per
 /// obstacle, the pointwise risk curve on the grid times with its maximum,
 /// and the Cantelli bound curve, each probability with its
 /// Clopper–Pearson interval. Samples are drawn in batches of
-/// `settings.batch` until a stopping rule holds (see [`StoppedBy`]).
+/// `settings.batch` until a stopping rule holds (see [`StoppedBy`]), or
+/// until the wall-clock budget `settings.time_limit_s` (counted from the
+/// call) is spent.
 ///
 /// The report is bit-identical for a given seed and settings whatever the
-/// number of rayon threads.
+/// number of rayon threads, unless the budget ends the run.
 pub fn validate_trajectory(
     scenario: &Scenario,
     traj: &Trajectory,
     settings: &ValidationSettings,
 ) -> Result<ValidationReport, MonteCarloError> {
+    let started = Instant::now();
     settings.validate()?;
+    // A budget too large for a `Duration` is no limit.
+    let budget = settings
+        .time_limit_s
+        .and_then(|s| Duration::try_from_secs_f64(s).ok());
+    let over_budget = || budget.is_some_and(|b| started.elapsed() >= b);
     let compiled = CompiledTrajectory::new(scenario, traj)?;
     let grid = TimeGrid::new(traj, settings.grid);
     let mut counts = Counts::zero(compiled.obstacles(), grid.len());
@@ -38,13 +52,28 @@ pub fn validate_trajectory(
     } else {
         settings.samples
     };
-    let stopped_by = loop {
-        let start = counts.n;
-        let end = start.saturating_add(step).min(settings.samples);
-        counts.merge(&count_samples(&compiled, &grid, settings.seed, start..end));
+    // Under a budget a batch is drawn in slices, so that a large batch
+    // cannot outrun the clock.
+    let slice = match budget {
+        Some(_) => step.min(TIME_CHECK_SAMPLES),
+        None => step,
+    };
+    let stopped_by = 'run: loop {
+        let end = counts.n.saturating_add(step).min(settings.samples);
+        while counts.n < end {
+            let start = counts.n;
+            let stop = start.saturating_add(slice).min(end);
+            counts.merge(&count_samples(&compiled, &grid, settings.seed, start..stop));
+            if counts.n < end && over_budget() {
+                break 'run StoppedBy::TimeLimit;
+            }
+        }
         let risk = Estimate::new(counts.any, counts.n, settings.confidence);
         if let Some(rule) = stopping_rule(settings, &risk) {
             break rule;
+        }
+        if over_budget() {
+            break StoppedBy::TimeLimit;
         }
     };
     Ok(build_report(

@@ -62,6 +62,7 @@ pub fn validate_json(
             batch,
             stop_below,
             half_width,
+            time_limit_s: None,
         };
         let report = py
             .detach(|| validate_trajectory(&scenario.inner, &traj, &settings))
