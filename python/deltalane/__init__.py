@@ -6,6 +6,7 @@ front: the CLI, the figures and the highway-env harness.
 """
 
 from deltalane._core import (
+    ArgumentTypeError,
     DeltalaneError,
     Plan,
     Scenario,
@@ -18,6 +19,7 @@ from deltalane.planning import plan, planners
 from deltalane.validation import validate
 
 __all__ = [
+    "ArgumentTypeError",
     "Plan",
     "plan",
     "planners",

@@ -8,9 +8,11 @@ import numpy.typing as npt
 
 __version__: str
 OUTLINE_SPACING: float  # [m] largest spacing of the points along logged vehicle outlines
+DEFAULT_TIME_LIMIT_S: float  # [s] the default wall-clock budget of a validation
 
 class DeltalaneError(ValueError): ...
 class ScenarioError(DeltalaneError): ...
+class ArgumentTypeError(DeltalaneError, TypeError): ...  # an argument of the wrong type
 
 class Scenario:
     name: str

@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import copy
 import json
-import math
-import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from os import PathLike
@@ -41,9 +39,6 @@ __all__ = [
 
 #: Plan statuses that carry no trajectory to validate.
 NO_TRAJECTORY = ("Infeasible", "SolverError")
-
-#: Largest number of grid times the validator accepts.
-MAX_GRID = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -279,43 +274,6 @@ def _summary(plan: dict[str, Any]) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------------
-# Settings
-
-
-def _whole(name: str, value: Any, lo: int, hi: int, expected: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not lo <= value <= hi:
-        raise DeltalaneError(f"{name} = {value!r}: expected {expected}")
-    return int(value)
-
-
-def _fraction(name: str, value: Any, hi_closed: bool, expected: str) -> float:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
-        ok = value > 0 and (value <= 0.5 if hi_closed else value < 1)
-    if not ok:
-        raise DeltalaneError(f"{name} = {value!r}: expected {expected}")
-    return float(value)
-
-
-def _settings(samples, seed, confidence, grid, stop_below, half_width) -> dict[str, Any]:
-    s: dict[str, Any] = {
-        "samples": _whole("samples", samples, 1, 2**64 - 1, "a whole number of samples ≥ 1"),
-        "seed": _whole("seed", seed, 0, 2**64 - 1, "a whole number from 0 to 2^64 − 1"),
-        "confidence": _fraction(
-            "confidence", confidence, False, "a level strictly between 0 and 1, e.g. 0.95"
-        ),
-        "grid": _whole("grid", grid, 2, MAX_GRID, f"a whole number of grid times from 2 to {MAX_GRID}"),
-        "stop_below": None,
-        "half_width": None,
-    }
-    if stop_below is not None:
-        s["stop_below"] = _fraction("stop_below", stop_below, False, "a target risk strictly between 0 and 1")
-    if half_width is not None:
-        s["half_width"] = _fraction("half_width", half_width, True, "a half-width in (0, 0.5]")
-    return s
-
-
-# ---------------------------------------------------------------------------
 
 
 def validate(
@@ -344,6 +302,9 @@ def validate(
     Clopper–Pearson interval at ``confidence``; ``grid`` is the number of
     equally spaced times of the pointwise curves. The same inputs and seed
     give the same result, bit for bit.
+
+    A bad setting raises :class:`DeltalaneError` naming it (a wrong type,
+    :class:`ArgumentTypeError`, also a ``TypeError``).
     """
     sc = as_scenario(scenario)
     plan = _plan_dict(plan_or_waypoints)
@@ -356,8 +317,17 @@ def validate(
     else:
         w = _as_waypoints(plan_or_waypoints)
         t = _as_times(times, len(w), sc)
-    s = _settings(samples, seed, confidence, grid, stop_below, half_width)
-    text = validate_json(sc, [tuple(p) for p in w.tolist()], t.tolist(), **s)
+    text = validate_json(
+        sc,
+        [tuple(p) for p in w.tolist()],
+        t.tolist(),
+        samples=samples,
+        seed=seed,
+        confidence=confidence,
+        grid=grid,
+        stop_below=stop_below,
+        half_width=half_width,
+    )
     report = json.loads(text)
     if plan is not None:
         planned = {o["name"]: o["delta"] for o in plan.get("obstacles") or [] if "delta" in o}

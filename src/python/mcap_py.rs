@@ -1,6 +1,7 @@
 use std::path::PathBuf;
 
 use numpy::ndarray::{self, s};
+use numpy::{Ix1, Ix2, Ix3, IxDyn};
 use numpy::{
     PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyReadonlyArrayDyn, PyUntypedArrayMethods,
 };
@@ -8,6 +9,7 @@ use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use super::args_py::{self, arg_array, arg_f64, arg_int, opt};
 use super::sim_py::{footprint, PyFootprint};
 use super::{guard, DeltalaneError};
 use crate::mcap_log::{EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry};
@@ -16,34 +18,39 @@ fn err(e: McapLogError) -> PyErr {
     DeltalaneError::new_err(e.to_string())
 }
 
-/// Extracts an argument, turning a conversion failure into a `DeltalaneError`
-/// that names the file, the method and the argument.
+/// Argument `name` of `method` read as `expected`; an error names the file,
+/// the method and the argument.
 fn arg<'py, T: FromPyObjectOwned<'py>>(
     w: &EpisodeWriter,
     method: &str,
     name: &str,
     obj: &Bound<'py, PyAny>,
+    expected: &str,
 ) -> PyResult<T> {
-    obj.extract::<T>().map_err(|e| {
-        let e: PyErr = e.into();
-        DeltalaneError::new_err(format!("{}: {method}: {name}: {e}", w.path().display()))
-    })
+    args_py::arg(&named(w, method, name), obj, expected)
 }
 
-/// `(name, value)` pairs from a dict (in its order) or a sequence of pairs.
+/// `file: method: argument`, the name of an argument in messages.
+fn named(w: &EpisodeWriter, method: &str, name: &str) -> String {
+    format!("{}: {method}: {name}", w.path().display())
+}
+
+/// A time argument [s]; the writer checks it is finite and ≥ 0.
+fn time(w: &EpisodeWriter, method: &str, t: &Bound<'_, PyAny>) -> PyResult<f64> {
+    arg(w, method, "t", t, "a time in seconds")
+}
+
+/// Argument `name`: `(name, value)` pairs from a dict (in its order) or a
+/// sequence of pairs.
 fn pairs<'py, T: FromPyObjectOwned<'py>>(
     obj: &Bound<'py, PyAny>,
-    what: &str,
+    name: &str,
 ) -> PyResult<Vec<(String, T)>> {
     let items = match obj.cast::<PyDict>() {
         Ok(d) => d.items().into_any(),
         Err(_) => obj.clone(),
     };
-    items.extract().map_err(|e| {
-        DeltalaneError::new_err(format!(
-            "{what}: expected a dict or a list of (name, value) pairs: {e}"
-        ))
-    })
+    args_py::arg(name, &items, "a dict or a list of (name, value) pairs")
 }
 
 /// Writes one episode to an MCAP file (see `deltalane.replay` and the
@@ -62,22 +69,37 @@ impl PyEpisodeWriter {
     #[new]
     #[pyo3(signature = (
         path, *, scenario_name, scenario_hash, seed, sample, planner, delta, plan_status,
-        certificate_summary_json = String::new(), eta = None
+        certificate_summary_json = None, eta = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        path: PathBuf,
-        scenario_name: String,
-        scenario_hash: String,
-        seed: u64,
-        sample: u64,
-        planner: String,
-        delta: f64,
-        plan_status: String,
-        certificate_summary_json: String,
+        path: &Bound<'_, PyAny>,
+        scenario_name: &Bound<'_, PyAny>,
+        scenario_hash: &Bound<'_, PyAny>,
+        seed: &Bound<'_, PyAny>,
+        sample: &Bound<'_, PyAny>,
+        planner: &Bound<'_, PyAny>,
+        delta: &Bound<'_, PyAny>,
+        plan_status: &Bound<'_, PyAny>,
+        certificate_summary_json: Option<&Bound<'_, PyAny>>,
         eta: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         guard("EpisodeWriter", || {
+            let path: PathBuf = args_py::arg("path", path, "a path (str or os.PathLike)")?;
+            let text = |name: &str, obj: &Bound<'_, PyAny>| -> PyResult<String> {
+                args_py::arg(&format!("EpisodeWriter: {name}"), obj, "a str")
+            };
+            let scenario_name = text("scenario_name", scenario_name)?;
+            let scenario_hash = text("scenario_hash", scenario_hash)?;
+            let seed = arg_int("EpisodeWriter: seed", seed, 0..=u64::MAX)?;
+            let sample = arg_int("EpisodeWriter: sample", sample, 0..=u64::MAX)?;
+            let planner = text("planner", planner)?;
+            let delta = arg_f64("EpisodeWriter: delta", delta)?;
+            let plan_status = text("plan_status", plan_status)?;
+            let certificate_summary_json = opt(certificate_summary_json, |c| {
+                text("certificate_summary_json", c)
+            })?
+            .unwrap_or_default();
             let eta = match eta {
                 Some(e) => pairs::<f64>(&e, "EpisodeWriter: eta")?,
                 None => Vec::new(),
@@ -112,8 +134,20 @@ impl PyEpisodeWriter {
 
     /// Lane boundaries of a straight road (`lanes` lanes centred at
     /// `y = lane_width·k`) drawn from `x_min` to `x_max`.
-    fn log_road(&mut self, lanes: u32, lane_width: f64, x_min: f64, x_max: f64) -> PyResult<()> {
+    fn log_road(
+        &mut self,
+        lanes: &Bound<'_, PyAny>,
+        lane_width: &Bound<'_, PyAny>,
+        x_min: &Bound<'_, PyAny>,
+        x_max: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         guard("EpisodeWriter.log_road", || {
+            const M: &str = "log_road";
+            let w = &self.inner;
+            let lanes = arg_int(&named(w, M, "lanes"), lanes, 0..=u32::MAX)?;
+            let lane_width = arg(w, M, "lane_width", lane_width, "a width in metres")?;
+            let x_min = arg(w, M, "x_min", x_min, "a position in metres")?;
+            let x_max = arg(w, M, "x_max", x_max, "a position in metres")?;
             let road = RoadGeometry {
                 lanes,
                 lane_width,
@@ -127,13 +161,17 @@ impl PyEpisodeWriter {
     /// The plan made at time `t`: `waypoints[i] = [x, y]` at `times[i]`.
     fn log_plan(
         &mut self,
-        t: f64,
-        waypoints: Bound<'_, PyAny>,
-        times: Bound<'_, PyAny>,
+        t: &Bound<'_, PyAny>,
+        waypoints: &Bound<'_, PyAny>,
+        times: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         guard("EpisodeWriter.log_plan", || {
-            let waypoints: Vec<[f64; 2]> = arg(&self.inner, "log_plan", "waypoints", &waypoints)?;
-            let times: Vec<f64> = arg(&self.inner, "log_plan", "times", &times)?;
+            const M: &str = "log_plan";
+            let w = &self.inner;
+            let t = time(w, M, t)?;
+            let waypoints: Vec<[f64; 2]> =
+                arg(w, M, "waypoints", waypoints, "a sequence of [x, y] pairs")?;
+            let times: Vec<f64> = arg(w, M, "times", times, "a sequence of times")?;
             self.inner.log_plan(t, &waypoints, &times).map_err(err)
         })
     }
@@ -141,8 +179,8 @@ impl PyEpisodeWriter {
     /// Expected obstacle paths: `{name: [[x, y], …]}` or `[(name, points), …]`.
     fn log_expected_paths(&mut self, paths: Bound<'_, PyAny>) -> PyResult<()> {
         guard("EpisodeWriter.log_expected_paths", || {
-            let what = format!("{}: log_expected_paths", self.inner.path().display());
-            let paths = pairs::<Vec<[f64; 2]>>(&paths, &what)?;
+            let name = named(&self.inner, "log_expected_paths", "paths");
+            let paths = pairs::<Vec<[f64; 2]>>(&paths, &name)?;
             self.inner.log_expected_paths(&paths).map_err(err)
         })
     }
@@ -151,20 +189,34 @@ impl PyEpisodeWriter {
     /// obstacle (in the order of `vehicles`) its risk bound and clearance.
     fn log_step(
         &mut self,
-        t: f64,
-        ego: Bound<'_, PyAny>,
-        vehicles: Bound<'_, PyAny>,
-        risk_bounds: Bound<'_, PyAny>,
-        clearances: Bound<'_, PyAny>,
+        t: &Bound<'_, PyAny>,
+        ego: &Bound<'_, PyAny>,
+        vehicles: &Bound<'_, PyAny>,
+        risk_bounds: &Bound<'_, PyAny>,
+        clearances: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         guard("EpisodeWriter.log_step", || {
             const M: &str = "log_step";
             let w = &self.inner;
-            let ego: PyFootprint = arg(w, M, "ego (x, y, heading, length, width)", &ego)?;
-            let vehicles: Vec<(String, PyFootprint)> =
-                arg(w, M, "vehicles [(name, footprint), …]", &vehicles)?;
-            let risk_bounds: Vec<f64> = arg(w, M, "risk_bounds", &risk_bounds)?;
-            let clearances: Vec<f64> = arg(w, M, "clearances", &clearances)?;
+            let t = time(w, M, t)?;
+            let ego: PyFootprint = arg(
+                w,
+                M,
+                "ego (x, y, heading, length, width)",
+                ego,
+                "a footprint of 5 numbers",
+            )?;
+            let vehicles: Vec<(String, PyFootprint)> = arg(
+                w,
+                M,
+                "vehicles [(name, footprint), …]",
+                vehicles,
+                "a sequence of (name, footprint) pairs",
+            )?;
+            let risk_bounds: Vec<f64> =
+                arg(w, M, "risk_bounds", risk_bounds, "a sequence of numbers")?;
+            let clearances: Vec<f64> =
+                arg(w, M, "clearances", clearances, "a sequence of numbers")?;
             let vehicles: Vec<(String, Footprint)> = vehicles
                 .into_iter()
                 .map(|(n, f)| (n, footprint(f)))
@@ -185,15 +237,33 @@ impl PyEpisodeWriter {
     #[allow(clippy::too_many_arguments)]
     fn log_steps(
         &mut self,
-        times: PyReadonlyArray1<'_, f64>,
-        ego: PyReadonlyArray2<'_, f64>,
-        names: Vec<String>,
-        vehicles: PyReadonlyArray3<'_, f64>,
-        risk_bounds: PyReadonlyArray2<'_, f64>,
-        clearances: PyReadonlyArray2<'_, f64>,
-        contours: Option<PyReadonlyArrayDyn<'_, f64>>,
+        times: &Bound<'_, PyAny>,
+        ego: &Bound<'_, PyAny>,
+        names: &Bound<'_, PyAny>,
+        vehicles: &Bound<'_, PyAny>,
+        risk_bounds: &Bound<'_, PyAny>,
+        clearances: &Bound<'_, PyAny>,
+        contours: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         guard("EpisodeWriter.log_steps", || {
+            const M: &str = "log_steps";
+            let at = |name| named(&self.inner, M, name);
+            let times: PyReadonlyArray1<'_, f64> = arg_array::<Ix1>(&at("times"), times)?;
+            let ego: PyReadonlyArray2<'_, f64> = arg_array::<Ix2>(&at("ego"), ego)?;
+            let names: Vec<String> = arg(
+                &self.inner,
+                M,
+                "names",
+                names,
+                "a sequence of vehicle names",
+            )?;
+            let vehicles: PyReadonlyArray3<'_, f64> = arg_array::<Ix3>(&at("vehicles"), vehicles)?;
+            let risk_bounds: PyReadonlyArray2<'_, f64> =
+                arg_array::<Ix2>(&at("risk_bounds"), risk_bounds)?;
+            let clearances: PyReadonlyArray2<'_, f64> =
+                arg_array::<Ix2>(&at("clearances"), clearances)?;
+            let contours: Option<PyReadonlyArrayDyn<'_, f64>> =
+                opt(contours, |c| arg_array::<IxDyn>(&at("contours"), c))?;
             let (n, m) = (times.len(), names.len());
             let shape = |what: &str, got: &[usize], want: &[usize]| -> PyResult<()> {
                 if got == want {
@@ -247,20 +317,39 @@ impl PyEpisodeWriter {
     }
 
     /// Samples `[[x, y], …]` of the Δ-contour of `obstacle` at time `t`.
-    fn log_contour(&mut self, t: f64, obstacle: &str, points: Bound<'_, PyAny>) -> PyResult<()> {
+    fn log_contour(
+        &mut self,
+        t: &Bound<'_, PyAny>,
+        obstacle: &Bound<'_, PyAny>,
+        points: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         guard("EpisodeWriter.log_contour", || {
-            let points: Vec<[f64; 2]> = arg(&self.inner, "log_contour", "points", &points)?;
-            self.inner.log_contour(t, obstacle, &points).map_err(err)
+            const M: &str = "log_contour";
+            let w = &self.inner;
+            let t = time(w, M, t)?;
+            let obstacle: String = arg(w, M, "obstacle", obstacle, "an obstacle name")?;
+            let points: Vec<[f64; 2]> = arg(w, M, "points", points, "a sequence of [x, y] pairs")?;
+            self.inner.log_contour(t, &obstacle, &points).map_err(err)
         })
     }
 
     /// An event: `level` is debug, info, warning, error or fatal.
-    fn log_event(&mut self, t: f64, level: &str, text: &str) -> PyResult<()> {
+    fn log_event(
+        &mut self,
+        t: &Bound<'_, PyAny>,
+        level: &Bound<'_, PyAny>,
+        text: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         guard("EpisodeWriter.log_event", || {
+            const M: &str = "log_event";
+            let w = &self.inner;
+            let t = time(w, M, t)?;
+            let level: String = arg(w, M, "level", level, "a level name")?;
+            let text: String = arg(w, M, "text", text, "a str")?;
             let level: Level = level.parse().map_err(|e: String| {
                 DeltalaneError::new_err(format!("{}: log_event: {e}", self.inner.path().display()))
             })?;
-            self.inner.log_event(t, level, text).map_err(err)
+            self.inner.log_event(t, level, &text).map_err(err)
         })
     }
 

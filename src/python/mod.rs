@@ -1,7 +1,27 @@
 //! Thin PyO3 bindings (`deltalane._core`). Every entry point converts Rust
 //! errors into `deltalane.DeltalaneError` subclasses and runs behind
 //! [`guard`], so a panic never crosses into Python.
+//!
+//! Bad arguments are `DeltalaneError`s too, whose message names the
+//! argument and what is expected:
+//!
+//! - a wrong **value** — negative, out of range, non-finite, too large for
+//!   the Rust integer type (never an `OverflowError`), an unknown name, an
+//!   array of the wrong length or shape — raises `DeltalaneError`;
+//! - a wrong Python **type** — a `str` where a number is expected, a list
+//!   where a numpy array is, an array of another dtype — raises
+//!   `ArgumentTypeError`, a subclass of both `DeltalaneError` and
+//!   `TypeError`, so that `except DeltalaneError` catches every bad argument
+//!   and `except TypeError` still catches the wrong types.
+//!
+//! To keep that rule in one place the bindings take their arguments as
+//! Python objects and read each through a helper of `args_py` (`arg`,
+//! `arg_int`, `arg_f64`, `arg_unit`, `arg_array`, `finite`, `opt`); what
+//! the core checks itself (a scenario's Δ and pieces, the validation
+//! settings, a trajectory's times, a log's footprints) it reports with the
+//! field's name.
 
+mod args_py;
 mod errors_py;
 mod mcap_py;
 mod montecarlo_py;
@@ -18,8 +38,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("DeltalaneError", py.get_type::<DeltalaneError>())?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("ArgumentTypeError", argument_type_error_class(py)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("OUTLINE_SPACING", crate::mcap_log::OUTLINE_SPACING)?;
+    m.add(
+        "DEFAULT_TIME_LIMIT_S",
+        crate::montecarlo::DEFAULT_TIME_LIMIT_S,
+    )?;
     m.add_class::<scenario_py::PyScenario>()?;
     m.add_function(wrap_pyfunction!(scenario_py::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_py::scenario_from_str, m)?)?;

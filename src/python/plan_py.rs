@@ -1,8 +1,10 @@
 use pyo3::prelude::*;
 
+use super::args_py::{arg, arg_f64, arg_int, opt};
 use super::scenario_py::PyScenario;
 use super::{guard, scenario_err, DeltalaneError};
 use crate::planner::{plan, Plan, PlanOptions, PlannerKind};
+use crate::scenario::MAX_SEGMENTS;
 
 /// A planned trajectory (see `deltalane.plan`).
 #[pyclass(name = "Plan", module = "deltalane._core", frozen)]
@@ -68,13 +70,14 @@ impl PyPlan {
             .collect()
     }
     /// Position at time `t`.
-    fn position(&self, t: f64) -> [f64; 2] {
-        self.inner.trajectory().position(t)
+    fn position(&self, t: &Bound<'_, PyAny>) -> PyResult<[f64; 2]> {
+        Ok(self.inner.trajectory().position(arg_f64("t", t)?))
     }
     /// The plan as JSON (`certificate=True` adds every Gram matrix).
-    #[pyo3(signature = (certificate = false))]
-    fn to_json(&self, certificate: bool) -> String {
-        self.inner.to_json(certificate)
+    #[pyo3(signature = (certificate = None))]
+    fn to_json(&self, certificate: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+        let certificate = opt(certificate, |c| arg("certificate", c, "a bool"))?;
+        Ok(self.inner.to_json(certificate.unwrap_or(false)))
     }
     fn __repr__(&self) -> String {
         format!(
@@ -90,15 +93,23 @@ impl PyPlan {
 /// Plans on a scenario with the chosen planner; `delta` and `segments`
 /// override the scenario's.
 #[pyfunction]
-#[pyo3(signature = (scenario, delta = None, planner = "sos", segments = None))]
+#[pyo3(signature = (scenario, delta = None, planner = None, segments = None))]
 pub fn plan_scenario(
     py: Python<'_>,
-    scenario: &PyScenario,
-    delta: Option<f64>,
-    planner: &str,
-    segments: Option<usize>,
+    scenario: &Bound<'_, PyAny>,
+    delta: Option<&Bound<'_, PyAny>>,
+    planner: Option<&Bound<'_, PyAny>>,
+    segments: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     guard("plan", || {
+        let scenario = PyScenario::arg("scenario", scenario)?;
+        // Δ and the number of pieces are checked by the scenario, which
+        // names them.
+        let delta = opt(delta, |d| arg_f64("delta", d))?;
+        let segments = opt(segments, |s| arg_int("segments", s, 1..=MAX_SEGMENTS))?;
+        let planner: String = opt(planner, |p| arg("planner", p, "a planner name"))?
+            .unwrap_or_else(|| PlannerKind::Sos.as_str().into());
+        let planner = planner.as_str();
         let kind = PlannerKind::parse(planner).ok_or_else(|| {
             let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
             DeltalaneError::new_err(format!(
@@ -106,7 +117,7 @@ pub fn plan_scenario(
                 names.join(", ")
             ))
         })?;
-        let mut sc = scenario.inner.clone();
+        let mut sc = scenario.get().inner.clone();
         if let Some(d) = delta {
             sc = sc.with_delta(d).map_err(scenario_err)?;
         }

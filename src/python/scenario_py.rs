@@ -1,11 +1,16 @@
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{Ix1, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use super::args_py::{arg, arg_array, arg_f64, arg_int, arg_unit, finite, opt};
 use super::{guard, scenario_err, DeltalaneError};
 use crate::contour::RiskContour;
 use crate::obstacle::ObstacleSource;
 use crate::scenario::{Goal, Scenario};
+
+/// The range of `rays` of `contour_points`.
+const MIN_RAYS: usize = 3;
+const MAX_RAYS: usize = 4096;
 
 /// Two float arrays returned together.
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -28,44 +33,70 @@ impl PyScenario {
         Self { inner, contours }
     }
 
-    fn contour(&self, obstacle: usize, delta: Option<f64>) -> PyResult<RiskContour> {
+    /// Argument `name` as a scenario.
+    pub(crate) fn arg<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, Self>> {
+        arg(name, obj, "a deltalane.Scenario")
+    }
+
+    /// The `obstacle` argument: an index below the number of obstacles.
+    fn obstacle_arg(&self, obstacle: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let n = self.inner.obstacles.len();
+        if n == 0 {
+            return Err(DeltalaneError::new_err(
+                "obstacle: the scenario has no obstacles",
+            ));
+        }
+        arg_int("obstacle", obstacle, 0..=n - 1)
+    }
+
+    /// The `eta` argument: one finite value per parameter, in the order of
+    /// `params()`.
+    pub(crate) fn eta_arg(&self, eta: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let eta: Vec<f64> = arg("eta", eta, "a sequence of parameter values")?;
+        let expected = self.inner.params.len();
+        if eta.len() != expected {
+            let e = crate::montecarlo::MonteCarloError::EtaLength {
+                expected,
+                found: eta.len(),
+            };
+            return Err(DeltalaneError::new_err(e.to_string()));
+        }
+        finite("eta", &eta)?;
+        Ok(eta)
+    }
+
+    fn contour(
+        &self,
+        obstacle: &Bound<'_, PyAny>,
+        delta: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<RiskContour> {
         let (c, d) = self.stored_contour(obstacle, delta)?;
-        Ok(match delta {
-            Some(_) => c.at_delta(d),
-            None => c.clone(),
+        Ok(if d == c.delta {
+            c.clone()
+        } else {
+            c.at_delta(d)
         })
     }
 
-    /// The stored contour of `obstacle` and the Δ to use: `delta` if given
-    /// (checked to be in (0, 1)), else the obstacle's own.
-    fn stored_contour(&self, obstacle: usize, delta: Option<f64>) -> PyResult<(&RiskContour, f64)> {
-        let c = self.contours.get(obstacle).ok_or_else(|| {
-            DeltalaneError::new_err(format!(
-                "obstacle index {obstacle} out of range: the scenario has {} obstacles",
-                self.contours.len()
-            ))
-        })?;
-        match delta {
-            Some(d) if !(d > 0.0 && d < 1.0) => Err(DeltalaneError::new_err(format!(
-                "delta = {d}: expected a value in (0, 1)"
-            ))),
-            Some(d) => Ok((c, d)),
-            None => Ok((c, c.delta)),
-        }
+    /// The stored contour of obstacle `obstacle` (an argument) and the Δ
+    /// to use: `delta` if given (an argument in (0, 1)), else the
+    /// obstacle's own.
+    fn stored_contour(
+        &self,
+        obstacle: &Bound<'_, PyAny>,
+        delta: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<(&RiskContour, f64)> {
+        let c = &self.contours[self.obstacle_arg(obstacle)?];
+        let delta = opt(delta, |d| arg_unit("delta", d))?;
+        Ok((c, delta.unwrap_or(c.delta)))
     }
-}
-
-/// One time for all points, or one per point.
-#[derive(FromPyObject)]
-enum Times<'py> {
-    One(f64),
-    Many(PyReadonlyArray1<'py, f64>),
 }
 
 /// Loads and validates a scenario file.
 #[pyfunction]
-pub fn load_scenario(path: std::path::PathBuf) -> PyResult<PyScenario> {
+pub fn load_scenario(path: &Bound<'_, PyAny>) -> PyResult<PyScenario> {
     guard("load_scenario", || {
+        let path: std::path::PathBuf = arg("path", path, "a path (str or os.PathLike)")?;
         Ok(PyScenario::new(
             Scenario::load(&path).map_err(scenario_err)?,
         ))
@@ -74,19 +105,28 @@ pub fn load_scenario(path: std::path::PathBuf) -> PyResult<PyScenario> {
 
 /// Parses a scenario from TOML text; `name` labels it in error messages.
 #[pyfunction]
-#[pyo3(signature = (text, name = "<string>"))]
-pub fn scenario_from_str(text: &str, name: &str) -> PyResult<PyScenario> {
+#[pyo3(signature = (text, name = None))]
+pub fn scenario_from_str(
+    text: &Bound<'_, PyAny>,
+    name: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyScenario> {
     guard("scenario_from_str", || {
+        let text: String = arg("text", text, "the TOML text as a str")?;
+        let name: String =
+            opt(name, |n| arg("name", n, "a str"))?.unwrap_or_else(|| "<string>".into());
         Ok(PyScenario::new(
-            Scenario::from_toml_str(text, std::path::Path::new(name)).map_err(scenario_err)?,
+            Scenario::from_toml_str(&text, std::path::Path::new(&name)).map_err(scenario_err)?,
         ))
     })
 }
 
+/// A contiguous array of finite values.
 fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| {
+    let s = a.as_slice().map_err(|_| {
         DeltalaneError::new_err(format!("{name}: expected a contiguous 1-D float64 array"))
-    })
+    })?;
+    finite(name, s)?;
+    Ok(s)
 }
 
 #[pymethods]
@@ -247,14 +287,16 @@ impl PyScenario {
     fn moments_at<'py>(
         &self,
         py: Python<'py>,
-        obstacle: usize,
-        x1: PyReadonlyArray1<'py, f64>,
-        x2: PyReadonlyArray1<'py, f64>,
-        t: f64,
+        obstacle: &Bound<'py, PyAny>,
+        x1: &Bound<'py, PyAny>,
+        x2: &Bound<'py, PyAny>,
+        t: &Bound<'py, PyAny>,
     ) -> PyResult<ArrayPair<'py>> {
         guard("moments_at", || {
             let (c, _) = self.stored_contour(obstacle, None)?;
+            let (x1, x2) = arrays(x1, x2)?;
             let (xs, ys) = points(&x1, &x2)?;
+            let t = arg_f64("t", t)?;
             let n = c.g1.nvars();
             let eval = |p: &crate::poly::Poly| -> Vec<f64> {
                 xs.iter()
@@ -281,18 +323,21 @@ impl PyScenario {
     fn risk_bound<'py>(
         &self,
         py: Python<'py>,
-        obstacle: usize,
-        x1: PyReadonlyArray1<'py, f64>,
-        x2: PyReadonlyArray1<'py, f64>,
-        t: Times<'py>,
+        obstacle: &Bound<'py, PyAny>,
+        x1: &Bound<'py, PyAny>,
+        x2: &Bound<'py, PyAny>,
+        t: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard("risk_bound", || {
             let (c, _) = self.stored_contour(obstacle, None)?;
+            let (x1, x2) = arrays(x1, x2)?;
             let (xs, ys) = points(&x1, &x2)?;
-            let ts = match &t {
-                Times::One(t) => vec![*t; xs.len()],
-                Times::Many(ts) => {
-                    let ts = slice(ts, "t")?;
+            // One time for all points, or an array of one per point.
+            let ts = match t.cast::<numpy::PyUntypedArray>() {
+                Err(_) => vec![arg_f64("t", t)?; xs.len()],
+                Ok(_) => {
+                    let ts = arg_array::<Ix1>("t", t)?;
+                    let ts = slice(&ts, "t")?;
                     if ts.len() != xs.len() {
                         return Err(DeltalaneError::new_err(format!(
                             "t has {} times for {} points: expected one time or one per point",
@@ -313,15 +358,17 @@ impl PyScenario {
     fn in_contour<'py>(
         &self,
         py: Python<'py>,
-        obstacle: usize,
-        x1: PyReadonlyArray1<'py, f64>,
-        x2: PyReadonlyArray1<'py, f64>,
-        t: f64,
-        delta: Option<f64>,
+        obstacle: &Bound<'py, PyAny>,
+        x1: &Bound<'py, PyAny>,
+        x2: &Bound<'py, PyAny>,
+        t: &Bound<'py, PyAny>,
+        delta: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         guard("in_contour", || {
             let c = self.contour(obstacle, delta)?;
+            let (x1, x2) = arrays(x1, x2)?;
             let (xs, ys) = points(&x1, &x2)?;
+            let t = arg_f64("t", t)?;
             let out: Vec<bool> = py.detach(|| {
                 use rayon::prelude::*;
                 (0..xs.len())
@@ -334,9 +381,15 @@ impl PyScenario {
     }
     /// The expected centre of obstacle `obstacle` at each time: the maximiser
     /// of `E[P](·, t)` (exact for obstacles quadratic in x).
-    fn expected_centre(&self, obstacle: usize, times: Vec<f64>) -> PyResult<Vec<[f64; 2]>> {
+    fn expected_centre(
+        &self,
+        obstacle: &Bound<'_, PyAny>,
+        times: &Bound<'_, PyAny>,
+    ) -> PyResult<Vec<[f64; 2]>> {
         guard("expected_centre", || {
             let c = self.contour(obstacle, None)?;
+            let times: Vec<f64> = arg("times", times, "a sequence of times")?;
+            finite("times", &times)?;
             Ok(times
                 .iter()
                 .map(|&t| crate::contour::expected_centre(&c.moments.mean, t))
@@ -347,30 +400,34 @@ impl PyScenario {
     /// time `t` (at its own Δ unless `delta` is given), one per ray from the
     /// expected centre (seed eq. (8)/(10)), computed from the stored moments
     /// without building the contour at `delta`.
-    #[pyo3(signature = (obstacle, t, delta = None, rays = 32))]
+    #[pyo3(signature = (obstacle, t, delta = None, rays = None))]
     fn contour_points(
         &self,
-        obstacle: usize,
-        t: f64,
-        delta: Option<f64>,
-        rays: usize,
+        obstacle: &Bound<'_, PyAny>,
+        t: &Bound<'_, PyAny>,
+        delta: Option<&Bound<'_, PyAny>>,
+        rays: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<[f64; 2]>> {
         guard("contour_points", || {
             let (c, d) = self.stored_contour(obstacle, delta)?;
-            Ok(crate::contour::boundary_points(
-                &c.moments,
-                d,
-                t,
-                rays.clamp(3, 4096),
-            ))
+            let t = arg_f64("t", t)?;
+            let rays = opt(rays, |r| arg_int("rays", r, MIN_RAYS..=MAX_RAYS))?.unwrap_or(32);
+            Ok(crate::contour::boundary_points(&c.moments, d, t, rays))
         })
     }
     /// Sample `k` of the uncertain parameters for `seed` (the same
     /// counter-based draw as the Monte Carlo validator): `{"eta": {name: value},
     /// "vehicles": [{"name", "lane", "x1", "x2", "speed", "length", "width"}]}`
     /// with each vehicle's centre at t0.
-    fn sample<'py>(&self, py: Python<'py>, seed: u64, k: u64) -> PyResult<Bound<'py, PyDict>> {
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        seed: &Bound<'py, PyAny>,
+        k: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         guard("sample", || {
+            let seed = arg_int("seed", seed, 0..=u64::MAX)?;
+            let k = arg_int("k", k, 0..=u64::MAX)?;
             let sc = &self.inner;
             let eta = crate::uncertainty::CounterSampler::new(seed).sample(k, &sc.dists());
             let out = PyDict::new(py);
@@ -403,18 +460,19 @@ impl PyScenario {
     }
     /// Whether `x` is inside obstacle `obstacle` at time `t` for the sampled
     /// parameters `eta` (values in the order of `params()`).
-    fn contains(&self, obstacle: usize, x: [f64; 2], t: f64, eta: Vec<f64>) -> PyResult<bool> {
+    fn contains(
+        &self,
+        obstacle: &Bound<'_, PyAny>,
+        x: &Bound<'_, PyAny>,
+        t: &Bound<'_, PyAny>,
+        eta: &Bound<'_, PyAny>,
+    ) -> PyResult<bool> {
         guard("contains", || {
-            let o = self.inner.obstacles.get(obstacle).ok_or_else(|| {
-                DeltalaneError::new_err(format!("obstacle index {obstacle} out of range"))
-            })?;
-            if eta.len() != self.inner.params.len() {
-                return Err(DeltalaneError::new_err(format!(
-                    "eta has {} values, the scenario has {} parameters",
-                    eta.len(),
-                    self.inner.params.len()
-                )));
-            }
+            let o = &self.inner.obstacles[self.obstacle_arg(obstacle)?];
+            let x: [f64; 2] = arg("x", x, "a point [x1, x2]")?;
+            finite("x", &x)?;
+            let t = arg_f64("t", t)?;
+            let eta = self.eta_arg(eta)?;
             Ok(o.contains(x, t, &eta))
         })
     }
@@ -429,7 +487,15 @@ impl PyScenario {
     }
 }
 
-/// The two coordinate arrays, checked to be contiguous and of equal length.
+/// The `x1` and `x2` arguments as 1-D float64 arrays.
+fn arrays<'py>(
+    x1: &Bound<'py, PyAny>,
+    x2: &Bound<'py, PyAny>,
+) -> PyResult<(PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)> {
+    Ok((arg_array::<Ix1>("x1", x1)?, arg_array::<Ix1>("x2", x2)?))
+}
+
+/// The two coordinate arrays, checked to be contiguous, finite and of equal length.
 fn points<'a>(
     x1: &'a PyReadonlyArray1<'_, f64>,
     x2: &'a PyReadonlyArray1<'_, f64>,

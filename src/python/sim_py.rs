@@ -3,12 +3,21 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use super::args_py::{arg, arg_f64, arg_int, finite};
 use super::scenario_py::PyScenario;
 use super::{guard, DeltalaneError};
 use crate::sim::{contact, BodyState, Footprint, StepProbe, Trace, VehicleStep};
 
 /// A footprint from Python: `(x, y, heading, length, width)`.
 pub(crate) type PyFootprint = [f64; 5];
+
+/// Argument `name` as a footprint `(x, y, heading, length, width)` of
+/// finite numbers.
+pub(crate) fn footprint_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Footprint> {
+    let f: PyFootprint = arg(name, obj, "a footprint (x, y, heading, length, width)")?;
+    finite(name, &f)?;
+    Ok(footprint(f))
+}
 
 pub(crate) fn footprint(f: PyFootprint) -> Footprint {
     Footprint {
@@ -24,9 +33,9 @@ pub(crate) fn footprint(f: PyFootprint) -> Footprint {
 /// width)`: separating axes (touching counts as overlap), and the minimum
 /// distance between them, 0 when they overlap.
 #[pyfunction]
-pub fn footprint_contact(a: PyFootprint, b: PyFootprint) -> PyResult<(bool, f64)> {
+pub fn footprint_contact(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<(bool, f64)> {
     guard("footprint_contact", || {
-        let c = contact(&footprint(a), &footprint(b));
+        let c = contact(&footprint_arg("a", a)?, &footprint_arg("b", b)?);
         Ok((c.overlap, c.clearance))
     })
 }
@@ -34,14 +43,26 @@ pub fn footprint_contact(a: PyFootprint, b: PyFootprint) -> PyResult<(bool, f64)
 /// A body's state from Python: `(x, y, heading, speed, crashed)`.
 type PyBody = (f64, f64, f64, f64, bool);
 
-fn body((x, y, heading, speed, crashed): PyBody) -> BodyState {
-    BodyState {
+/// Argument `name` as a body state `(x, y, heading, speed, crashed)` of
+/// finite numbers.
+fn body(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<BodyState> {
+    let (x, y, heading, speed, crashed): PyBody =
+        arg(name, obj, "a state (x, y, heading, speed, crashed)")?;
+    finite(name, &[x, y, heading, speed])?;
+    Ok(BodyState {
         x,
         y,
         heading,
         speed,
         crashed,
-    }
+    })
+}
+
+/// Argument `name` as a sequence of finite `(length, width)` sizes.
+fn sizes(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 2]>> {
+    let sizes: Vec<[f64; 2]> = arg(name, obj, "a sequence of (length, width) pairs")?;
+    finite(name, sizes.iter().flatten())?;
+    Ok(sizes)
 }
 
 fn trace_err(e: impl std::fmt::Display) -> PyErr {
@@ -60,8 +81,10 @@ pub struct PyEpisodeTrace {
 }
 
 impl PyEpisodeTrace {
-    fn step(&self, k: isize) -> PyResult<usize> {
-        let n = self.inner.len() as isize;
+    /// The step argument `k` (negative: from the end) as an index.
+    fn step(&self, k: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let k: i64 = arg_int("k", k, i64::MIN..=i64::MAX)?;
+        let n = self.inner.len() as i64;
         let i = if k < 0 { k + n } else { k };
         if (0..n).contains(&i) {
             Ok(i as usize)
@@ -147,12 +170,18 @@ impl PyEpisodeTrace {
 impl PyEpisodeTrace {
     #[new]
     fn new(
-        scenario: &PyScenario,
-        eta: Vec<f64>,
-        ego_size: [f64; 2],
-        sizes: Vec<[f64; 2]>,
+        scenario: &Bound<'_, PyAny>,
+        eta: &Bound<'_, PyAny>,
+        ego_size: &Bound<'_, PyAny>,
+        sizes: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
         guard("EpisodeTrace", || {
+            let scenario = PyScenario::arg("scenario", scenario)?;
+            let scenario = scenario.get();
+            let eta = scenario.eta_arg(eta)?;
+            let ego_size: [f64; 2] = arg("ego_size", ego_size, "a (length, width) pair")?;
+            finite("ego_size", &ego_size)?;
+            let sizes = self::sizes("sizes", sizes)?;
             let sc = &scenario.inner;
             let probe = StepProbe::new(sc, &eta).map_err(trace_err)?;
             let obstacles: Vec<String> = sc.obstacles.iter().map(|o| o.name.clone()).collect();
@@ -173,15 +202,25 @@ impl PyEpisodeTrace {
     /// order) and the ego's reference position `(x, y)` [m].
     fn record(
         &mut self,
-        t: f64,
-        ego: PyBody,
-        reference: [f64; 2],
-        vehicles: Vec<PyBody>,
+        t: &Bound<'_, PyAny>,
+        ego: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        vehicles: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         guard("EpisodeTrace.record", || {
-            let states: Vec<BodyState> = vehicles.into_iter().map(body).collect();
+            let t = arg_f64("t", t)?;
+            let ego = body("ego", ego)?;
+            let reference: [f64; 2] = arg("reference", reference, "a point (x, y)")?;
+            finite("reference", &reference)?;
+            let vehicles: Vec<Bound<'_, PyAny>> =
+                arg("vehicles", vehicles, "a sequence of vehicle states")?;
+            let states = vehicles
+                .iter()
+                .enumerate()
+                .map(|(i, v)| body(&format!("vehicles[{i}]"), v))
+                .collect::<PyResult<Vec<BodyState>>>()?;
             self.inner
-                .record(t, body(ego), reference, &states)
+                .record(t, ego, reference, &states)
                 .map_err(trace_err)
         })
     }
@@ -202,7 +241,7 @@ impl PyEpisodeTrace {
     /// overlap, clearance, model_inside}], `inside` (names of the obstacles
     /// whose model set contains the ego's centre) and `violations` (vehicles
     /// overlapped outside their model set).
-    fn row<'py>(&self, py: Python<'py>, k: isize) -> PyResult<Bound<'py, PyDict>> {
+    fn row<'py>(&self, py: Python<'py>, k: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         guard("EpisodeTrace.row", || self.row_at(py, self.step(k)?))
     }
 

@@ -1,0 +1,328 @@
+"""Every binding of ``deltalane._core`` answers a bad argument with a ``DeltalaneError``
+that names the argument and what is expected (src/python/args_py.rs).
+
+A wrong value (negative, out of range, non-finite, too large for the Rust
+integer type, a wrong array shape) raises ``DeltalaneError``; a wrong Python
+type raises ``ArgumentTypeError``, which is both a ``DeltalaneError`` and a
+``TypeError``. Before, ``plan(sc, segments=-1)`` raised ``OverflowError`` and
+``plan(sc, delta="0.1")`` a bare ``TypeError``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+
+import deltalane
+import numpy as np
+import pytest
+from deltalane import ArgumentTypeError, DeltalaneError
+from deltalane import _core as core
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+VALUE, TYPE = "value", "type"
+HUGE = 10**30  # fits no Rust integer type
+META = dict(
+    scenario_name="s",
+    scenario_hash="0",
+    seed=0,
+    sample=0,
+    planner="sos",
+    delta=0.05,
+    plan_status="Certified",
+)
+WAYPOINTS, TIMES = [(1.0, -1.0), (-1.0, 1.0)], [0.0, 1.0]
+X = np.zeros(3)
+
+
+@pytest.fixture(scope="module")
+def b(tmp_path_factory):
+    """What the calls use: ``sc`` (example_c: one disk, two parameters), ``hw``
+    (the highway scenario, three vehicles), a plan, an open writer and a trace."""
+    sc = deltalane.load_scenario(SCENARIOS / "example_c.toml")
+    hw = deltalane.load_scenario(SCENARIOS / "highway_lane_change.toml")
+    eta = list(hw.sample(0, 0)["eta"].values())
+    writer = core.EpisodeWriter(tmp_path_factory.mktemp("log") / "e.mcap", **META)
+    ns = SimpleNamespace(
+        sc=sc,
+        hw=hw,
+        eta=eta,
+        plan=deltalane.plan(sc, planner="mean"),
+        writer=writer,
+        trace=core.EpisodeTrace(hw, eta, (5.0, 2.0), [(5.0, 2.0)] * 3),
+        tmp=tmp_path_factory.mktemp("new"),
+    )
+    yield ns
+    writer.finish()
+
+
+BODY = (0.0, 0.0, 0.0, 20.0, False)
+
+# (call, kind, fragment of the message): the fragment names the argument.
+CASES = {
+    # the Python front
+    "plan segments negative": (
+        lambda b: deltalane.plan(b.sc, segments=-1),
+        VALUE,
+        "segments = -1 is out of range",
+    ),
+    "plan segments huge": (lambda b: deltalane.plan(b.sc, segments=HUGE), VALUE, f"segments = {HUGE} is out"),
+    "plan segments float": (
+        lambda b: deltalane.plan(b.sc, segments=2.5),
+        TYPE,
+        "segments = 2.5: expected an integer",
+    ),
+    "plan delta str": (
+        lambda b: deltalane.plan(b.sc, delta="0.1"),
+        TYPE,
+        "delta = '0.1': expected a finite number",
+    ),
+    "plan delta nan": (lambda b: deltalane.plan(b.sc, delta=math.nan), VALUE, "delta = NaN"),
+    "plan delta above 1": (lambda b: deltalane.plan(b.sc, delta=1.5), VALUE, "delta = 1.5"),
+    "plan planner unknown": (lambda b: deltalane.plan(b.sc, planner="rrt"), VALUE, "unknown planner 'rrt'"),
+    "plan planner int": (
+        lambda b: deltalane.plan(b.sc, planner=3),
+        TYPE,
+        "planner = 3: expected a planner name",
+    ),
+    "validate samples negative": (
+        lambda b: deltalane.validate(WAYPOINTS, b.sc, samples=-1),
+        VALUE,
+        "samples = -1 is out of range",
+    ),
+    "validate seed huge": (
+        lambda b: deltalane.validate(WAYPOINTS, b.sc, seed=2**64),
+        VALUE,
+        "seed = 18446744073709551616",
+    ),
+    "validate grid str": (lambda b: deltalane.validate(WAYPOINTS, b.sc, grid="101"), TYPE, "grid = '101'"),
+    # scenarios
+    "load_scenario path int": (lambda b: core.load_scenario(3), TYPE, "path = 3: expected a path"),
+    "scenario_from_str text": (lambda b: core.scenario_from_str(b"x"), TYPE, "text = b'x'"),
+    "scenario_from_str name": (lambda b: core.scenario_from_str("x", name=1), TYPE, "name = 1"),
+    "plan_scenario scenario": (
+        lambda b: core.plan_scenario("example_c.toml"),
+        TYPE,
+        "scenario = 'example_c.toml'",
+    ),
+    "moments_at obstacle": (lambda b: b.sc.moments_at(1, X, X, 0.0), VALUE, "obstacle = 1 is out of range"),
+    "moments_at t": (lambda b: b.sc.moments_at(0, X, X, math.inf), VALUE, "t = inf"),
+    "moments_at x1 dtype": (
+        lambda b: b.sc.moments_at(0, np.zeros(3, int), X, 0.0),
+        TYPE,
+        "x1: expected a 1-D",
+    ),
+    "risk_bound x2 shape": (
+        lambda b: b.sc.risk_bound(0, X, np.zeros((3, 1)), 0.0),
+        TYPE,
+        "x2: expected a 1-D",
+    ),
+    "risk_bound x1 nan": (
+        lambda b: b.sc.risk_bound(0, np.array([0, math.nan, 0]), X, 0.0),
+        VALUE,
+        "x1[1] = NaN",
+    ),
+    "risk_bound x1 list": (lambda b: b.sc.risk_bound(0, [0.0], [0.0], 0.0), TYPE, "x1 = [0.0]"),
+    "risk_bound t length": (
+        lambda b: b.sc.risk_bound(0, X, X, np.zeros(2)),
+        VALUE,
+        "t has 2 times for 3 points",
+    ),
+    "risk_bound obstacle negative": (lambda b: b.sc.risk_bound(-1, X, X, 0.0), VALUE, "obstacle = -1 is out"),
+    "in_contour delta": (
+        lambda b: b.sc.in_contour(0, X, X, 0.0, delta=0.0),
+        VALUE,
+        "delta = 0.0: expected a number in (0, 1)",
+    ),
+    "in_contour obstacle str": (lambda b: b.sc.in_contour("disk", X, X, 0.0), TYPE, "obstacle = 'disk'"),
+    "expected_centre times": (lambda b: b.sc.expected_centre(0, [0.0, math.nan]), VALUE, "times[1] = NaN"),
+    "contour_points rays": (
+        lambda b: b.sc.contour_points(0, 0.0, rays=1),
+        VALUE,
+        "rays = 1 is out of range: expected an integer from 3 to 4096",
+    ),
+    "contour_points rays huge": (lambda b: b.sc.contour_points(0, 0.0, rays=HUGE), VALUE, "rays = 1000"),
+    "sample seed negative": (
+        lambda b: b.sc.sample(-1, 0),
+        VALUE,
+        "seed = -1 is out of range: expected an integer ≥ 0",
+    ),
+    "sample k huge": (lambda b: b.sc.sample(0, 2**64), VALUE, "k = 18446744073709551616 is out"),
+    "contains eta length": (lambda b: b.sc.contains(0, (0.0, 0.0), 0.0, [0.3]), VALUE, "eta has 1 values"),
+    "contains x": (lambda b: b.sc.contains(0, (0.0, math.nan), 0.0, [0.3, 0.0]), VALUE, "x[1] = NaN"),
+    # plans
+    "Plan.position t": (lambda b: b.plan.position("0.5"), TYPE, "t = '0.5'"),
+    "Plan.to_json certificate": (
+        lambda b: b.plan.to_json(certificate=1),
+        TYPE,
+        "certificate = 1: expected a bool",
+    ),
+    # Monte Carlo
+    "clopper_pearson_interval k > n": (
+        lambda b: core.clopper_pearson_interval(5, 3),
+        VALUE,
+        "k = 5: expected at most n = 3",
+    ),
+    "clopper_pearson_interval n negative": (
+        lambda b: core.clopper_pearson_interval(0, -3),
+        VALUE,
+        "n = -3 is out of range",
+    ),
+    "clopper_pearson_interval confidence": (
+        lambda b: core.clopper_pearson_interval(1, 3, 1.0),
+        VALUE,
+        "confidence = 1.0",
+    ),
+    "validate_json batch": (
+        lambda b: core.validate_json(b.sc, WAYPOINTS, TIMES, batch=-5),
+        VALUE,
+        "batch = -5 is out",
+    ),
+    "validate_json waypoints": (
+        lambda b: core.validate_json(b.sc, [(0.0, "a")] * 2, TIMES),
+        TYPE,
+        "waypoints = ",
+    ),
+    "validate_json times nan": (
+        lambda b: core.validate_json(b.sc, WAYPOINTS, [0.0, math.nan]),
+        VALUE,
+        "time 1 = NaN",
+    ),
+    "first_collisions eta": (
+        lambda b: core.first_collisions(b.sc, WAYPOINTS, TIMES, [0.3]),
+        VALUE,
+        "eta has 1 values",
+    ),
+    "first_collisions eta str": (
+        lambda b: core.first_collisions(b.sc, WAYPOINTS, TIMES, "ab"),
+        TYPE,
+        "eta = 'ab'",
+    ),
+    # the simulator's measurements
+    "footprint_contact a": (
+        lambda b: core.footprint_contact((0, 0, 0, 5), (0, 0, 0, 5, 2)),
+        VALUE,
+        "a = (0, 0, 0, 5)",
+    ),
+    "footprint_contact b nan": (
+        lambda b: core.footprint_contact((0, 0, 0, 5, 2), (0, 0, math.nan, 5, 2)),
+        VALUE,
+        "b[2] = NaN",
+    ),
+    "EpisodeTrace scenario": (lambda b: core.EpisodeTrace(None, [], (5, 2), []), TYPE, "scenario = None"),
+    "EpisodeTrace ego_size": (
+        lambda b: core.EpisodeTrace(b.hw, b.eta, (5, math.inf), [(5, 2)] * 3),
+        VALUE,
+        "ego_size[1] = inf",
+    ),
+    "EpisodeTrace.record t": (lambda b: b.trace.record(math.nan, BODY, (0, 0), [BODY] * 3), VALUE, "t = NaN"),
+    "EpisodeTrace.record vehicle": (
+        lambda b: b.trace.record(0.0, BODY, (0, 0), [BODY, BODY, (0.0, 0.0, 0.0, "fast", False)]),
+        TYPE,
+        "vehicles[2] = (0.0, 0.0, 0.0, 'fast', False)",
+    ),
+    "EpisodeTrace.row k": (lambda b: b.trace.row(HUGE), VALUE, f"k = {HUGE} is out of range"),
+    # logs
+    "EpisodeWriter seed": (
+        lambda b: core.EpisodeWriter(b.tmp / "a.mcap", **(META | {"seed": -1})),
+        VALUE,
+        "seed = -1 is out",
+    ),
+    "EpisodeWriter planner": (
+        lambda b: core.EpisodeWriter(b.tmp / "b.mcap", **(META | {"planner": 1})),
+        TYPE,
+        "planner = 1",
+    ),
+    "log_road lanes": (
+        lambda b: b.writer.log_road(-2, 4.0, 0.0, 100.0),
+        VALUE,
+        "log_road: lanes = -2 is out of range",
+    ),
+    "log_road lane_width": (
+        lambda b: b.writer.log_road(3, "4", 0.0, 100.0),
+        TYPE,
+        "log_road: lane_width = '4'",
+    ),
+    "log_plan t": (lambda b: b.writer.log_plan("now", WAYPOINTS, TIMES), TYPE, "log_plan: t = 'now'"),
+    "log_expected_paths": (lambda b: b.writer.log_expected_paths(3), TYPE, "log_expected_paths: paths = 3"),
+    "log_step risk_bounds": (
+        lambda b: b.writer.log_step(0.0, (0, 0, 0, 5, 2), [], "x", []),
+        TYPE,
+        "log_step: risk_bounds",
+    ),
+    "log_steps ego shape": (
+        lambda b: b.writer.log_steps(
+            np.zeros(2), np.zeros((2, 4)), [], np.zeros((2, 0, 5)), np.zeros((2, 0)), np.zeros((2, 0))
+        ),
+        VALUE,
+        "log_steps: ego has shape [2, 4], expected [2, 5]",
+    ),
+    "log_steps times dtype": (
+        lambda b: b.writer.log_steps(np.zeros(2, np.float32), np.zeros((2, 5)), [], None, None, None),
+        TYPE,
+        "log_steps: times: expected a 1-D numpy array of float64, not a 1-D array of float32",
+    ),
+    "log_contour obstacle": (lambda b: b.writer.log_contour(0.0, 7, []), TYPE, "log_contour: obstacle = 7"),
+    "log_event level": (lambda b: b.writer.log_event(0.0, None, "x"), TYPE, "log_event: level = None"),
+}
+
+
+@pytest.mark.parametrize(("call", "kind", "fragment"), list(CASES.values()), ids=list(CASES))
+def test_a_bad_argument_is_a_deltalane_error_naming_it(b, call, kind, fragment):
+    with pytest.raises(DeltalaneError) as caught:
+        call(b)
+    e = caught.value
+    assert fragment in str(e)
+    assert isinstance(e, ValueError)
+    if kind == TYPE:
+        assert isinstance(e, ArgumentTypeError) and isinstance(e, TypeError)
+    else:
+        assert not isinstance(e, TypeError), f"a wrong value is not a TypeError: {e!r}"
+
+
+def test_every_binding_is_in_the_table():
+    """Each function and method of the native module appears in some case's name."""
+    names = " ".join(CASES)
+    classes = {
+        "Scenario": core.Scenario,
+        "Plan": core.Plan,
+        "EpisodeTrace": core.EpisodeTrace,
+        "EpisodeWriter": core.EpisodeWriter,
+    }
+    # Methods without arguments, or whose only arguments are the ones above.
+    takes_nothing = {
+        "planners",
+        "finish",
+        "rows",
+        "summary",
+        "violations",
+        "columns",
+        "goal_spec",
+        "ego",
+        "road",
+    }
+    takes_nothing |= {"bounds", "var_names", "params", "obstacles"}
+    missing = [
+        f
+        for f in dir(core)
+        if callable(getattr(core, f))
+        and not f[0].isupper()
+        and not f.startswith("_")
+        and f not in takes_nothing
+        and f not in names
+    ]
+    for cls_name, cls in classes.items():
+        for m in vars(cls):
+            if not m.startswith("_") and callable(getattr(cls, m)) and m not in takes_nothing:
+                if f"{cls_name}.{m}" not in names and m not in names:
+                    missing.append(f"{cls_name}.{m}")
+    assert "EpisodeWriter" in names and "EpisodeTrace" in names
+    assert not missing, f"bindings without a bad-argument case: {missing}"
+
+
+def test_argument_type_error_is_both_kinds():
+    assert issubclass(ArgumentTypeError, DeltalaneError) and issubclass(ArgumentTypeError, TypeError)
+    assert ArgumentTypeError.__module__ == "deltalane._core"
+    with pytest.raises(TypeError, match="segments"):
+        deltalane.plan(SCENARIOS / "example_c.toml", segments="2")
