@@ -93,6 +93,7 @@ def validate_json(
     batch: int = 4096,
     stop_below: float | None = None,
     half_width: float | None = None,
+    time_limit: float | None = None,  # [s]; None: no limit
 ) -> str: ...
 def first_collisions(
     scenario: Scenario, waypoints: list[tuple[float, float]], times: list[float], eta: list[float]

@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from deltalane._core import DeltalaneError, Scenario
 from deltalane.planning import as_scenario, plan, planners
-from deltalane.validation import NO_TRAJECTORY, ValidationResult, validate
+from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationResult, validate
 
 __all__ = ["COLUMNS", "DEFAULT_DELTAS", "Sweep", "SweepRow", "run_sweep", "write_atomic"]
 
@@ -44,6 +44,7 @@ COLUMNS = (
     "trajectory_hi",
     "bound_ok",
     "samples",
+    "stopped_by",
 )
 
 
@@ -59,7 +60,9 @@ class SweepRow:
       and time (``pointwise_time``);
     - ``trajectory_risk`` [``trajectory_lo``, ``trajectory_hi``]:
       ``Prob(collision with any obstacle at some t)``;
-    - ``bound_ok``: every obstacle's pointwise upper confidence bound ≤ its Δ.
+    - ``bound_ok``: every obstacle's pointwise upper confidence bound ≤ its Δ;
+    - ``samples`` drawn and the rule that ``stopped_by`` the validation
+      (``time_limit`` when its wall-clock budget ran out first).
     """
 
     planner: str
@@ -77,6 +80,7 @@ class SweepRow:
     trajectory_hi: float | None = None
     bound_ok: bool | None = None
     samples: int = 0
+    stopped_by: str | None = None
     per_obstacle: tuple[dict[str, Any], ...] = field(default=(), repr=False)
 
     @property
@@ -143,6 +147,7 @@ def row_of(planner: str, delta: float, p, result: ValidationResult | None) -> Sw
         trajectory_hi=r.hi,
         bound_ok=result.ok,
         samples=result.samples,
+        stopped_by=result.stopped_by,
         per_obstacle=per,
     )
 
@@ -218,11 +223,14 @@ def run_sweep(
     grid: int = 101,
     segments: int | None = None,
     progress: bool = False,
+    time_limit: float | None = DEFAULT_TIME_LIMIT_S,
 ) -> Sweep:
     """Plans with each planner at each Δ and validates every plan holding a trajectory.
 
     Plans that are ``Infeasible`` (or failed in the solver) give a row
     without risk figures. ``progress`` shows a bar on a terminal.
+    ``time_limit`` is the wall-clock budget of each validation [s] (see
+    :func:`deltalane.validate`).
     """
     sc = as_scenario(scenario)
     ds = _check_deltas(deltas)
@@ -235,7 +243,9 @@ def run_sweep(
         p = plan(sc, delta=d, planner=name, segments=segments)
         result = None
         if p.status not in NO_TRAJECTORY:
-            result = validate(p, sc, samples=samples, seed=seed, confidence=confidence, grid=grid)
+            result = validate(
+                p, sc, samples=samples, seed=seed, confidence=confidence, grid=grid, time_limit=time_limit
+            )
         rows.append(row_of(name, d, p, result))
     bar.close()
     settings = dict(
@@ -246,6 +256,7 @@ def run_sweep(
         confidence=confidence,
         grid=grid,
         segments=segments,
+        time_limit=time_limit,
     )
     return Sweep(scenario=sc.name, scenario_hash=sc.hash, settings=settings, rows=rows)
 

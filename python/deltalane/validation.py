@@ -25,10 +25,11 @@ from typing import Any
 
 import numpy as np
 
-from deltalane._core import DeltalaneError, Plan, Scenario, validate_json
+from deltalane._core import DEFAULT_TIME_LIMIT_S, DeltalaneError, Plan, Scenario, validate_json
 from deltalane.planning import as_scenario
 
 __all__ = [
+    "DEFAULT_TIME_LIMIT_S",
     "NO_TRAJECTORY",
     "Estimate",
     "ObstacleRisk",
@@ -109,7 +110,7 @@ class ValidationResult:
     obstacle), ``per_obstacle`` (tuple of :class:`ObstacleRisk`),
     ``grid_times`` (array), ``pointwise``, ``pointwise_lo``, ``pointwise_hi``
     and ``cantelli`` (arrays of shape obstacles × grid times), ``stopped_by``
-    (``max_samples``, ``below_target`` or ``half_width``), ``settings``,
+    (``max_samples``, ``below_target``, ``half_width`` or ``time_limit``), ``settings``,
     ``scenario`` (its name) and ``plan`` (planner, status, Δ and length of
     the validated plan, or ``None`` for bare waypoints).
     """
@@ -286,6 +287,7 @@ def validate(
     stop_below: float | None = None,
     half_width: float | None = None,
     times: Sequence[float] | None = None,
+    time_limit: float | None = DEFAULT_TIME_LIMIT_S,
 ) -> ValidationResult:
     """Monte Carlo validation of a trajectory in ``scenario``.
 
@@ -302,6 +304,13 @@ def validate(
     Clopper–Pearson interval at ``confidence``; ``grid`` is the number of
     equally spaced times of the pointwise curves. The same inputs and seed
     give the same result, bit for bit.
+
+    ``time_limit`` is the wall-clock budget in seconds (default
+    :data:`DEFAULT_TIME_LIMIT_S`, 600 s; ``None``: no limit). A run that
+    spends it stops with the samples drawn so far: ``stopped_by`` is then
+    ``time_limit``, ``samples`` is below the number asked for, and every
+    interval is that of the samples drawn (such a result depends on the
+    machine's speed).
 
     A bad setting raises :class:`DeltalaneError` naming it (a wrong type,
     :class:`ArgumentTypeError`, also a ``TypeError``).
@@ -327,6 +336,7 @@ def validate(
         grid=grid,
         stop_below=stop_below,
         half_width=half_width,
+        time_limit=time_limit,
     )
     report = json.loads(text)
     if plan is not None:

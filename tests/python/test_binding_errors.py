@@ -97,6 +97,16 @@ CASES = {
         "seed = 18446744073709551616",
     ),
     "validate grid str": (lambda b: deltalane.validate(WAYPOINTS, b.sc, grid="101"), TYPE, "grid = '101'"),
+    "validate time_limit zero": (
+        lambda b: deltalane.validate(WAYPOINTS, b.sc, time_limit=0),
+        VALUE,
+        "time_limit_s = 0.0: expected a finite wall-clock budget",
+    ),
+    "validate time_limit str": (
+        lambda b: deltalane.validate(WAYPOINTS, b.sc, time_limit="1s"),
+        TYPE,
+        "time_limit = '1s'",
+    ),
     # scenarios
     "load_scenario path int": (lambda b: core.load_scenario(3), TYPE, "path = 3: expected a path"),
     "scenario_from_str text": (lambda b: core.scenario_from_str(b"x"), TYPE, "text = b'x'"),

@@ -10,13 +10,15 @@ import csv
 import json
 import math
 import re
+import time
 
 import deltalane
 import numpy as np
 import pytest
+from deltalane._core import clopper_pearson_interval
 from deltalane.cli import main
 from deltalane.sweep import run_sweep
-from deltalane.validation import ValidationResult
+from deltalane.validation import DEFAULT_TIME_LIMIT_S, ValidationResult
 from matplotlib.image import imread
 
 SAMPLES = 50_000
@@ -38,6 +40,7 @@ CSV_COLUMNS = [
     "trajectory_hi",
     "bound_ok",
     "samples",
+    "stopped_by",
 ]
 
 
@@ -206,6 +209,37 @@ def test_result_round_trips_and_has_attribute_access(scenarios_dir):
         result.obstacle("truck")
 
 
+def test_a_spent_time_limit_ends_the_run_with_the_samples_drawn(scenarios_dir):
+    # 10^15 samples would take years: a 1 ms budget returns within seconds.
+    sc = deltalane.load_scenario(scenarios_dir / "lane_change.toml")
+    plan = deltalane.plan(sc)
+    started = time.monotonic()
+    result = deltalane.validate(plan, sc, samples=10**15, time_limit=1e-3)
+    assert time.monotonic() - started < 10
+    assert result.stopped_by == "time_limit" and result.settings["time_limit_s"] == 1e-3
+    assert 0 < result.samples < 10**15
+    # Every interval is the Clopper–Pearson interval of the samples drawn.
+    risks = [result.trajectory_risk] + [o.trajectory_risk for o in result.per_obstacle]
+    risks += [o.pointwise_max for o in result.per_obstacle]
+    for e in risks:
+        assert e.n == result.samples
+        assert (e.lo, e.hi) == clopper_pearson_interval(e.hits, e.n, 0.95)
+    # The first batch (4096 samples) is always drawn, and holds a few hits.
+    assert result.trajectory_risk.hits > 0
+    # The same samples without a budget give the same counts.
+    exact = deltalane.validate(plan, sc, samples=result.samples, time_limit=None)
+    assert exact.stopped_by == "max_samples" and exact.settings["time_limit_s"] is None
+    assert exact.trajectory_risk == result.trajectory_risk
+    np.testing.assert_array_equal(exact.pointwise, result.pointwise)
+
+
+def test_the_default_time_limit_is_documented_and_recorded(scenarios_dir):
+    sc = deltalane.load_scenario(scenarios_dir / "example_c.toml")
+    result = deltalane.validate(deltalane.plan(sc), sc, samples=1000)
+    assert DEFAULT_TIME_LIMIT_S == 600.0 and result.settings["time_limit_s"] == DEFAULT_TIME_LIMIT_S
+    assert result.stopped_by == "max_samples"
+
+
 def test_stop_below_ends_the_run_early(scenarios_dir):
     sc = deltalane.load_scenario(scenarios_dir / "example_c.toml")
     result = deltalane.validate(deltalane.plan(sc, delta=0.01), sc, samples=1_000_000, stop_below=0.01)
@@ -266,6 +300,24 @@ def test_validate_cli_plans_on_the_fly(scenarios_dir, tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # Without a risk bound the pointwise risk exceeds Δ: exit code 1.
     assert main([*args, "--planner", "mean"]) == 1
+
+
+def test_validate_cli_reports_a_spent_time_limit(scenarios_dir, tmp_path, capsys):
+    out = tmp_path / "report.json"
+    args = ["validate", str(scenarios_dir / "lane_change.toml"), "--samples", str(10**15)]
+    assert main([*args, "--time-limit", "0.001", "--json", str(out)]) in (0, 1)
+    assert "stopped by time_limit" in capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    assert doc["stopped_by"] == "time_limit" and doc["samples"] < 10**15
+    assert main([*args, "--time-limit", "-1"]) == 2
+    assert "time_limit_s = -1.0" in capsys.readouterr().err
+
+
+def test_sweep_rows_record_what_stopped_their_validation(scenarios_dir):
+    sweep = run_sweep(scenarios_dir / "example_c.toml", deltas=[0.1], samples=10**15, time_limit=1e-3)
+    (row,) = sweep.rows
+    assert row.stopped_by == "time_limit" and 0 < row.samples < 10**15
+    assert sweep.settings["time_limit"] == 1e-3
 
 
 def test_sweep_cli_writes_the_calibration_files(scenarios_dir, tmp_path):

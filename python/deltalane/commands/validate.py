@@ -7,7 +7,7 @@ from deltalane.commands.plan import summary
 from deltalane.figures.calibration import risk_over_time_figure
 from deltalane.planning import as_scenario, plan, planners
 from deltalane.sweep import write_atomic
-from deltalane.validation import NO_TRAJECTORY, ValidationResult, load_plan, validate
+from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationResult, load_plan, validate
 
 
 def add(sub) -> None:
@@ -26,6 +26,12 @@ def add(sub) -> None:
         "--confidence", type=float, default=0.95, help="confidence of the intervals (default 0.95)"
     )
     p.add_argument("--grid", type=int, default=101, help="grid times of the pointwise curve (default 101)")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=DEFAULT_TIME_LIMIT_S,
+        help="wall-clock budget [s]; when spent the run stops, reported as time_limit (default 600)",
+    )
     p.add_argument("--json", help="write the validation report as JSON to this file")
     p.add_argument("--plot", help="draw the risk over time into this PNG")
     p.set_defaults(func=run)
@@ -63,7 +69,13 @@ def run(args) -> int:
             print("no trajectory to validate")
             return 1
     result = validate(
-        source, sc, samples=args.samples, seed=args.seed, confidence=args.confidence, grid=args.grid
+        source,
+        sc,
+        samples=args.samples,
+        seed=args.seed,
+        confidence=args.confidence,
+        grid=args.grid,
+        time_limit=args.time_limit,
     )
     print(table(result))
     if args.json:
