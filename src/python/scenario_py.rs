@@ -2,7 +2,7 @@ use numpy::{Ix1, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use super::args_py::{arg, arg_array, arg_f64, arg_int, arg_unit, finite, opt};
+use super::args_py::{arg, arg_array, arg_f64, arg_f64_where, arg_int, arg_unit, finite, opt};
 use super::{guard, scenario_err, DeltalaneError};
 use crate::contour::RiskContour;
 use crate::obstacle::ObstacleSource;
@@ -334,7 +334,10 @@ impl PyScenario {
             let (xs, ys) = points(&x1, &x2)?;
             // One time for all points, or an array of one per point.
             let ts = match t.cast::<numpy::PyUntypedArray>() {
-                Err(_) => vec![arg_f64("t", t)?; xs.len()],
+                Err(_) => {
+                    let expected = "a finite time, or a 1-D float64 array of one per point";
+                    vec![arg_f64_where("t", t, |_| true, expected)?; xs.len()]
+                }
                 Ok(_) => {
                     let ts = arg_array::<Ix1>("t", t)?;
                     let ts = slice(&ts, "t")?;

@@ -139,6 +139,11 @@ CASES = {
         VALUE,
         "t has 2 times for 3 points",
     ),
+    "risk_bound t list": (
+        lambda b: b.sc.risk_bound(0, X, X, [0.0, 0.0, 0.0]),
+        TYPE,
+        "t = [0.0, 0.0, 0.0]: expected a finite time, or a 1-D float64 array",
+    ),
     "risk_bound obstacle negative": (lambda b: b.sc.risk_bound(-1, X, X, 0.0), VALUE, "obstacle = -1 is out"),
     "in_contour delta": (
         lambda b: b.sc.in_contour(0, X, X, 0.0, delta=0.0),
