@@ -6,6 +6,7 @@ front: the CLI, the figures and the highway-env harness.
 """
 
 from deltalane._core import (
+    ArgumentIndexError,
     ArgumentTypeError,
     DeltalaneError,
     Plan,
@@ -19,6 +20,7 @@ from deltalane.planning import plan, planners
 from deltalane.validation import validate
 
 __all__ = [
+    "ArgumentIndexError",
     "ArgumentTypeError",
     "Plan",
     "plan",

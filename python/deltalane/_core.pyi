@@ -13,6 +13,7 @@ DEFAULT_TIME_LIMIT_S: float  # [s] the default wall-clock budget of a validation
 class DeltalaneError(ValueError): ...
 class ScenarioError(DeltalaneError): ...
 class ArgumentTypeError(DeltalaneError, TypeError): ...  # an argument of the wrong type
+class ArgumentIndexError(DeltalaneError, IndexError): ...  # an index out of range
 
 class Scenario:
     name: str

@@ -1,6 +1,6 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyType};
@@ -40,38 +40,60 @@ pub(crate) fn scenario_err(e: crate::scenario::ScenarioError) -> PyErr {
     ScenarioError::new_err(e.to_string())
 }
 
-/// `ArgumentTypeError(DeltalaneError, TypeError)`: an argument of the wrong
-/// Python type. Made once per interpreter with `type(...)`, because an
-/// exception class with two bases cannot be declared with
+/// A `DeltalaneError` subclass that is also a builtin exception: made once
+/// per interpreter with `type(name, (DeltalaneError, builtin), …)`, because
+/// an exception class with two bases cannot be declared with
 /// `create_exception!`.
-static ARGUMENT_TYPE_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-
-/// The `ArgumentTypeError` class.
-pub(crate) fn argument_type_error_class(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
-    ARGUMENT_TYPE_ERROR
-        .get_or_try_init(py, || {
-            let bases = (
-                py.get_type::<DeltalaneError>(),
-                py.get_type::<PyTypeError>(),
-            );
-            let dict = PyDict::new(py);
-            dict.set_item("__module__", "deltalane._core")?;
-            dict.set_item(
-                "__doc__",
-                "An argument of the wrong type: both a DeltalaneError and a TypeError.",
-            )?;
-            let class = py
-                .get_type::<PyType>()
-                .call1(("ArgumentTypeError", bases, dict))?;
-            Ok::<_, PyErr>(class.cast_into::<PyType>()?.unbind())
-        })
-        .map(|c| c.bind(py))
+pub(crate) struct DualError {
+    class: PyOnceLock<Py<PyType>>,
+    name: &'static str,
+    doc: &'static str,
+    builtin: fn(Python<'_>) -> Bound<'_, PyType>,
 }
+
+impl DualError {
+    /// The class.
+    pub(crate) fn class<'py>(&'py self, py: Python<'py>) -> PyResult<&'py Bound<'py, PyType>> {
+        self.class
+            .get_or_try_init(py, || {
+                let bases = (py.get_type::<DeltalaneError>(), (self.builtin)(py));
+                let dict = PyDict::new(py);
+                dict.set_item("__module__", "deltalane._core")?;
+                dict.set_item("__doc__", self.doc)?;
+                let class = py.get_type::<PyType>().call1((self.name, bases, dict))?;
+                Ok::<_, PyErr>(class.cast_into::<PyType>()?.unbind())
+            })
+            .map(|c| c.bind(py))
+    }
+
+    /// An exception of this class with message `msg`.
+    pub(crate) fn err(&self, py: Python<'_>, msg: String) -> PyErr {
+        match self.class(py) {
+            Ok(class) => PyErr::from_type(class.clone(), msg),
+            Err(e) => e,
+        }
+    }
+}
+
+/// `ArgumentTypeError(DeltalaneError, TypeError)`: an argument of the wrong
+/// Python type.
+pub(crate) static ARGUMENT_TYPE_ERROR: DualError = DualError {
+    class: PyOnceLock::new(),
+    name: "ArgumentTypeError",
+    doc: "An argument of the wrong type: both a DeltalaneError and a TypeError.",
+    builtin: |py| py.get_type::<PyTypeError>(),
+};
+
+/// `ArgumentIndexError(DeltalaneError, IndexError)`: an index argument out
+/// of range.
+pub(crate) static ARGUMENT_INDEX_ERROR: DualError = DualError {
+    class: PyOnceLock::new(),
+    name: "ArgumentIndexError",
+    doc: "An index out of range: both a DeltalaneError and an IndexError.",
+    builtin: |py| py.get_type::<PyIndexError>(),
+};
 
 /// An `ArgumentTypeError` with message `msg`.
 pub(crate) fn argument_type_error(py: Python<'_>, msg: String) -> PyErr {
-    match argument_type_error_class(py) {
-        Ok(class) => PyErr::from_type(class.clone(), msg),
-        Err(e) => e,
-    }
+    ARGUMENT_TYPE_ERROR.err(py, msg)
 }

@@ -12,7 +12,9 @@
 //!   where a numpy array is, an array of another dtype — raises
 //!   `ArgumentTypeError`, a subclass of both `DeltalaneError` and
 //!   `TypeError`, so that `except DeltalaneError` catches every bad argument
-//!   and `except TypeError` still catches the wrong types.
+//!   and `except TypeError` still catches the wrong types. Likewise a step
+//!   index out of range raises `ArgumentIndexError` (`DeltalaneError` and
+//!   `IndexError`).
 //!
 //! To keep that rule in one place the bindings take their arguments as
 //! Python objects and read each through a helper of `args_py` (`arg`,
@@ -38,7 +40,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("DeltalaneError", py.get_type::<DeltalaneError>())?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
-    m.add("ArgumentTypeError", argument_type_error_class(py)?)?;
+    for e in [&ARGUMENT_TYPE_ERROR, &ARGUMENT_INDEX_ERROR] {
+        m.add(e.class(py)?.name()?, e.class(py)?)?;
+    }
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("OUTLINE_SPACING", crate::mcap_log::OUTLINE_SPACING)?;
     m.add(

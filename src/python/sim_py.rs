@@ -5,7 +5,7 @@ use pyo3::types::{PyDict, PyList};
 
 use super::args_py::{arg, arg_f64, arg_int, finite};
 use super::scenario_py::PyScenario;
-use super::{guard, DeltalaneError};
+use super::{guard, DeltalaneError, ARGUMENT_INDEX_ERROR};
 use crate::sim::{contact, BodyState, Footprint, StepProbe, Trace, VehicleStep};
 
 /// A footprint from Python: `(x, y, heading, length, width)`.
@@ -82,16 +82,17 @@ pub struct PyEpisodeTrace {
 
 impl PyEpisodeTrace {
     /// The step argument `k` (negative: from the end) as an index.
-    fn step(&self, k: &Bound<'_, PyAny>) -> PyResult<usize> {
-        let k: i64 = arg_int("k", k, i64::MIN..=i64::MAX)?;
+    fn step(&self, obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let k: i64 = arg_int("k", obj, i64::MIN..=i64::MAX)?;
         let n = self.inner.len() as i64;
         let i = if k < 0 { k + n } else { k };
         if (0..n).contains(&i) {
             Ok(i as usize)
         } else {
-            Err(pyo3::exceptions::PyIndexError::new_err(format!(
-                "EpisodeTrace: step {k} out of range for {n} steps"
-            )))
+            Err(ARGUMENT_INDEX_ERROR.err(
+                obj.py(),
+                format!("EpisodeTrace: step {k} out of range for {n} steps"),
+            ))
         }
     }
 

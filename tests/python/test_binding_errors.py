@@ -17,11 +17,11 @@ from types import SimpleNamespace
 import deltalane
 import numpy as np
 import pytest
-from deltalane import ArgumentTypeError, DeltalaneError
+from deltalane import ArgumentIndexError, ArgumentTypeError, DeltalaneError
 from deltalane import _core as core
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
-VALUE, TYPE = "value", "type"
+VALUE, TYPE, INDEX = "value", "type", "index"
 HUGE = 10**30  # fits no Rust integer type
 META = dict(
     scenario_name="s",
@@ -238,6 +238,7 @@ CASES = {
         "vehicles[2] = (0.0, 0.0, 0.0, 'fast', False)",
     ),
     "EpisodeTrace.row k": (lambda b: b.trace.row(HUGE), VALUE, f"k = {HUGE} is out of range"),
+    "EpisodeTrace.row k past the end": (lambda b: b.trace.row(-1), INDEX, "step -1 out of range for 0 steps"),
     # logs
     "EpisodeWriter seed": (
         lambda b: core.EpisodeWriter(b.tmp / "a.mcap", **(META | {"seed": -1})),
@@ -292,6 +293,8 @@ def test_a_bad_argument_is_a_deltalane_error_naming_it(b, call, kind, fragment):
     assert isinstance(e, ValueError)
     if kind == TYPE:
         assert isinstance(e, ArgumentTypeError) and isinstance(e, TypeError)
+    elif kind == INDEX:
+        assert isinstance(e, ArgumentIndexError) and isinstance(e, IndexError)
     else:
         assert not isinstance(e, TypeError), f"a wrong value is not a TypeError: {e!r}"
 
@@ -336,8 +339,9 @@ def test_every_binding_is_in_the_table():
     assert not missing, f"bindings without a bad-argument case: {missing}"
 
 
-def test_argument_type_error_is_both_kinds():
+def test_argument_errors_are_both_kinds():
     assert issubclass(ArgumentTypeError, DeltalaneError) and issubclass(ArgumentTypeError, TypeError)
-    assert ArgumentTypeError.__module__ == "deltalane._core"
+    assert issubclass(ArgumentIndexError, DeltalaneError) and issubclass(ArgumentIndexError, IndexError)
+    assert ArgumentTypeError.__module__ == ArgumentIndexError.__module__ == "deltalane._core"
     with pytest.raises(TypeError, match="segments"):
         deltalane.plan(SCENARIOS / "example_c.toml", segments="2")
