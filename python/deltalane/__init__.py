@@ -6,6 +6,8 @@ front: the CLI, the figures and the highway-env harness.
 """
 
 from deltalane._core import (
+    ArgumentIndexError,
+    ArgumentTypeError,
     DeltalaneError,
     Plan,
     Scenario,
@@ -19,6 +21,8 @@ from deltalane.validation import validate
 from deltalane.verification import VerifyReport, verify
 
 __all__ = [
+    "ArgumentIndexError",
+    "ArgumentTypeError",
     "Plan",
     "plan",
     "planners",

@@ -8,9 +8,12 @@ import numpy.typing as npt
 
 __version__: str
 OUTLINE_SPACING: float  # [m] largest spacing of the points along logged vehicle outlines
+DEFAULT_TIME_LIMIT_S: float  # [s] the default wall-clock budget of a validation
 
 class DeltalaneError(ValueError): ...
 class ScenarioError(DeltalaneError): ...
+class ArgumentTypeError(DeltalaneError, TypeError): ...  # an argument of the wrong type
+class ArgumentIndexError(DeltalaneError, IndexError): ...  # an index out of range
 
 class Scenario:
     name: str
@@ -113,6 +116,7 @@ def validate_json(
     batch: int = 4096,
     stop_below: float | None = None,
     half_width: float | None = None,
+    time_limit: float | None = None,  # [s]; None: no limit
 ) -> str: ...
 def first_collisions(
     scenario: Scenario, waypoints: list[tuple[float, float]], times: list[float], eta: list[float]

@@ -2,9 +2,11 @@ use std::time::Duration;
 
 use pyo3::prelude::*;
 
+use super::args_py::{arg, arg_f64, arg_f64_where, arg_int, opt};
 use super::scenario_py::PyScenario;
 use super::{guard, scenario_err, DeltalaneError};
 use crate::planner::{plan, Plan, PlanOptions, PlannerKind};
+use crate::scenario::MAX_SEGMENTS;
 
 /// A planned trajectory (see `deltalane.plan`).
 #[pyclass(name = "Plan", module = "deltalane._core", frozen)]
@@ -70,8 +72,8 @@ impl PyPlan {
             .collect()
     }
     /// Position at time `t`.
-    fn position(&self, t: f64) -> [f64; 2] {
-        self.inner.trajectory().position(t)
+    fn position(&self, t: &Bound<'_, PyAny>) -> PyResult<[f64; 2]> {
+        Ok(self.inner.trajectory().position(arg_f64("t", t)?))
     }
     /// Reads a plan written by `to_json` (`source` names it in errors).
     #[staticmethod]
@@ -84,9 +86,10 @@ impl PyPlan {
         })
     }
     /// The plan as JSON (`certificate=True` adds every Gram matrix).
-    #[pyo3(signature = (certificate = false))]
-    fn to_json(&self, certificate: bool) -> String {
-        self.inner.to_json(certificate)
+    #[pyo3(signature = (certificate = None))]
+    fn to_json(&self, certificate: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+        let certificate = opt(certificate, |c| arg("certificate", c, "a bool"))?;
+        Ok(self.inner.to_json(certificate.unwrap_or(false)))
     }
     fn __repr__(&self) -> String {
         format!(
@@ -102,16 +105,24 @@ impl PyPlan {
 /// Plans on a scenario with the chosen planner; `delta` and `segments`
 /// override the scenario's.
 #[pyfunction]
-#[pyo3(signature = (scenario, delta = None, planner = "sos", segments = None, time_limit = None))]
+#[pyo3(signature = (scenario, delta = None, planner = None, segments = None, time_limit = None))]
 pub fn plan_scenario(
     py: Python<'_>,
-    scenario: &PyScenario,
-    delta: Option<f64>,
-    planner: &str,
-    segments: Option<usize>,
-    time_limit: Option<f64>,
+    scenario: &Bound<'_, PyAny>,
+    delta: Option<&Bound<'_, PyAny>>,
+    planner: Option<&Bound<'_, PyAny>>,
+    segments: Option<&Bound<'_, PyAny>>,
+    time_limit: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     guard("plan", || {
+        let scenario = PyScenario::arg("scenario", scenario)?;
+        // Δ and the number of pieces are checked by the scenario, which
+        // names them.
+        let delta = opt(delta, |d| arg_f64("delta", d))?;
+        let segments = opt(segments, |s| arg_int("segments", s, 1..=MAX_SEGMENTS))?;
+        let planner: String = opt(planner, |p| arg("planner", p, "a planner name"))?
+            .unwrap_or_else(|| PlannerKind::Sos.as_str().into());
+        let planner = planner.as_str();
         let kind = PlannerKind::parse(planner).ok_or_else(|| {
             let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
             DeltalaneError::new_err(format!(
@@ -119,23 +130,20 @@ pub fn plan_scenario(
                 names.join(", ")
             ))
         })?;
-        let mut sc = scenario.inner.clone();
+        let mut sc = scenario.get().inner.clone();
         if let Some(d) = delta {
             sc = sc.with_delta(d).map_err(scenario_err)?;
         }
         if let Some(s) = segments {
             sc = sc.with_segments(s).map_err(scenario_err)?;
         }
+        let time_limit = opt(time_limit, |t| {
+            arg_f64_where("time_limit", t, |v| v > 0.0, "a positive number of seconds")
+        })?;
         let mut opts = PlanOptions::default();
         if let Some(t) = time_limit {
-            opts.time_limit = Duration::try_from_secs_f64(t)
-                .ok()
-                .filter(|d| !d.is_zero())
-                .ok_or_else(|| {
-                    DeltalaneError::new_err(format!(
-                        "time_limit = {t}: expected a positive number of seconds"
-                    ))
-                })?;
+            // Past `Duration`'s range (about 585 billion years) means no budget.
+            opts.time_limit = Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX);
         }
         let p = py.detach(|| plan(&sc, kind, &opts));
         Ok(PyPlan { inner: p })
