@@ -78,3 +78,295 @@ fn composition_substitutes_the_polynomials() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------
+// The expression parser's limits (`deltalane::poly::limits`). Each input
+// below used to crash the process, hang or give infinite coefficients.
+
+mod expression_limits {
+    use std::path::Path;
+    use std::time::{Duration, Instant};
+
+    use deltalane::poly::limits::{
+        MAX_DEGREE, MAX_EXPR_LEN, MAX_NESTING, MAX_PLANNING_DEGREE, MAX_TERMS, MAX_TERM_PRODUCTS,
+    };
+    use deltalane::poly::{parse_expr, ExprError, Poly};
+    use deltalane::scenario::Scenario;
+
+    /// x1, x2, t and five parameters.
+    const NAMES: [&str; 8] = ["x1", "x2", "t", "eta1", "eta2", "eta3", "eta4", "eta5"];
+
+    fn parse(src: &str) -> Result<Poly, ExprError> {
+        parse_expr(
+            src,
+            NAMES.len(),
+            &|s| NAMES.iter().position(|n| *n == s),
+            &NAMES,
+        )
+    }
+
+    /// The error of an expression that must be refused.
+    fn refused(src: &str) -> ExprError {
+        match parse(src) {
+            Ok(p) => panic!("{src:.60} was accepted: {} terms", p.n_terms()),
+            Err(e) => e,
+        }
+    }
+
+    /// Runs `f` on a thread with a 1 MiB stack (the parser must not need more).
+    fn on_small_stack<R: Send + 'static>(f: impl FnOnce() -> R + Send + 'static) -> R {
+        std::thread::Builder::new()
+            .stack_size(1 << 20)
+            .spawn(f)
+            .unwrap()
+            .join()
+            .unwrap()
+    }
+
+    /// Parameters `names` (each Normal(0, 0.1)) and one obstacle `expr`, as a scenario file.
+    fn scenario_with(names: &[String], expr: &str) -> String {
+        let params: String = names
+            .iter()
+            .map(|n| format!("{n} = {{ dist = \"normal\", mean = 0.0, std = 0.1 }}\n"))
+            .collect();
+        format!(
+            "name = \"limits\"\n[horizon]\nt0 = 0.0\ntf = 1.0\n[ego]\nstart = [1.0, -1.0]\n\
+             goal = [-1.0, 1.0]\n[planner]\ndelta = 0.1\nsegments = 2\n[parameters]\n{params}\
+             [[obstacle]]\nname = \"disk\"\nexpr = \"{expr}\"\n"
+        )
+    }
+
+    /// The loader's message for a scenario whose only obstacle is `expr`
+    /// (over eta1, eta2), which must be refused within `seconds`.
+    fn loader_refuses(expr: &str, seconds: u64) -> String {
+        let names = ["eta1".to_string(), "eta2".to_string()];
+        loader_refuses_with(&names, expr, seconds)
+    }
+
+    fn loader_refuses_with(names: &[String], expr: &str, seconds: u64) -> String {
+        let text = scenario_with(names, expr);
+        let start = Instant::now();
+        let result = Scenario::from_toml_str(&text, Path::new("limits.toml"));
+        let took = start.elapsed();
+        assert!(
+            took < Duration::from_secs(seconds),
+            "took {took:?} to refuse {expr:.60}"
+        );
+        result
+            .expect_err("the expression should be refused")
+            .to_string()
+    }
+
+    #[test]
+    fn ten_thousand_nested_parentheses_are_refused_not_a_stack_overflow() {
+        // Used to overflow the stack (exit 139) in `scenario check`, `plan`
+        // and `deltalane.load_scenario`, killing the Python interpreter.
+        let deep = format!("{}x1{}", "(".repeat(10_000), ")".repeat(10_000));
+        let msg = loader_refuses(&deep, 5);
+        assert!(
+            msg.contains(&format!(
+                "obstacle[0] 'disk'.expr, column 1: the expression is 20002 bytes long; \
+                 at most {MAX_EXPR_LEN} are accepted"
+            )),
+            "{msg:.300}"
+        );
+    }
+
+    #[test]
+    fn nesting_within_the_length_limit_is_refused_at_the_first_parenthesis_too_deep() {
+        // 4,999 levels fit in MAX_EXPR_LEN and would need several MiB of stack.
+        let n = (MAX_EXPR_LEN - 2) / 2;
+        let e = on_small_stack(move || {
+            parse_expr(
+                &format!("{}x1{}", "(".repeat(n), ")".repeat(n)),
+                3,
+                &|s| ["x1", "x2", "t"].iter().position(|v| *v == s),
+                &["x1", "x2", "t"],
+            )
+            .unwrap_err()
+        });
+        assert_eq!(e.column, MAX_NESTING + 1);
+        assert_eq!(
+            e.message,
+            format!("parentheses nested deeper than {MAX_NESTING} levels")
+        );
+    }
+
+    #[test]
+    fn nesting_up_to_the_limit_is_accepted() {
+        let n = MAX_NESTING;
+        let p = on_small_stack(move || {
+            parse_expr(
+                &format!("{}x1 - 1{}^2", "(".repeat(n), ")".repeat(n)),
+                3,
+                &|s| ["x1", "x2", "t"].iter().position(|v| *v == s),
+                &["x1", "x2", "t"],
+            )
+        })
+        .unwrap();
+        // (x1 − 1)² = x1² − 2 x1 + 1.
+        assert_eq!(p.eval(&[3.0, 0.0, 0.0]), 4.0);
+    }
+
+    #[test]
+    fn twenty_thousand_leading_minus_signs_are_refused_not_a_stack_overflow() {
+        // Used to overflow the stack like the nested parentheses.
+        let msg = loader_refuses(&format!("{}x1", "-".repeat(20_000)), 5);
+        assert!(
+            msg.contains("column 1: the expression is 20002 bytes long"),
+            "{msg:.300}"
+        );
+    }
+
+    #[test]
+    fn runs_of_unary_signs_are_read_in_a_loop() {
+        // 9,990 signs, within MAX_EXPR_LEN.
+        let p = on_small_stack(|| parse(&format!("{}x1 - x2", "-+".repeat(4_995))).unwrap());
+        let q = parse("-x1 - x2").unwrap();
+        assert_eq!(p, q, "4,995 minus signs negate x1");
+        let p = parse(&format!("{}x1", "-".repeat(9_998))).unwrap();
+        assert_eq!(p, parse("x1").unwrap());
+    }
+
+    #[test]
+    fn the_degree_in_x1_x2_t_is_limited() {
+        // `eta1^2 - x1^64 - x2^2` passed `scenario check`, then `plan` ran for
+        // minutes past 1 GB composing degree-128 moments with the pieces.
+        let msg = loader_refuses("eta1^2 - x1^64 - x2^2", 5);
+        assert!(
+            msg.contains(&format!(
+                "obstacle[0] 'disk'.expr, column 13: the degree in x1, x2 and t is 64; \
+                 the planner accepts at most {MAX_PLANNING_DEGREE}"
+            )),
+            "{msg}"
+        );
+        // Degree 4 and 6 obstacles (a superellipse, a quartic path) and the
+        // limit itself are accepted; one more is refused, at its operator.
+        for ok in [
+            "eta1^4 - x1^4 - x2^4",
+            "eta1^2 - (x1 - t^3 - eta2)^2 - x2^2",
+            "eta1^8 - ((x1 + 0.5 - t)^2 + x2^2)^4",
+        ] {
+            parse(ok).unwrap_or_else(|e| panic!("{ok}: {e}"));
+        }
+        let e = refused("eta1^2 - x1^4 * t^5");
+        assert_eq!(e.column, 15, "{e}");
+        assert!(e.message.contains("is 9"), "{e}");
+        // Every variable counts, and only the degree of P matters.
+        assert_eq!(refused("1 - x1^3 * x2^3 * t^3").column, 17);
+        assert_eq!(
+            parse("x1^10 - x1^10 + x2^2").unwrap(),
+            parse("x2^2").unwrap()
+        );
+    }
+
+    #[test]
+    fn parameters_may_have_any_degree_up_to_the_byte_limit() {
+        let p = parse(&format!("eta1^{MAX_DEGREE} - x1^2")).unwrap();
+        assert_eq!(p.degree_in(3), MAX_DEGREE);
+        let e = refused(&format!("eta1^{} - x1^2", MAX_DEGREE + 1));
+        assert_eq!(e.column, 6);
+        assert!(e.message.contains("at most 64"), "{e}");
+        assert!(refused("eta1^40 * eta2^40 - x1")
+            .message
+            .contains("degree exceed 64"));
+    }
+
+    #[test]
+    fn a_power_is_refused_by_its_term_count_before_it_is_expanded() {
+        // Used to hang both `check` and `plan`: (5 terms)^24 has
+        // C(5 + 24 − 1, 24) = 20,475 terms, and its square ~10⁸ products.
+        let msg = loader_refuses("eta1^2 - (x1+x2+t+eta1+eta2)^24", 2);
+        assert!(
+            msg.contains(&format!(
+                "column 30: this power would have up to 20475 terms; at most {MAX_TERMS} are accepted"
+            )),
+            "{msg}"
+        );
+        // The same power over parameters only, where the degree allows it.
+        let e = refused("(eta1+eta2+eta3+eta4+eta5)^24 - x1^2");
+        assert_eq!(
+            (e.column, e.message.contains("20475 terms")),
+            (28, true),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_product_is_refused_by_its_term_count_before_it_is_expanded() {
+        // Each factor has C(14, 4) = 1001 terms; the product at most
+        // min(1001², C(20 + 5, 5) = 53,130) terms.
+        let f = "(eta1+eta2+eta3+eta4+eta5)^10";
+        let e = refused(&format!("{f}*{f} - x1"));
+        assert_eq!(e.column, 30, "{e}");
+        assert!(
+            e.message
+                .contains("this product would have up to 53130 terms"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_total_work_of_an_expansion_is_bounded() {
+        // 400 powers each within the term limit: refused once the
+        // multiplications add up past MAX_TERM_PRODUCTS, in well under a second.
+        let src = vec!["(eta1+eta2+eta3)^30"; 400].join(" + ") + " - x1^2";
+        let start = Instant::now();
+        let e = refused(&src);
+        assert!(
+            start.elapsed() < Duration::from_secs(3),
+            "{:?}",
+            start.elapsed()
+        );
+        assert!(
+            e.message
+                .contains(&format!("past {MAX_TERM_PRODUCTS} multiplications")),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn two_thousand_parameters_in_one_expression_are_refused_before_the_work() {
+        // `eta0 + … + eta1999` (each declared) used to pass 4 GB: P has 2,001
+        // terms of 2,003 exponent bytes, P² for E[P²] about 2·10⁶ of them.
+        let names: Vec<String> = (0..2000).map(|i| format!("eta{i}")).collect();
+        let msg = loader_refuses_with(&names, &(names.join(" + ") + " - x1^2"), 5);
+        assert!(
+            msg.contains("the expression is 18894 bytes long"),
+            "{msg:.300}"
+        );
+        // Within the length limit, the size of P² refuses it.
+        let names: Vec<String> = (0..1500).map(|i| format!("p{i}")).collect();
+        let msg = loader_refuses_with(&names, &(names.join("+") + "-x1^2"), 5);
+        assert!(
+            msg.contains(&format!(
+                "column 1: the square of the expression's 1501 terms (for E[P^2]) would have \
+                 up to 1127251 terms; at most {MAX_TERMS} are accepted"
+            )),
+            "{msg:.300}"
+        );
+    }
+
+    #[test]
+    fn every_literal_and_every_coefficient_is_finite() {
+        // Both used to be accepted, giving P = inf·x1 and inf·x2².
+        let msg = loader_refuses("1e400*x1", 2);
+        assert!(
+            msg.contains("obstacle[0] 'disk'.expr, column 1: the number 1e400 is too large"),
+            "{msg}"
+        );
+        let msg = loader_refuses("1e308*1e308*x2^2", 2);
+        assert!(
+            msg.contains("column 6: this product overflows: a coefficient exceeds"),
+            "{msg}"
+        );
+        assert_eq!(refused("1e308*x1 + 1e308*x1").column, 10);
+        assert_eq!(refused("(1e200*x1)^2").column, 12);
+        // E[P²] needs the squares of the coefficients.
+        let e = refused("1e200*x1 - x2");
+        assert_eq!(e.column, 1);
+        assert!(e.message.contains("coefficients are too large"), "{e}");
+        // Large but usable coefficients stay accepted.
+        parse("1e150*x1 - 1e-300*x2").unwrap();
+    }
+}

@@ -126,6 +126,17 @@ impl Poly {
         self.add(&other.scale(-1.0))
     }
 
+    /// Adds `k · other` in place (no copy of `self`).
+    pub fn add_scaled(&mut self, other: &Self, k: f64) {
+        assert_eq!(
+            self.nvars, other.nvars,
+            "polynomials over different variables"
+        );
+        for (e, c) in &other.terms {
+            self.add_term(e.clone(), c * k);
+        }
+    }
+
     pub fn mul(&self, other: &Self) -> Self {
         assert_eq!(
             self.nvars, other.nvars,
@@ -288,6 +299,31 @@ impl Poly {
     /// Largest absolute coefficient (0 for the zero polynomial).
     pub fn max_abs_coef(&self) -> f64 {
         self.terms.values().fold(0.0, |m, c| m.max(c.abs()))
+    }
+
+    /// Whether every coefficient is finite (neither infinite nor NaN).
+    pub fn is_finite(&self) -> bool {
+        self.terms.values().all(|c| c.is_finite())
+    }
+
+    /// Which variables occur, one flag per variable.
+    pub fn vars_used(&self) -> Vec<bool> {
+        let mut used = vec![false; self.nvars];
+        for e in self.terms.keys() {
+            for (u, &k) in used.iter_mut().zip(e) {
+                *u |= k > 0;
+            }
+        }
+        used
+    }
+
+    /// Total degree in the variables `vars` (0 for the zero polynomial).
+    pub fn degree_in_vars(&self, vars: std::ops::Range<usize>) -> usize {
+        self.terms
+            .keys()
+            .map(|e| e[vars.clone()].iter().map(|&k| k as usize).sum())
+            .max()
+            .unwrap_or(0)
     }
 
     /// Drops coefficients with `|c| <= tol`.

@@ -1,14 +1,23 @@
-use super::Poly;
+use super::limits::{
+    MAX_DEGREE, MAX_EXPR_LEN, MAX_NESTING, MAX_PLANNING_DEGREE, MAX_TERMS, MAX_TERM_PRODUCTS,
+};
+use super::{Poly, T};
 
-/// Largest total degree an expression may have (exponents are stored in a
-/// byte, and squaring for `E[P²]` doubles the degree).
-pub const MAX_DEGREE: usize = 64;
-
-/// A syntax error in a polynomial expression, at a 1-based column.
+/// A syntax error in a polynomial expression, or an expression beyond one of
+/// the [limits](super::limits), at a 1-based column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExprError {
     pub column: usize,
     pub message: String,
+}
+
+impl ExprError {
+    fn at(column: usize, message: impl Into<String>) -> Self {
+        Self {
+            column,
+            message: message.into(),
+        }
+    }
 }
 
 impl std::fmt::Display for ExprError {
@@ -30,13 +39,27 @@ enum Tok {
 ///
 /// Grammar: numbers, identifiers, `+ - *`, `^` with a non-negative integer
 /// exponent, and parentheses. `lookup` maps an identifier to its variable
-/// index; an unknown one is an error whose message lists `known`.
+/// index; an unknown one is an error whose message lists `known`. Variables
+/// `0..3` are the planning variables `(x1, x2, t)` ([`MAX_PLANNING_DEGREE`]).
+///
+/// Every limit of [`super::limits`] is checked before the work it bounds, and
+/// every number, given or computed (including the coefficients of `P²`, from
+/// which `E[P²]` is taken), is finite: otherwise an [`ExprError`].
 pub fn parse_expr(
     src: &str,
     nvars: usize,
     lookup: &dyn Fn(&str) -> Option<usize>,
     known: &[&str],
 ) -> Result<Poly, ExprError> {
+    if src.len() > MAX_EXPR_LEN {
+        return Err(ExprError::at(
+            1,
+            format!(
+                "the expression is {} bytes long; at most {MAX_EXPR_LEN} are accepted",
+                src.len()
+            ),
+        ));
+    }
     let toks = tokenize(src)?;
     let mut p = Parser {
         toks,
@@ -44,18 +67,34 @@ pub fn parse_expr(
         nvars,
         lookup,
         known,
+        depth: 0,
+        products: 0,
+        planning_excess: None,
     };
     let out = p.expr()?;
     match p.peek() {
-        (Tok::End, _) => Ok(out),
-        (t, col) => Err(ExprError {
-            column: col,
-            message: format!(
-                "expected an operator (+ - * ^) or the end, found {}",
-                describe(&t)
-            ),
-        }),
+        (Tok::End, _) => {}
+        (t, col) => {
+            return Err(ExprError::at(
+                col,
+                format!(
+                    "expected an operator (+ - * ^) or the end, found {}",
+                    describe(&t)
+                ),
+            ))
+        }
     }
+    let planning = p.planning_degree(&out);
+    if planning > MAX_PLANNING_DEGREE {
+        return Err(ExprError::at(
+            p.planning_excess.unwrap_or(1),
+            format!(
+                "the degree in x1, x2 and t is {planning}; the planner accepts at most {MAX_PLANNING_DEGREE}"
+            ),
+        ));
+    }
+    p.check_square(&out)?;
+    Ok(out)
 }
 
 fn describe(t: &Tok) -> String {
@@ -95,10 +134,18 @@ fn tokenize(src: &str) -> Result<Vec<(Tok, usize)>, ExprError> {
                 }
             }
             let text: String = chars[start..i].iter().collect();
-            let v: f64 = text.parse().map_err(|_| ExprError {
-                column: col,
-                message: format!("'{text}' is not a number"),
-            })?;
+            let v: f64 = text
+                .parse()
+                .map_err(|_| ExprError::at(col, format!("'{text}' is not a number")))?;
+            if !v.is_finite() {
+                return Err(ExprError::at(
+                    col,
+                    format!(
+                        "the number {text} is too large: numbers must be below {:e} in magnitude",
+                        f64::MAX
+                    ),
+                ));
+            }
             out.push((Tok::Num(v), col));
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
@@ -128,6 +175,40 @@ struct Parser<'a> {
     nvars: usize,
     lookup: &'a dyn Fn(&str) -> Option<usize>,
     known: &'a [&'a str],
+    /// Parentheses open at the current position.
+    depth: usize,
+    /// Term-by-term multiplications performed so far ([`MAX_TERM_PRODUCTS`]).
+    products: usize,
+    /// The column of the first product or power whose degree in the planning
+    /// variables exceeded [`MAX_PLANNING_DEGREE`]: an error if `P`'s does.
+    planning_excess: Option<usize>,
+}
+
+/// C(n, k), saturating at `usize::MAX`.
+fn binomial(n: usize, k: usize) -> usize {
+    if k > n {
+        return 0;
+    }
+    let k = k.min(n - k);
+    let mut r: u128 = 1;
+    for i in 1..=k {
+        // r = C(n − k + i − 1, i − 1) here, so r · (n − k + i) / i is exact.
+        r = r * (n - k + i) as u128 / i as u128;
+        if r > usize::MAX as u128 {
+            return usize::MAX;
+        }
+    }
+    r as usize
+}
+
+/// The number of monomials of degree at most `degree` in `vars` variables.
+fn monomials(vars: usize, degree: usize) -> usize {
+    binomial(degree.saturating_add(vars), vars)
+}
+
+/// How many of the variables flagged in `a` or `b` are flagged.
+fn count_union(a: &[bool], b: &[bool]) -> usize {
+    a.iter().zip(b).filter(|(x, y)| **x || **y).count()
 }
 
 impl Parser<'_> {
@@ -143,21 +224,113 @@ impl Parser<'_> {
         t
     }
 
+    /// Total degree in the planning variables `(x1, x2, t)`.
+    fn planning_degree(&self, p: &Poly) -> usize {
+        p.degree_in_vars(0..self.nvars.min(T + 1))
+    }
+
+    /// Refuses a result of up to `terms` terms beyond [`MAX_TERMS`].
+    fn check_terms(&self, terms: usize, col: usize, what: &str) -> Result<(), ExprError> {
+        if terms > MAX_TERMS {
+            return Err(ExprError::at(
+                col,
+                format!("{what} would have up to {terms} terms; at most {MAX_TERMS} are accepted"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Counts `n` term-by-term multiplications before they are made.
+    fn charge(&mut self, n: usize, col: usize, what: &str) -> Result<(), ExprError> {
+        self.products = self.products.saturating_add(n);
+        if self.products > MAX_TERM_PRODUCTS {
+            return Err(ExprError::at(
+                col,
+                format!(
+                    "{what} would take the expansion of the expression past \
+                     {MAX_TERM_PRODUCTS} multiplications of terms"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_finite(&self, p: Poly, col: usize, what: &str) -> Result<Poly, ExprError> {
+        if p.is_finite() {
+            Ok(p)
+        } else {
+            Err(ExprError::at(
+                col,
+                format!(
+                    "{what} overflows: a coefficient exceeds {:e} in magnitude",
+                    f64::MAX
+                ),
+            ))
+        }
+    }
+
+    fn check_degree(&self, degree: usize, col: usize, what: &str) -> Result<(), ExprError> {
+        if degree > MAX_DEGREE {
+            return Err(ExprError::at(
+                col,
+                format!("{what} makes the degree exceed {MAX_DEGREE}"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that a product or power's result is finite, and notes where the
+    /// degree in the planning variables first went past its limit.
+    fn result(&mut self, p: Poly, col: usize, what: &str) -> Result<Poly, ExprError> {
+        let p = self.check_finite(p, col, what)?;
+        if self.planning_excess.is_none() && self.planning_degree(&p) > MAX_PLANNING_DEGREE {
+            self.planning_excess = Some(col);
+        }
+        Ok(p)
+    }
+
+    /// `P²`, from which `E[P²]` is computed, must keep within the limits too.
+    fn check_square(&mut self, p: &Poly) -> Result<(), ExprError> {
+        let n = p.n_terms();
+        let bound = n
+            .saturating_mul(n.saturating_add(1))
+            .checked_div(2)
+            .unwrap_or(usize::MAX)
+            .min(monomials(
+                p.vars_used().iter().filter(|u| **u).count(),
+                2 * p.degree(),
+            ));
+        let what = format!("the square of the expression's {n} terms (for E[P^2])");
+        self.check_terms(bound, 1, &what)?;
+        self.charge(n.saturating_mul(n), 1, &what)?;
+        // Each coefficient of P² is at most (Σ|c|)² in magnitude.
+        let sum: f64 = p.terms().map(|(_, c)| c.abs()).sum();
+        if !(sum * sum).is_finite() {
+            return Err(ExprError::at(
+                1,
+                format!(
+                    "the coefficients are too large: {what} would exceed {:e}",
+                    f64::MAX
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     // expr = term (('+' | '-') term)*
     fn expr(&mut self) -> Result<Poly, ExprError> {
         let mut acc = self.term()?;
         loop {
-            match self.peek().0 {
-                Tok::Op('+') => {
-                    self.bump();
-                    acc = acc.add(&self.term()?);
-                }
-                Tok::Op('-') => {
-                    self.bump();
-                    acc = acc.sub(&self.term()?);
-                }
+            let sign = match self.peek() {
+                (Tok::Op('+'), _) => 1.0,
+                (Tok::Op('-'), _) => -1.0,
                 _ => return Ok(acc),
-            }
+            };
+            let (_, col) = self.bump();
+            let rhs = self.term()?;
+            self.check_terms(acc.n_terms() + rhs.n_terms(), col, "this sum")?;
+            acc.add_scaled(&rhs, sign);
+            acc = self.check_finite(acc, col, "this sum")?;
         }
     }
 
@@ -167,59 +340,82 @@ impl Parser<'_> {
         while self.peek().0 == Tok::Op('*') {
             let (_, col) = self.bump();
             let rhs = self.unary()?;
-            if acc.degree() + rhs.degree() > MAX_DEGREE {
-                return Err(ExprError {
-                    column: col,
-                    message: format!("this product makes the degree exceed {MAX_DEGREE}"),
-                });
-            }
-            acc = acc.mul(&rhs);
+            let what = "this product";
+            self.check_degree(acc.degree() + rhs.degree(), col, what)?;
+            let pairs = acc.n_terms().saturating_mul(rhs.n_terms());
+            let vars = count_union(&acc.vars_used(), &rhs.vars_used());
+            self.check_terms(
+                pairs.min(monomials(vars, acc.degree() + rhs.degree())),
+                col,
+                what,
+            )?;
+            self.charge(pairs, col, what)?;
+            acc = self.result(acc.mul(&rhs), col, what)?;
         }
         Ok(acc)
     }
 
-    // unary = ('-' | '+') unary | power
+    // unary = ('-' | '+')* power, read in a loop (no recursion per sign)
     fn unary(&mut self) -> Result<Poly, ExprError> {
-        match self.peek().0 {
-            Tok::Op('-') => {
-                self.bump();
-                Ok(self.unary()?.scale(-1.0))
+        let mut negate = false;
+        loop {
+            match self.peek().0 {
+                Tok::Op('-') => negate = !negate,
+                Tok::Op('+') => {}
+                _ => break,
             }
-            Tok::Op('+') => {
-                self.bump();
-                self.unary()
-            }
-            _ => self.power(),
+            self.bump();
         }
+        let p = self.power()?;
+        Ok(if negate { p.scale(-1.0) } else { p })
     }
 
     // power = atom ('^' integer)?
     fn power(&mut self) -> Result<Poly, ExprError> {
         let base = self.atom()?;
-        if self.peek().0 == Tok::Op('^') {
-            self.bump();
-            let (t, col) = self.bump();
-            match t {
-                Tok::Num(v) if v >= 0.0 && v.fract() == 0.0 && v <= 64.0 => {
-                    if base.degree() * v as usize > MAX_DEGREE {
-                        return Err(ExprError {
-                            column: col,
-                            message: format!("this power makes the degree exceed {MAX_DEGREE}"),
-                        });
-                    }
-                    Ok(base.pow(v as u32))
-                }
-                other => Err(ExprError {
-                    column: col,
-                    message: format!(
-                        "expected a non-negative integer exponent (at most 64) after '^', found {}",
+        if self.peek().0 != Tok::Op('^') {
+            return Ok(base);
+        }
+        self.bump();
+        let (t, col) = self.bump();
+        let k = match t {
+            Tok::Num(v) if v >= 0.0 && v.fract() == 0.0 && v <= MAX_DEGREE as f64 => v as usize,
+            other => {
+                return Err(ExprError::at(
+                    col,
+                    format!(
+                        "expected a non-negative integer exponent (at most {MAX_DEGREE}) after '^', found {}",
                         describe(&other)
                     ),
-                }),
+                ))
             }
-        } else {
-            Ok(base)
+        };
+        let what = "this power";
+        self.check_degree(base.degree() * k, col, what)?;
+        // a^k is a sum of products of k terms of a: at most C(n + k − 1, k).
+        let n = base.n_terms();
+        let vars = base.vars_used().iter().filter(|u| **u).count();
+        self.check_terms(
+            binomial((n + k).saturating_sub(1), k).min(monomials(vars, base.degree() * k)),
+            col,
+            what,
+        )?;
+        // By squaring; every intermediate power is no larger than the estimate.
+        let mut out = Poly::constant(self.nvars, 1.0);
+        let mut square = base;
+        let mut k = k;
+        while k > 0 {
+            if k & 1 == 1 {
+                self.charge(out.n_terms() * square.n_terms(), col, what)?;
+                out = out.mul(&square);
+            }
+            k >>= 1;
+            if k > 0 {
+                self.charge(square.n_terms() * square.n_terms(), col, what)?;
+                square = square.mul(&square);
+            }
         }
+        self.result(out, col, what)
     }
 
     // atom = number | identifier | '(' expr ')'
@@ -229,36 +425,44 @@ impl Parser<'_> {
             Tok::Num(v) => Ok(Poly::constant(self.nvars, v)),
             Tok::Ident(name) => match (self.lookup)(&name) {
                 Some(i) => Ok(Poly::var(self.nvars, i)),
-                None => Err(ExprError {
-                    column: col,
-                    message: format!(
+                None => Err(ExprError::at(
+                    col,
+                    format!(
                         "unknown name '{name}'; the declared names are: {}",
                         self.known.join(", ")
                     ),
-                }),
+                )),
             },
             Tok::Op('(') => {
+                if self.depth == MAX_NESTING {
+                    return Err(ExprError::at(
+                        col,
+                        format!("parentheses nested deeper than {MAX_NESTING} levels"),
+                    ));
+                }
+                self.depth += 1;
                 let inner = self.expr()?;
+                self.depth -= 1;
                 let (t2, col2) = self.bump();
                 if t2 == Tok::Op(')') {
                     Ok(inner)
                 } else {
-                    Err(ExprError {
-                        column: col2,
-                        message: format!(
+                    Err(ExprError::at(
+                        col2,
+                        format!(
                             "expected ')' to close the '(' at column {col}, found {}",
                             describe(&t2)
                         ),
-                    })
+                    ))
                 }
             }
-            other => Err(ExprError {
-                column: col,
-                message: format!(
+            other => Err(ExprError::at(
+                col,
+                format!(
                     "expected a number, a name or '(', found {}",
                     describe(&other)
                 ),
-            }),
+            )),
         }
     }
 }
