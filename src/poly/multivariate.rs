@@ -306,6 +306,12 @@ impl Poly {
         self.terms.values().all(|c| c.is_finite())
     }
 
+    /// `(Σ |c|)²`, a bound on the magnitude of every coefficient of `self²`.
+    pub fn square_coef_bound(&self) -> f64 {
+        let sum: f64 = self.terms.values().map(|c| c.abs()).sum();
+        sum * sum
+    }
+
     /// Which variables occur, one flag per variable.
     pub fn vars_used(&self) -> Vec<bool> {
         let mut used = vec![false; self.nvars];

@@ -303,9 +303,7 @@ impl Parser<'_> {
         let what = format!("the square of the expression's {n} terms (for E[P^2])");
         self.check_terms(bound, 1, &what)?;
         self.charge(n.saturating_mul(n), 1, &what)?;
-        // Each coefficient of P² is at most (Σ|c|)² in magnitude.
-        let sum: f64 = p.terms().map(|(_, c)| c.abs()).sum();
-        if !(sum * sum).is_finite() {
+        if !p.square_coef_bound().is_finite() {
             return Err(ExprError::at(
                 1,
                 format!(
