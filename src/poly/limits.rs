@@ -4,13 +4,14 @@
 //! guards (sizes are estimated before a product or a power is expanded).
 
 /// Longest expression accepted, in bytes. An obstacle is typed by hand (the
-/// longest shipped expression has 128 characters); the limit bounds the
+/// longest shipped expression has 91 characters); the limit bounds the
 /// tokens the parser reads, and so the number of operations it performs.
 pub const MAX_EXPR_LEN: usize = 10_000;
 
 /// Deepest nesting of parentheses accepted, in levels. The parser descends
-/// recursively (a handful of stack frames per level), so this bounds its
-/// stack: 10,000 nested parentheses used to overflow it and kill the process.
+/// recursively, about 2 KiB of stack per level in a release build (100 levels
+/// fit in 256 KiB, far below any thread's stack), so this bounds its stack:
+/// 10,000 nested parentheses used to overflow it and kill the process.
 /// Runs of unary signs (`- - -x1`) are read in a loop and not limited.
 pub const MAX_NESTING: usize = 100;
 
