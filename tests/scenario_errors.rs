@@ -462,10 +462,20 @@ fn overflowing_moments_are_rejected_naming_obstacle_and_parameter() {
             "E[eta2^4] overflows",
         ],
     );
-    // Finite moments whose products with the coefficients overflow.
+    // Coefficients whose square (in E[P²]) overflows: refused by the
+    // expression parser's bound on P², before any moment is computed.
     err(
         &GOOD.replace("eta1^2 + eta2^2", "1e300 * eta1^2 + eta2^2"),
-        &["obstacle[0] 'disk'", "E[P²]", "eta1"],
+        &["obstacle[0] 'disk'.expr", "(for E[P^2]) would exceed"],
+    );
+    // E[P²] of eta2^64 needs E[eta2^128], about 10^363 for Normal(0, 100): it
+    // used to come out as NaN (0 · inf in the moment recursion), was dropped
+    // from `scenario check`'s output, and `plan` said the start was inside
+    // the contour.
+    err(
+        &with(r#"{ dist = "normal", mean = 0.0, std = 100.0 }"#)
+            .replace("eta1^2 + eta2^2", "eta1^2 + eta2^64"),
+        &["obstacle[0] 'disk'", "E[eta2^128] overflows"],
     );
 }
 

@@ -1,4 +1,4 @@
-"""Integer arguments of the subcommands, checked while the command line is parsed.
+"""Integer (and time-budget) arguments of the subcommands, checked while the command line is parsed.
 
 Every integer the core takes is a Rust ``u64``/``usize``: a value outside
 ``0 … U64_MAX`` cannot even reach it. These argparse types reject such a value,
@@ -11,12 +11,15 @@ Python API too: in the core, or in :func:`deltalane.harness.campaign`'s checks.
 from __future__ import annotations
 
 import argparse
+import math
+import numbers
 from collections.abc import Callable
 
 from deltalane._core import DeltalaneError
-from deltalane.validation import _whole as whole_number
 
-__all__ = ["U64_MAX", "check_integer", "describe", "in_range", "non_negative_int", "positive_int", "seed"]
+__all__ = [
+    "U64_MAX", "check_integer", "describe", "in_range", "non_negative_int", "positive_int", "seed", "seconds",
+]  # fmt: skip
 
 U64_MAX = 2**64 - 1
 """The largest integer the core takes (a seed, a sample count, a number of pieces)."""
@@ -24,8 +27,10 @@ U64_MAX = 2**64 - 1
 
 def check_integer(name: str, value: object, low: int, high: int = U64_MAX) -> int:
     """``value`` as an ``int`` if it is an integer in ``low … high``; otherwise a
-    :class:`~deltalane.DeltalaneError` naming ``name`` and the range (the validator's rule)."""
-    return whole_number(name, value, low, high, describe(low, high))
+    :class:`~deltalane.DeltalaneError` naming ``name`` and the range."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not low <= value <= high:
+        raise DeltalaneError(f"{name} = {value!r}: expected {describe(low, high)}")
+    return int(value)
 
 
 def in_range(value: object, low: int, high: int) -> bool:
@@ -68,3 +73,14 @@ positive_int = _integer_type(1, "positive_int")
 
 seed = non_negative_int
 """A sampler seed: a ``u64``."""
+
+
+def seconds(text: str) -> float:
+    """An argparse type: a wall-clock budget, a finite number of seconds > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a finite number of seconds > 0")
+    return value

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from deltalane.commands._args import positive_int
+from deltalane.commands._args import positive_int, seconds
 from deltalane.figures.plans import plan_figure
 from deltalane.planning import as_scenario, plan, planners
 
@@ -20,7 +20,9 @@ def add(sub) -> None:
         help=f"one of {', '.join(planners())}, or 'all' to compare them (default sos)",
     )
     p.add_argument("--segments", type=positive_int, help="number of linear pieces (default: the scenario's)")
-    p.add_argument("--time-limit", type=float, help="wall-clock budget of each plan in seconds (default 60)")
+    p.add_argument(
+        "--time-limit", type=seconds, help="wall-clock budget of each plan in seconds (default 60)"
+    )
     p.add_argument("--json", help="write the plan as JSON (with the certificate) to this file")
     p.add_argument("--plot", help="draw the plan over the risk contours into this PNG")
     p.set_defaults(func=run)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from deltalane.commands._args import positive_int, seed
+from deltalane.commands._args import positive_int, seconds, seed
 from deltalane.figures.calibration import calibration_figure
 from deltalane.planning import as_scenario, planners
 from deltalane.sweep import DEFAULT_DELTAS, Sweep, run_sweep, write_atomic
+from deltalane.validation import DEFAULT_TIME_LIMIT_S
 
 
 def deltas_arg(text: str) -> list[float]:
@@ -46,6 +47,12 @@ def add(sub) -> None:
     )
     p.add_argument(
         "--grid", type=positive_int, default=101, help="grid times of the pointwise curves (default 101)"
+    )
+    p.add_argument(
+        "--time-limit",
+        type=seconds,
+        default=DEFAULT_TIME_LIMIT_S,
+        help="wall-clock budget of each validation [s], reported as time_limit when spent (default 600)",
     )
     p.add_argument("--out", required=True, help="output folder for calibration.{csv,json,png}")
     sim = p.add_argument_group("through the simulator (--sim)")
@@ -111,6 +118,7 @@ def run(args) -> int:
         grid=args.grid,
         segments=args.segments,
         progress=True,
+        time_limit=args.time_limit,
     )
     print(table(sweep))
     write_outputs(sweep, Path(args.out), f"{sc.name}: calibration, {args.samples} samples")

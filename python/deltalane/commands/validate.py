@@ -8,6 +8,7 @@ Monte Carlo.
 from __future__ import annotations
 
 from deltalane import DeltalaneError
+from deltalane.commands._args import positive_int, seconds, seed
 from deltalane.commands.plan import summary
 from deltalane.commands.verify import describe
 from deltalane.figures.calibration import risk_over_time_figure
@@ -27,15 +28,17 @@ def add(sub) -> None:
         help=f"one of {', '.join(planners())} when planning now (default sos), "
         "or the plan to take from a --plan file holding several",
     )
-    p.add_argument("--samples", type=int, default=200_000, help="number of samples (default 200000)")
-    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    p.add_argument("--samples", type=positive_int, default=200_000, help="number of samples (default 200000)")
+    p.add_argument("--seed", type=seed, default=0, help="sampler seed (default 0)")
     p.add_argument(
         "--confidence", type=float, default=0.95, help="confidence of the intervals (default 0.95)"
     )
-    p.add_argument("--grid", type=int, default=101, help="grid times of the pointwise curve (default 101)")
+    p.add_argument(
+        "--grid", type=positive_int, default=101, help="grid times of the pointwise curve (default 101)"
+    )
     p.add_argument(
         "--time-limit",
-        type=float,
+        type=seconds,
         default=DEFAULT_TIME_LIMIT_S,
         help="wall-clock budget [s]; when spent the run stops, reported as time_limit (default 600)",
     )
