@@ -79,6 +79,9 @@ def test_plan_all_draws_the_comparison(scenarios_dir, tmp_path):
         (["sweep", "example_c.toml", "--out", "x", "--sim", "--workers", "-2"], "argument --workers: '-2'"),
         (["contours", "example_a.toml", "--out", "x.png", "--resolution", "0"], "argument --resolution: '0'"),
         (["demo", "highway_lane_change.toml", "--episodes", "-300"], "argument --episodes: '-300'"),
+        (["plan", "example_c.toml", "--time-limit", "-1"], "argument --time-limit: '-1': expected a finite"),
+        (["validate", "example_c.toml", "--time-limit", "inf"], "argument --time-limit: 'inf'"),
+        (["sweep", "example_c.toml", "--out", "x", "--time-limit", "nan"], "argument --time-limit: 'nan'"),
         (
             ["run", "highway_lane_change.toml", "--episodes", str(2**64)],
             "argument --episodes: '18446744073709551616'",
@@ -93,6 +96,19 @@ def test_integer_arguments_out_of_range_are_usage_errors(
     assert main(args) == 2
     assert named in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_contour_map_finer_than_its_limit_is_refused_before_any_work(scenarios_dir, tmp_path, capsys):
+    """``--resolution 1000000`` used to build a 10¹² point grid: unbounded memory."""
+    out = tmp_path / "c.png"
+    assert (
+        main(
+            ["contours", str(scenarios_dir / "example_a.toml"), "--resolution", "1000000", "--out", str(out)]
+        )
+        == 2
+    )
+    assert "resolution = 1000000: expected an integer from 2 to 2000" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_the_core_checks_the_number_of_pieces(scenarios_dir, capsys):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from deltalane.commands._args import positive_int
 from deltalane.planning import as_scenario
 from deltalane.verification import VerifyReport, verify
 
@@ -17,7 +18,9 @@ def add(sub) -> None:
     p.add_argument("--scenario", required=True, help="scenario TOML file the plan was made for")
     p.add_argument("--delta", type=float, help="the --delta the plan was made with (default: the scenario's)")
     p.add_argument(
-        "--segments", type=int, help="the --segments the plan was made with (default: the scenario's)"
+        "--segments",
+        type=positive_int,
+        help="the --segments the plan was made with (default: the scenario's)",
     )
     p.add_argument("--planner", help="the plan to take from a file holding several")
     p.set_defaults(func=run)

@@ -6,9 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
+from deltalane.commands._args import check_integer
 from deltalane.figures.style import plot_extent, plt, save
 
 DEFAULT_DELTAS = (0.01, 0.03, 0.1, 0.5)
+MAX_RESOLUTION = 2000
+"""Most grid points per axis of a contour map (4·10⁶ points, tens of MB per array)."""
 
 
 def obstacle_points(scenario, times) -> list[tuple[float, float]]:
@@ -33,6 +36,7 @@ def contour_map(
     time (at the first Δ) and their expected path, dashed. The filled
     background is the Cantelli bound at the first time, on a log colour scale.
     """
+    check_integer("resolution", resolution, 2, MAX_RESOLUTION)
     obstacles = scenario.obstacles()
     moving = any(not o["static"] for o in obstacles)
     if times is None:
