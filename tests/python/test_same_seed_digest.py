@@ -1,0 +1,75 @@
+"""The same seed gives the same episode rows and byte-identical MCAP logs.
+
+A fixed small campaign through the real CLI (the default highway scenario,
+seed 3, 4 episodes of each of sos, mean and mobil, with logs) is reduced to
+two SHA-256 digests: one of its episode rows without their wall-clock fields,
+serialised canonically, and one of the bytes of every MCAP log, in the order
+of the rows. The logs hold no wall clock (the metadata and the certificate
+summary carry no planning time or run start; two identical runs give
+``cmp``-identical files), so they are digested as written.
+
+The expected digests below were computed on ``main`` before the Rust/Python
+seam was reworked. They may change only with a deliberate change of
+behaviour (a new row field, a different plan, a new log channel, ...); that
+change then recomputes them, and its commit says why. To recompute::
+
+    .venv/bin/python tests/python/test_same_seed_digest.py
+
+which runs the same campaign and prints both digests.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tempfile
+from pathlib import Path
+
+import pytest
+from deltalane.cli import main
+from deltalane.harness import read_jsonl
+
+HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
+SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
+WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
+
+ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
+LOGS_SHA256 = "12ccf82fefc4b55d1b37262a796785101317c7fb793c5fbcd2090bed1a5951cd"
+
+
+def run(out: Path, workers: int) -> None:
+    argv = ["run", str(HIGHWAY), "--seed", str(SEED), "--episodes", str(EPISODES), "--planner", *PLANNERS]
+    assert main([*argv, "--workers", str(workers), "--out", str(out), "--no-progress"]) == 0
+
+
+def digests(out: Path) -> tuple[str, str]:
+    """(rows, logs) digests of the run in ``out``.
+
+    Rows: each row without its wall-clock fields, as JSON with sorted keys,
+    no spaces and Python's shortest round-trip float repr, one per line in
+    the file's order. Logs: the bytes of each row's MCAP, in the same order.
+    """
+    rows = read_jsonl(out / "episodes.jsonl")
+    assert len(rows) == EPISODES * len(PLANNERS)
+    rows_hash, logs_hash = hashlib.sha256(), hashlib.sha256()
+    for row in rows:
+        kept = {f: v for f, v in row.items() if f not in WALL_CLOCK}
+        rows_hash.update(json.dumps(kept, sort_keys=True, separators=(",", ":")).encode() + b"\n")
+        assert row["log"] is not None, "every episode of this run is logged"
+        logs_hash.update((out / row["log"]).read_bytes())
+    return rows_hash.hexdigest(), logs_hash.hexdigest()
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_the_same_seed_gives_the_same_rows_and_logs(tmp_path: Path, workers: int) -> None:
+    run(tmp_path / "run", workers)
+    rows, logs = digests(tmp_path / "run")
+    assert rows == ROWS_SHA256, "the episode rows changed"
+    assert logs == LOGS_SHA256, "the MCAP logs changed"
+
+
+if __name__ == "__main__":
+    with tempfile.TemporaryDirectory() as tmp:
+        run(Path(tmp) / "run", 1)
+        rows, logs = digests(Path(tmp) / "run")
+    print(f'ROWS_SHA256 = "{rows}"\nLOGS_SHA256 = "{logs}"')
