@@ -24,6 +24,7 @@ fn meta() -> EpisodeMeta {
         plan_status: "Certified".into(),
         certificate_summary_json: "{}".into(),
         eta: NAMES.iter().map(|n| (format!("{n}_offset"), 0.1)).collect(),
+        obstacle_delta: Vec::new(),
     }
 }
 

@@ -35,6 +35,7 @@ fn meta() -> EpisodeMeta {
             ("leader_offset".into(), 1.25),
             ("leader_length".into(), 4.9),
         ],
+        obstacle_delta: Vec::new(),
     }
 }
 

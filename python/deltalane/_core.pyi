@@ -172,6 +172,26 @@ class EpisodeWriter:
     def __enter__(self) -> EpisodeWriter: ...
     def __exit__(self, *args: object) -> bool: ...
 
+class EpisodeLog:
+    """The episode logs of one run at Δ = ``delta``; each contour drawn at its obstacle's Δ_j."""
+
+    delta: float
+    vehicle_deltas: list[tuple[str, float]]
+    def __init__(self, scenario: Scenario, delta: float, road_x: tuple[float, float]) -> None: ...
+    def write_episode(
+        self,
+        path: str | PathLike[str],
+        *,
+        trace: EpisodeTrace,
+        plan: Plan | None,
+        seed: int,
+        sample: int,
+        planner: str,
+        plan_status: str,
+        eta: dict[str, float] | list[tuple[str, float]],
+        events: list[tuple[float, str, str]],
+    ) -> None: ...
+
 def footprint_contact(a: Footprint, b: Footprint) -> tuple[bool, float]: ...
 
 Body = tuple[float, float, float, float, bool]  # x, y, heading, speed, crashed

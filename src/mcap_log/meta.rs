@@ -20,20 +20,32 @@ pub struct EpisodeMeta {
     pub certificate_summary_json: String,
     /// The sampled parameters η, by name.
     pub eta: Vec<(String, f64)>,
+    /// Each obstacle's own Δ_j (the one the planner enforced and the one
+    /// its contour is drawn at), by name. Written (as `obstacle_delta`)
+    /// only when some Δ_j differs from `delta`, so that the logs of runs
+    /// whose obstacles all have the run's Δ stay as they were.
+    pub obstacle_delta: Vec<(String, f64)>,
 }
 
 impl EpisodeMeta {
+    /// The obstacles' Δ_j when some differ from the run's Δ, else `None`.
+    pub fn obstacle_deltas(&self) -> Option<&[(String, f64)]> {
+        let differ = self.obstacle_delta.iter().any(|(_, d)| *d != self.delta);
+        differ.then_some(self.obstacle_delta.as_slice())
+    }
+
+    /// The obstacles' Δ_j as a JSON object, when some differ from Δ.
+    fn obstacle_delta_json(&self) -> Option<serde_json::Value> {
+        self.obstacle_deltas().map(number_map)
+    }
+
     /// The JSON message of `/episode/meta`: every field, with
     /// `certificate_summary` embedded as JSON (or as a string when it is
     /// not valid JSON) and `eta` as an object.
     pub(crate) fn to_json(&self) -> Vec<u8> {
         let certificate = self.certificate_json();
-        let eta: serde_json::Map<String, serde_json::Value> = self
-            .eta
-            .iter()
-            .map(|(k, v)| (k.clone(), json_number(*v)))
-            .collect();
-        let doc = serde_json::json!({
+        let eta = number_map(&self.eta);
+        let mut doc = serde_json::json!({
             "scenario_name": self.scenario_name,
             "scenario_hash": self.scenario_hash,
             "seed": self.seed,
@@ -44,18 +56,18 @@ impl EpisodeMeta {
             "certificate_summary": certificate,
             "eta": eta,
         });
+        if let (Some(own), serde_json::Value::Object(map)) = (self.obstacle_delta_json(), &mut doc)
+        {
+            map.insert("obstacle_delta".into(), own);
+        }
         serde_json::to_vec(&doc).expect("a JSON value always serialises")
     }
 
     /// The string map of the MCAP metadata record (numbers as decimal
     /// strings, `eta` and the certificate summary as JSON).
     pub(crate) fn to_metadata(&self) -> BTreeMap<String, String> {
-        let eta: serde_json::Map<String, serde_json::Value> = self
-            .eta
-            .iter()
-            .map(|(k, v)| (k.clone(), json_number(*v)))
-            .collect();
-        BTreeMap::from([
+        let eta = number_map(&self.eta);
+        let mut record = BTreeMap::from([
             ("scenario_name".into(), self.scenario_name.clone()),
             ("scenario_hash".into(), self.scenario_hash.clone()),
             ("seed".into(), self.seed.to_string()),
@@ -67,8 +79,12 @@ impl EpisodeMeta {
                 "certificate_summary".into(),
                 self.certificate_json().to_string(),
             ),
-            ("eta".into(), serde_json::Value::Object(eta).to_string()),
-        ])
+            ("eta".into(), eta.to_string()),
+        ]);
+        if let Some(own) = self.obstacle_delta_json() {
+            record.insert("obstacle_delta".into(), own.to_string());
+        }
+        record
     }
 
     fn certificate_json(&self) -> serde_json::Value {
@@ -78,6 +94,16 @@ impl EpisodeMeta {
         }
         serde_json::from_str(s).unwrap_or_else(|_| serde_json::Value::String(s.to_string()))
     }
+}
+
+/// `(name, value)` pairs as a JSON object of numbers.
+fn number_map(pairs: &[(String, f64)]) -> serde_json::Value {
+    serde_json::Value::Object(
+        pairs
+            .iter()
+            .map(|(k, v)| (k.clone(), json_number(*v)))
+            .collect(),
+    )
 }
 
 /// A JSON number, or `null` for NaN and infinities (which JSON lacks).

@@ -2,7 +2,8 @@
 //! written with standard schemas so that Rerun, Foxglove and the `mcap`
 //! tools read them without anything from this crate.
 //!
-//! [`EpisodeWriter`] writes zstd-compressed chunks of about 64 KiB, each
+//! [`RunLog::write`] writes a whole episode in one call, from the scenario,
+//! the plan and the episode's trace; [`EpisodeWriter`] writes zstd-compressed chunks of about 64 KiB, each
 //! closed at a step boundary and handed to the OS at once, and finishes the
 //! file (summary, indexes, footer) when the episode ends. A run killed at any
 //! moment (SIGKILL included) thus loses at most the episode in progress,
@@ -22,13 +23,15 @@
 //! | `/world/plan` | `foxglove.PointCloud` | the planned trajectory, sampled, fields `t` and `knot` |
 //! | `/world/expected_paths/<obstacle>` | `foxglove.PointCloud` | expected obstacle centre path |
 //! | `/world/ego`, `/world/vehicles/<name>` | `foxglove.PointCloud` | footprint outlines at every step (points at most [`OUTLINE_SPACING`] apart) |
-//! | `/world/contours/<obstacle>` | `foxglove.PointCloud` | Δ-contour samples at the current time |
+//! | `/world/contours/<obstacle>` | `foxglove.PointCloud` | samples of the obstacle's Δ_j-contour at the current time |
 //! | `/metrics/risk_bound/<obstacle>` | `std_msgs/msg/Float64MultiArray` | Cantelli risk bound |
 //! | `/metrics/clearance/<obstacle>` | `std_msgs/msg/Float64MultiArray` | footprint clearance \[m\] |
 //! | `/metrics/delta` | `std_msgs/msg/Float64MultiArray` | the risk bound Δ (reference series) |
+//! | `/metrics/delta/<obstacle>` | `std_msgs/msg/Float64MultiArray` | the obstacle's Δ_j, only when some Δ_j differs from Δ (`allocation = "total"`, an obstacle's own `delta`) |
 //! | `/events` | `foxglove.Log` | plan result, collisions, fallbacks |
 
 mod cdr;
+mod episode;
 mod error;
 mod meta;
 mod pointcloud;
@@ -36,6 +39,7 @@ pub mod topics;
 mod writer;
 
 pub use crate::sim::Footprint;
+pub use episode::{EpisodeInfo, Event, RunLog, CONTOUR_RAYS};
 pub use error::McapLogError;
 pub use meta::{EpisodeMeta, RoadGeometry};
 pub use writer::{EpisodeWriter, Level, OUTLINE_SPACING};

@@ -19,7 +19,8 @@ pub const CONTOURS: &str = "/world/contours";
 pub const RISK_BOUND: &str = "/metrics/risk_bound";
 /// Prefix of the footprint clearance per obstacle.
 pub const CLEARANCE: &str = "/metrics/clearance";
-/// The risk bound Δ, logged at every step as a reference series.
+/// The risk bound Δ, logged at every step as a reference series; also the
+/// prefix of each obstacle's Δ_j when some differ from Δ.
 pub const DELTA: &str = "/metrics/delta";
 /// Episode events.
 pub const EVENTS: &str = "/events";

@@ -112,6 +112,8 @@ pub struct EpisodeWriter {
     children: HashMap<&'static str, HashMap<String, u16>>,
     sequence: u32,
     delta: f64,
+    /// Each obstacle's Δ_j, logged at every step when some differ from Δ.
+    obstacle_delta: Vec<(String, f64)>,
     buf: Vec<u8>,
     /// Uncompressed bytes written since the current chunk began.
     pending: u64,
@@ -160,6 +162,7 @@ impl EpisodeWriter {
             children: HashMap::new(),
             sequence: 0,
             delta: meta.delta,
+            obstacle_delta: meta.obstacle_deltas().unwrap_or_default().to_vec(),
             buf: Vec::with_capacity(4096),
             pending: 0,
             plain_cloud: Layout::of(&Cloud {
@@ -310,7 +313,8 @@ impl EpisodeWriter {
     /// front-left corner, the second lies behind it on the left edge, so a
     /// reader recovers the footprint exactly), and per obstacle `i` its risk
     /// bound and footprint clearance (NaN for "not available"), named after
-    /// `vehicles[i]` (`obstacle<i>` past the end of `vehicles`), and Δ.
+    /// `vehicles[i]` (`obstacle<i>` past the end of `vehicles`), and Δ
+    /// (and each obstacle's Δ_j when the metadata's differ from Δ).
     ///
     /// A step starts a new chunk once the current one holds
     /// about 64 KiB, so chunks hold whole steps.
@@ -368,7 +372,13 @@ impl EpisodeWriter {
         for (i, &c) in clearances.iter().enumerate() {
             self.write_scalar(Topic::Child(topics::CLEARANCE, &name(i)), t, c, WHAT)?;
         }
-        self.write_scalar(Topic::Fixed(topics::DELTA), t, self.delta, WHAT)
+        self.write_scalar(Topic::Fixed(topics::DELTA), t, self.delta, WHAT)?;
+        let own = std::mem::take(&mut self.obstacle_delta);
+        let written = own.iter().try_for_each(|(name, d)| {
+            self.write_scalar(Topic::Child(topics::DELTA, name), t, *d, WHAT)
+        });
+        self.obstacle_delta = own;
+        written
     }
 
     /// Logs samples of the Δ-contour of `obstacle` at time `t` on

@@ -10,9 +10,14 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use super::args_py::{self, arg_array, arg_f64, arg_int, opt};
-use super::sim_py::{footprint, PyFootprint};
-use super::{guard, DeltalaneError};
-use crate::mcap_log::{EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry};
+use super::plan_py::PyPlan;
+use super::scenario_py::PyScenario;
+use super::sim_py::{footprint, PyEpisodeTrace, PyFootprint};
+use super::{guard, scenario_err, DeltalaneError};
+use crate::mcap_log::{
+    EpisodeInfo, EpisodeMeta, EpisodeWriter, Event, Footprint, Level, McapLogError, RoadGeometry,
+    RunLog,
+};
 
 fn err(e: McapLogError) -> PyErr {
     DeltalaneError::new_err(e.to_string())
@@ -114,6 +119,7 @@ impl PyEpisodeWriter {
                 plan_status,
                 certificate_summary_json,
                 eta,
+                obstacle_delta: Vec::new(),
             };
             let inner = EpisodeWriter::create(&path, &meta).map_err(err)?;
             Ok(Self { inner })
@@ -377,6 +383,120 @@ impl PyEpisodeWriter {
         format!(
             "EpisodeWriter({:?}, {state})",
             self.inner.path().display().to_string()
+        )
+    }
+}
+
+/// The episode logs of one run: a scenario played at Δ = `delta`, its road
+/// drawn over `road_x = (x_min, x_max)` [m]. Each vehicle obstacle's contour
+/// is drawn at its own Δ_j, the one the planner enforced (the scenario's
+/// allocation of `delta`, and an obstacle's own `delta`). Built once per
+/// worker: the expected paths and contours, which depend on the
+/// distribution only, are computed once and reused by every episode.
+#[pyclass(name = "EpisodeLog", module = "deltalane._core")]
+pub struct PyEpisodeLog {
+    inner: RunLog,
+}
+
+#[pymethods]
+impl PyEpisodeLog {
+    #[new]
+    fn new(
+        scenario: &Bound<'_, PyAny>,
+        delta: &Bound<'_, PyAny>,
+        road_x: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        guard("EpisodeLog", || {
+            let scenario = PyScenario::arg("EpisodeLog: scenario", scenario)?;
+            let sc = scenario.get();
+            let delta = arg_f64("EpisodeLog: delta", delta)?;
+            let road_x: (f64, f64) =
+                args_py::arg("EpisodeLog: road_x", road_x, "an (x_min, x_max) pair")?;
+            let inner =
+                RunLog::new(&sc.inner, &sc.contours, delta, road_x).map_err(scenario_err)?;
+            Ok(Self { inner })
+        })
+    }
+
+    /// The run's Δ.
+    #[getter]
+    fn delta(&self) -> f64 {
+        self.inner.delta()
+    }
+
+    /// Each vehicle obstacle's Δ_j, by name, in scenario order.
+    #[getter]
+    fn vehicle_deltas(&self) -> Vec<(String, f64)> {
+        self.inner.vehicle_deltas()
+    }
+
+    /// Writes the whole log of one episode to `path`: the road, `plan` (a
+    /// `deltalane.Plan` or None), the expected paths, `events` (`(t, level,
+    /// text)` that the trace does not know: the plan's result, a fallback, a
+    /// simulator collision), every step of `trace` (an `EpisodeTrace`) with
+    /// its footprints, risk bounds, clearances and contours, and the events
+    /// the trace records. The file is complete when this returns.
+    #[pyo3(signature = (path, *, trace, plan, seed, sample, planner, plan_status, eta, events))]
+    #[allow(clippy::too_many_arguments)]
+    fn write_episode(
+        &mut self,
+        path: &Bound<'_, PyAny>,
+        trace: &Bound<'_, PyAny>,
+        plan: Option<&Bound<'_, PyAny>>,
+        seed: &Bound<'_, PyAny>,
+        sample: &Bound<'_, PyAny>,
+        planner: &Bound<'_, PyAny>,
+        plan_status: &Bound<'_, PyAny>,
+        eta: &Bound<'_, PyAny>,
+        events: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        guard("EpisodeLog.write_episode", || {
+            let at = |name: &str| format!("EpisodeLog.write_episode: {name}");
+            let path: PathBuf = args_py::arg(&at("path"), path, "a path (str or os.PathLike)")?;
+            let trace: Bound<'_, PyEpisodeTrace> =
+                args_py::arg(&at("trace"), trace, "a deltalane.EpisodeTrace")?;
+            let plan: Option<Bound<'_, PyPlan>> = opt(plan.filter(|p| !p.is_none()), |p| {
+                args_py::arg(&at("plan"), p, "a deltalane.Plan or None")
+            })?;
+            let seed = arg_int(&at("seed"), seed, 0..=u64::MAX)?;
+            let sample = arg_int(&at("sample"), sample, 0..=u64::MAX)?;
+            let planner: String = args_py::arg(&at("planner"), planner, "a str")?;
+            let plan_status: String = args_py::arg(&at("plan_status"), plan_status, "a str")?;
+            let eta = pairs::<f64>(eta, &at("eta"))?;
+            let events: Vec<(f64, String, String)> = args_py::arg(
+                &at("events"),
+                events,
+                "a sequence of (t, level, text) triples",
+            )?;
+            let events = events
+                .into_iter()
+                .map(|(t, level, text)| {
+                    let level: Level = level.parse().map_err(|e: String| {
+                        DeltalaneError::new_err(format!("{}: {e}", at("events")))
+                    })?;
+                    Ok(Event { t, level, text })
+                })
+                .collect::<PyResult<Vec<Event>>>()?;
+            let episode = EpisodeInfo {
+                seed,
+                sample,
+                planner: &planner,
+                plan_status: &plan_status,
+                eta,
+            };
+            let trace = trace.borrow();
+            let plan = plan.as_ref().map(|p| &p.get().inner);
+            self.inner
+                .write(&path, &episode, plan, &trace.inner, &events)
+                .map_err(err)
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "EpisodeLog(delta={}, vehicles={})",
+            self.inner.delta(),
+            self.inner.vehicle_deltas().len()
         )
     }
 }

@@ -65,6 +65,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo_py::validate_json, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_py::first_collisions, m)?)?;
     m.add_class::<mcap_py::PyEpisodeWriter>()?;
+    m.add_class::<mcap_py::PyEpisodeLog>()?;
     m.add_class::<sim_py::PyEpisodeTrace>()?;
     m.add_function(wrap_pyfunction!(sim_py::footprint_contact, m)?)?;
     Ok(())

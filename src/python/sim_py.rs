@@ -75,7 +75,7 @@ fn trace_err(e: impl std::fmt::Display) -> PyErr {
 /// vehicle's, in scenario order.
 #[pyclass(name = "EpisodeTrace", module = "deltalane._core")]
 pub struct PyEpisodeTrace {
-    inner: Trace,
+    pub(crate) inner: Trace,
     obstacles: Vec<String>,
     vehicles: Vec<String>,
 }
