@@ -156,16 +156,6 @@ class EpisodeWriter:
         risk_bounds: list[float],
         clearances: list[float],
     ) -> None: ...
-    def log_steps(
-        self,
-        times: npt.NDArray[np.float64],
-        ego: npt.NDArray[np.float64],
-        names: list[str],
-        vehicles: npt.NDArray[np.float64],
-        risk_bounds: npt.NDArray[np.float64],
-        clearances: npt.NDArray[np.float64],
-        contours: npt.NDArray[np.float64] | None = None,
-    ) -> None: ...
     def log_contour(self, t: float, obstacle: str, points: list[tuple[float, float]]) -> None: ...
     def log_event(self, t: float, level: str, text: str) -> None: ...
     def finish(self) -> None: ...

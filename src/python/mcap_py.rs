@@ -1,15 +1,10 @@
 use std::path::PathBuf;
 
-use numpy::ndarray::{self, s};
-use numpy::{Ix1, Ix2, Ix3, IxDyn};
-use numpy::{
-    PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyReadonlyArrayDyn, PyUntypedArrayMethods,
-};
 use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::args_py::{self, arg_array, arg_f64, arg_int, opt};
+use super::args_py::{self, arg_f64, arg_int, opt};
 use super::plan_py::PyPlan;
 use super::scenario_py::PyScenario;
 use super::sim_py::{footprint, PyEpisodeTrace, PyFootprint};
@@ -230,95 +225,6 @@ impl PyEpisodeWriter {
             self.inner
                 .log_step(t, footprint(ego), &vehicles, &risk_bounds, &clearances)
                 .map_err(err)
-        })
-    }
-
-    /// Many steps at once, in time order: `times` (n), `ego` (n × 5
-    /// footprints), `names` (m vehicles), `vehicles` (n × m × 5),
-    /// `risk_bounds` and `clearances` (n × m), and optionally `contours`
-    /// (n × m × rays × 2: the Δ-contour samples of each vehicle obstacle;
-    /// rows with NaN are left out), as numpy float64 arrays. The same messages as `log_step` (and
-    /// `log_contour`) step by step.
-    #[pyo3(signature = (times, ego, names, vehicles, risk_bounds, clearances, contours = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn log_steps(
-        &mut self,
-        times: &Bound<'_, PyAny>,
-        ego: &Bound<'_, PyAny>,
-        names: &Bound<'_, PyAny>,
-        vehicles: &Bound<'_, PyAny>,
-        risk_bounds: &Bound<'_, PyAny>,
-        clearances: &Bound<'_, PyAny>,
-        contours: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
-        guard("EpisodeWriter.log_steps", || {
-            const M: &str = "log_steps";
-            let at = |name| named(&self.inner, M, name);
-            let times: PyReadonlyArray1<'_, f64> = arg_array::<Ix1>(&at("times"), times)?;
-            let ego: PyReadonlyArray2<'_, f64> = arg_array::<Ix2>(&at("ego"), ego)?;
-            let names: Vec<String> = arg(
-                &self.inner,
-                M,
-                "names",
-                names,
-                "a sequence of vehicle names",
-            )?;
-            let vehicles: PyReadonlyArray3<'_, f64> = arg_array::<Ix3>(&at("vehicles"), vehicles)?;
-            let risk_bounds: PyReadonlyArray2<'_, f64> =
-                arg_array::<Ix2>(&at("risk_bounds"), risk_bounds)?;
-            let clearances: PyReadonlyArray2<'_, f64> =
-                arg_array::<Ix2>(&at("clearances"), clearances)?;
-            let contours: Option<PyReadonlyArrayDyn<'_, f64>> =
-                opt(contours, |c| arg_array::<IxDyn>(&at("contours"), c))?;
-            let (n, m) = (times.len(), names.len());
-            let shape = |what: &str, got: &[usize], want: &[usize]| -> PyResult<()> {
-                if got == want {
-                    return Ok(());
-                }
-                Err(DeltalaneError::new_err(format!(
-                    "{}: log_steps: {what} has shape {got:?}, expected {want:?} (steps, vehicles, …)",
-                    self.inner.path().display()
-                )))
-            };
-            shape("ego", ego.shape(), &[n, 5])?;
-            shape("vehicles", vehicles.shape(), &[n, m, 5])?;
-            shape("risk_bounds", risk_bounds.shape(), &[n, m])?;
-            shape("clearances", clearances.shape(), &[n, m])?;
-            if let Some(c) = &contours {
-                let rays = c.shape().get(2).copied().unwrap_or(0);
-                shape("contours", c.shape(), &[n, m, rays, 2])?;
-            }
-            let (times, ego, vehicles) = (times.as_array(), ego.as_array(), vehicles.as_array());
-            let (risk, clear) = (risk_bounds.as_array(), clearances.as_array());
-            let contours = contours.as_ref().map(|c| c.as_array());
-            let at = |a: ndarray::ArrayView1<f64>| footprint([a[0], a[1], a[2], a[3], a[4]]);
-            let mut points: Vec<[f64; 2]> = Vec::new();
-            for k in 0..n {
-                let row: Vec<(&str, Footprint)> = (0..m)
-                    .map(|i| (names[i].as_str(), at(vehicles.slice(s![k, i, ..]))))
-                    .collect();
-                let r: Vec<f64> = risk.row(k).to_vec();
-                let c: Vec<f64> = clear.row(k).to_vec();
-                self.inner
-                    .log_step(times[k], at(ego.row(k)), &row, &r, &c)
-                    .map_err(err)?;
-                if let Some(all) = &contours {
-                    for (i, name) in names.iter().enumerate() {
-                        let cloud = all.slice(s![k, i, .., ..]);
-                        points.clear();
-                        points.extend(
-                            cloud
-                                .outer_iter()
-                                .map(|p| [p[0], p[1]])
-                                .filter(|p| !(p[0].is_nan() || p[1].is_nan())),
-                        );
-                        self.inner
-                            .log_contour(times[k], name, &points)
-                            .map_err(err)?;
-                    }
-                }
-            }
-            Ok(())
         })
     }
 

@@ -59,6 +59,13 @@ def b(tmp_path_factory):
 
 BODY = (0.0, 0.0, 0.0, 20.0, False)
 
+
+def write_episode(b, **changes):
+    """``EpisodeLog.write_episode`` of the empty trace with ``changes`` to its arguments."""
+    args = dict(trace=b.trace, plan=None, seed=0, sample=0, planner="sos", plan_status="x", eta={}, events=[])
+    core.EpisodeLog(b.hw, 0.05, (0.0, 100.0)).write_episode(b.tmp / "w.mcap", **(args | changes))
+
+
 # (call, kind, fragment of the message): the fragment names the argument.
 CASES = {
     # the Python front
@@ -267,17 +274,13 @@ CASES = {
         TYPE,
         "log_step: risk_bounds",
     ),
-    "log_steps ego shape": (
-        lambda b: b.writer.log_steps(
-            np.zeros(2), np.zeros((2, 4)), [], np.zeros((2, 0, 5)), np.zeros((2, 0)), np.zeros((2, 0))
-        ),
+    "EpisodeLog delta": (lambda b: core.EpisodeLog(b.hw, 1.5, (0.0, 100.0)), VALUE, "delta = 1.5"),
+    "EpisodeLog road_x": (lambda b: core.EpisodeLog(b.hw, 0.05, 3), TYPE, "EpisodeLog: road_x = 3"),
+    "write_episode trace": (lambda b: write_episode(b, trace=None), TYPE, "write_episode: trace = None"),
+    "write_episode events level": (
+        lambda b: write_episode(b, events=[(0.0, "loud", "x")]),
         VALUE,
-        "log_steps: ego has shape [2, 4], expected [2, 5]",
-    ),
-    "log_steps times dtype": (
-        lambda b: b.writer.log_steps(np.zeros(2, np.float32), np.zeros((2, 5)), [], None, None, None),
-        TYPE,
-        "log_steps: times: expected a 1-D numpy array of float64, not a 1-D array of float32",
+        'write_episode: events: level "loud" is not one of',
     ),
     "log_contour obstacle": (lambda b: b.writer.log_contour(0.0, 7, []), TYPE, "log_contour: obstacle = 7"),
     "log_event level": (lambda b: b.writer.log_event(0.0, None, "x"), TYPE, "log_event: level = None"),
@@ -307,6 +310,7 @@ def test_every_binding_is_in_the_table():
         "Plan": core.Plan,
         "EpisodeTrace": core.EpisodeTrace,
         "EpisodeWriter": core.EpisodeWriter,
+        "EpisodeLog": core.EpisodeLog,
     }
     # Methods without arguments, or whose only arguments are the ones above.
     takes_nothing = {
@@ -319,6 +323,7 @@ def test_every_binding_is_in_the_table():
         "goal_spec",
         "ego",
         "road",
+        "vehicle_deltas",
     }
     takes_nothing |= {"bounds", "var_names", "params", "obstacles"}
     missing = [

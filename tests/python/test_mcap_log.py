@@ -239,51 +239,6 @@ def _messages(path: Path) -> list[tuple[str, int, bytes]]:
         ]
 
 
-def test_log_steps_writes_what_log_step_writes_step_by_step(tmp_path):
-    """The harness's one-call path gives the same messages, in the same order, as the per-step calls."""
-    np = pytest.importorskip("numpy")
-    times = np.arange(STEPS) * DT
-    ego = np.array([NS["ego"](t) for t in times])
-    vehicles = np.array([[NS["vehicle"](i, t) for i in range(len(VEHICLES))] for t in times])
-    risk = np.array([[0.001 * s, 0.02, 0.0] for s in range(STEPS)])
-    clearance = np.array([[10.0 - 0.1 * s, 5.0, 20.0] for s in range(STEPS)])
-    rings = np.array(
-        [
-            [[[x + 6 * math.cos(a / 8), y + 2.5 * math.sin(a / 8)] for a in range(50)] for x, y in v[:, :2]]
-            for v in vehicles
-        ]
-    )
-    one_by_one, at_once = tmp_path / "steps.mcap", tmp_path / "bulk.mcap"
-    with EpisodeWriter(one_by_one, **META) as w:
-        for k, t in enumerate(times):
-            w.log_step(
-                t,
-                tuple(ego[k]),
-                [(n, tuple(vehicles[k, i])) for i, n in enumerate(VEHICLES)],
-                risk[k],
-                clearance[k],
-            )
-            for i, n in enumerate(VEHICLES):
-                w.log_contour(t, n, rings[k, i].tolist())
-    with EpisodeWriter(at_once, **META) as w:
-        w.log_steps(times, ego, list(VEHICLES), vehicles, risk, clearance, rings)
-    expected = _messages(one_by_one)
-    assert len(expected) == 1 + STEPS * (1 + 4 * len(VEHICLES) + 1)  # meta; ego, per vehicle 4, Δ
-    assert _messages(at_once) == expected
-
-    # Contour rows with NaN are points left out; wrong shapes are named.
-    rings[3, 1, 10:] = np.nan
-    with EpisodeWriter(tmp_path / "nan.mcap", **META) as w:
-        w.log_steps(times, ego, list(VEHICLES), vehicles, risk, clearance, rings)
-    clouds = [d for topic, _, d in _messages(tmp_path / "nan.mcap") if topic == "/world/contours/follower"]
-    assert len(wire.point_cloud(clouds[3]).xy) == 10 and len(wire.point_cloud(clouds[4]).xy) == 50
-    with EpisodeWriter(tmp_path / "bad.mcap", **META) as w:
-        with pytest.raises(
-            deltalane.DeltalaneError, match=r"bad\.mcap: log_steps: risk_bounds has shape \[60, 2\]"
-        ):
-            w.log_steps(times, ego, list(VEHICLES), vehicles, risk[:, :2].copy(), clearance)
-
-
 def test_logs_check_recovers_a_file_cut_in_the_middle(tmp_path, capsys):
     good = write_episode(tmp_path / "run" / "episode_0000.mcap")
     cut = write_episode(tmp_path / "run" / "episode_0001.mcap")
