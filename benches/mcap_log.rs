@@ -11,12 +11,10 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use deltalane::contour::RiskContour;
 use deltalane::mcap_log::{
-    EpisodeInfo, EpisodeMeta, EpisodeWriter, Event, Footprint, Level, RoadGeometry, RunLog,
+    EpisodeInfo, EpisodeMeta, EpisodeWriter, Event, Footprint, Level, RoadGeometry,
 };
 use deltalane::scenario::Scenario;
-use deltalane::sim::{BodyState, StepProbe, Trace};
 
 const STEPS: usize = 61;
 const NAMES: [&str; 3] = ["leader", "follower", "ahead"];
@@ -89,45 +87,8 @@ fn write_episode(path: &std::path::Path) -> u64 {
     std::fs::metadata(path).map(|m| m.len()).unwrap_or(0)
 }
 
-/// A worker's run log of the highway scenario and one episode's trace: the
-/// mean sample, the ego changing lanes at 25 m/s past the vehicles.
-fn highway_episode() -> (RunLog, Trace) {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/highway_lane_change.toml"
-    );
-    let sc = Scenario::load(path).expect("the shipped scenario loads");
-    let dists = sc.dists();
-    let contours: Vec<RiskContour> = sc
-        .obstacles
-        .iter()
-        .map(|o| RiskContour::of(o, &dists))
-        .collect();
-    let log = RunLog::new(&sc, &contours, sc.planner.delta, (-100.0, 300.0)).expect("run log");
-    let eta: Vec<f64> = dists.iter().map(|d| d.mean()).collect();
-    let probe = StepProbe::new(&sc, &eta).expect("probe");
-    let mut trace = Trace::new(probe, [5.0, 2.0], vec![[5.0, 2.0]; NAMES.len()]).expect("trace");
-    let body = |x: f64, y: f64, speed: f64| BodyState {
-        x,
-        y,
-        heading: 0.0,
-        speed,
-        crashed: false,
-    };
-    for k in 0..STEPS {
-        let t = k as f64 / 15.0;
-        let ego = body(25.0 * t, (t - 1.0).clamp(0.0, 4.0), 25.0);
-        let vehicles = [
-            body(35.0 + 18.0 * t, 0.0, 18.0),
-            body(-22.0 + 26.0 * t, 4.0, 26.0),
-            body(50.0 + 24.0 * t, 4.0, 24.0),
-        ];
-        trace
-            .record(t, ego, [ego.x, ego.y], &vehicles)
-            .expect("step");
-    }
-    (log, trace)
-}
+#[path = "../tests/episode_support/mod.rs"]
+mod episode_support;
 
 fn bench(c: &mut Criterion) {
     let path = std::env::temp_dir().join(format!("deltalane-bench-{}.mcap", std::process::id()));
@@ -138,7 +99,12 @@ fn bench(c: &mut Criterion) {
     g.bench_function("highway episode, 61 steps, 3 vehicles, contours", |b| {
         b.iter(|| black_box(write_episode(&path)))
     });
-    let (mut log, trace) = highway_episode();
+    let highway = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/highway_lane_change.toml"
+    );
+    let sc = Scenario::load(highway).expect("the shipped scenario loads");
+    let (mut log, trace) = episode_support::run_log_and_trace(&sc, STEPS);
     let info = EpisodeInfo {
         seed: 5,
         sample: 17,

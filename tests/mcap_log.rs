@@ -1,15 +1,23 @@
 //! Episode logs round-trip through the `mcap` crate's reader: channels,
-//! schemas, message counts and decoded values.
+//! schemas, message counts and decoded values; a run log draws each
+//! obstacle's contour at its own Δ_j.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use deltalane::contour::RiskContour;
 use deltalane::mcap_log::{
-    EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry, OUTLINE_SPACING,
+    EpisodeInfo, EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry,
+    OUTLINE_SPACING,
 };
+use deltalane::scenario::Scenario;
+use deltalane::sim::{StepProbe, Trace};
 use foxglove::messages::{Log, PointCloud};
 use foxglove::Decode;
+
+mod episode_support;
+use episode_support::run_log_and_trace;
 
 const STEPS: usize = 60;
 const DT: f64 = 0.1;
@@ -364,4 +372,111 @@ fn measure_size_and_time_per_step() {
         VEHICLES.len()
     );
     assert!(bytes < 2_000_000, "{bytes} bytes");
+}
+
+/// The highway scenario with `allocation = "total"` and the follower's own
+/// Δ = 0.01: Δ = 0.05 leaves 0.02 each to the leader and the vehicle ahead.
+fn total_allocation() -> Scenario {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/highway_lane_change.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let text = text
+        .replacen(
+            "segments = 6\n",
+            "segments = 6\nallocation = \"total\"\n",
+            1,
+        )
+        .replacen(
+            "name = \"follower\"",
+            "delta = 0.01\nname = \"follower\"",
+            1,
+        );
+    Scenario::from_toml_str(&text, Path::new("highway_total.toml")).unwrap()
+}
+
+const EPISODE: EpisodeInfo<'static> = EpisodeInfo {
+    seed: 3,
+    sample: 0,
+    planner: "mean",
+    plan_status: "NotCertified",
+    eta: Vec::new(),
+};
+
+#[test]
+fn a_run_log_draws_each_contour_at_its_obstacles_delta_j() {
+    let sc = total_allocation();
+    let expected = [("leader", 0.02), ("follower", 0.01), ("ahead", 0.02)];
+    let (mut log, trace) = run_log_and_trace(&sc, 61);
+    for ((name, d), (want, dj)) in log.vehicle_deltas().iter().zip(expected) {
+        assert_eq!(name, want);
+        assert!((d - dj).abs() < 1e-12, "{name}: Δ_j = {d}");
+    }
+    let path = tmp("total.mcap");
+    log.write(&path, &EPISODE, None, &trace, &[]).unwrap();
+    let dists = sc.dists();
+    let rows = read_all(&path);
+    for (j, (name, dj)) in expected.iter().enumerate() {
+        let contour = RiskContour::of(&sc.obstacles[j], &dists);
+        let clouds: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.0 == format!("/world/contours/{name}"))
+            .collect();
+        assert_eq!(clouds.len(), 61);
+        for row in clouds {
+            let t = row.2 as f64 * 1e-9;
+            let points = xy(&PointCloud::decode(row.3.as_slice()).unwrap());
+            assert!(!points.is_empty(), "{name} at t = {t}");
+            for p in points {
+                let risk = contour.cantelli_bound(p, t);
+                assert!(
+                    (risk - dj).abs() < 1e-5,
+                    "{name} at t = {t}: {p:?} has risk {risk}, Δ_j = {dj}"
+                );
+            }
+        }
+        let series: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.0 == format!("/metrics/delta/{name}"))
+            .map(|r| cdr_scalar(&r.3))
+            .collect();
+        assert_eq!(series.len(), 61);
+        assert!(
+            series.iter().all(|d| (d - dj).abs() < 1e-12),
+            "{name}: {series:?}"
+        );
+    }
+}
+
+#[test]
+fn a_run_log_reuses_its_drawings_for_shorter_episodes_byte_for_byte() {
+    let sc = total_allocation();
+    let (mut reused, long) = run_log_and_trace(&sc, 61);
+    let (mut fresh, short) = run_log_and_trace(&sc, 30);
+    let (a, b) = (tmp("reused.mcap"), tmp("fresh.mcap"));
+    reused.write(&a, &EPISODE, None, &long, &[]).unwrap();
+    reused.write(&a, &EPISODE, None, &short, &[]).unwrap();
+    fresh.write(&b, &EPISODE, None, &short, &[]).unwrap();
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn a_run_log_refuses_a_trace_of_another_scenario_naming_the_file() {
+    let sc = total_allocation();
+    let (mut log, _) = run_log_and_trace(&sc, 1);
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/example_c.toml");
+    let other = Scenario::load(example).unwrap();
+    let probe = StepProbe::new(&other, &vec![0.0; other.params.len()]).unwrap();
+    let trace = Trace::new(probe, [5.0, 2.0], Vec::new()).unwrap();
+    let path = tmp("other.mcap");
+    let e = log.write(&path, &EPISODE, None, &trace, &[]).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("other.mcap") && text.contains("0 surrounding vehicles, the scenario 3"),
+        "{text}"
+    );
+    let (_, empty) = run_log_and_trace(&sc, 0);
+    let e = log.write(&path, &EPISODE, None, &empty, &[]).unwrap_err();
+    assert!(e.to_string().contains("the trace has no steps"), "{e}");
 }
