@@ -183,7 +183,6 @@ impl RunLog {
             w.log_plan(t0, &p.waypoints, &p.times)?;
         }
         let drawn = of_distribution(&mut self.of_distribution, &self.vehicles, times);
-        let drawn: &OfDistribution = drawn;
         let n = times.len();
         let paths: Vec<(&str, &[[f64; 2]])> = self
             .vehicles
@@ -220,10 +219,8 @@ impl RunLog {
             }
         }
         if let (Some(t), Some(j)) = (summary.first_model_time, summary.model_obstacle) {
-            let text = format!(
-                "model set entered: the ego's centre is inside {}",
-                self.obstacles[j]
-            );
+            let name = self.obstacles.get(j).map_or("an obstacle", String::as_str);
+            let text = format!("model set entered: the ego's centre is inside {name}");
             w.log_event(t, Level::Warning, &text)?;
         }
         for (k, &t) in times.iter().enumerate() {
