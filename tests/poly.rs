@@ -325,25 +325,53 @@ mod expression_limits {
         );
     }
 
+    /// The error of `expr` over the variables x1, x2, t and `params`.
+    fn refused_over(params: &[String], expr: &str) -> ExprError {
+        let names: Vec<&str> = ["x1", "x2", "t"]
+            .into_iter()
+            .chain(params.iter().map(String::as_str))
+            .collect();
+        let lookup = |s: &str| names.iter().position(|n| *n == s);
+        match parse_expr(expr, names.len(), &lookup, &names) {
+            Ok(p) => panic!("{expr:.60} was accepted: {} terms", p.n_terms()),
+            Err(e) => e,
+        }
+    }
+
     #[test]
     fn two_thousand_parameters_in_one_expression_are_refused_before_the_work() {
         // `eta0 + … + eta1999` (each declared) used to pass 4 GB: P has 2,001
         // terms of 2,003 exponent bytes, P² for E[P²] about 2·10⁶ of them.
+        // The loader refuses the declarations first (at most 64 parameters) …
         let names: Vec<String> = (0..2000).map(|i| format!("eta{i}")).collect();
-        let msg = loader_refuses_with(&names, &(names.join(" + ") + " - x1^2"), 5);
+        let expr = names.join(" + ") + " - x1^2";
+        let msg = loader_refuses_with(&names, &expr, 5);
         assert!(
-            msg.contains("the expression is 18894 bytes long"),
+            msg.contains("parameters: 2000 declared, expected at most 64"),
             "{msg:.300}"
         );
-        // Within the length limit, the size of P² refuses it.
-        let names: Vec<String> = (0..1500).map(|i| format!("p{i}")).collect();
-        let msg = loader_refuses_with(&names, &(names.join("+") + "-x1^2"), 5);
+        // … and the parser alone refuses the expression by its length …
+        let start = Instant::now();
+        let e = refused_over(&names, &expr);
         assert!(
-            msg.contains(&format!(
-                "column 1: the square of the expression's 1501 terms (for E[P^2]) would have \
+            e.message.contains("the expression is 18894 bytes long"),
+            "{e:.300}"
+        );
+        // … and, within the length limit, by the size of P².
+        let names: Vec<String> = (0..1500).map(|i| format!("p{i}")).collect();
+        let e = refused_over(&names, &(names.join("+") + "-x1^2"));
+        assert_eq!(e.column, 1, "{e:.300}");
+        assert!(
+            e.message.contains(&format!(
+                "the square of the expression's 1501 terms (for E[P^2]) would have \
                  up to 1127251 terms; at most {MAX_TERMS} are accepted"
             )),
-            "{msg:.300}"
+            "{e:.300}"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "{:?}",
+            start.elapsed()
         );
     }
 
