@@ -1,11 +1,15 @@
 //! Specifications of the Monte Carlo risk validator (`deltalane::montecarlo`).
 
+mod common;
+
 use std::path::Path;
 
 use deltalane::montecarlo::{
-    clopper_pearson, validate_trajectory, CompiledTrajectory, MonteCarloError, StoppedBy,
-    ValidationReport, ValidationSettings, DEFAULT_TIME_LIMIT_S, TIME_CHECK_SAMPLES,
+    clopper_pearson, validate_plan, validate_trajectory, CompiledTrajectory, MonteCarloError,
+    StoppedBy, ValidationReport, ValidationSettings, Verdict, DEFAULT_TIME_LIMIT_S,
+    TIME_CHECK_SAMPLES,
 };
+use deltalane::planner::{plan, PlanOptions, PlanStatus, PlannerKind};
 use deltalane::scenario::Scenario;
 use deltalane::trajectory::Trajectory;
 use deltalane::uncertainty::{CounterSampler, Distribution};
@@ -1031,4 +1035,82 @@ fn report_serializes_with_its_documented_fields() {
             "missing estimate.{key}"
         );
     }
+}
+
+#[test]
+fn a_report_reads_back_from_its_json_bit_for_bit() {
+    // The lane change's two moving disks crossed by a path: intervals and
+    // Cantelli bounds with every digit in use, which JSON must carry exactly.
+    let s = lane_change();
+    let r = validate_trajectory(
+        &s,
+        &horizontal(&[-0.5, 0.8, 2.0], 0.4),
+        &settings(20_000, 0.95),
+    )
+    .unwrap();
+    assert!(r.trajectory_risk.hits > 0);
+    let text = serde_json::to_string(&r).unwrap();
+    let back: ValidationReport = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, r);
+    assert_eq!(serde_json::to_string(&back).unwrap(), text);
+    assert_eq!(r.scenario, "test");
+    assert!(r.plan.is_none());
+}
+
+#[test]
+fn the_verdict_compares_the_pointwise_interval_with_delta() {
+    let mut r = validate_trajectory(
+        &disk(),
+        &horizontal(&[0.4, 0.4], 0.0),
+        &settings(1000, 0.95),
+    )
+    .unwrap();
+    // r ~ U[0.3, 0.5] at distance 0.4: p = 1/2, an interval around it.
+    let (lo, hi) = (
+        r.per_obstacle[0].pointwise_max.lo,
+        r.per_obstacle[0].pointwise_max.hi,
+    );
+    assert!(lo < 0.5 && 0.5 < hi);
+    for (delta, verdict) in [
+        (hi, Verdict::Ok),
+        (lo, Verdict::Inconclusive),
+        (0.5, Verdict::Inconclusive),
+        (lo.next_down(), Verdict::Violated),
+    ] {
+        r.per_obstacle[0].delta = delta;
+        assert_eq!(r.per_obstacle[0].verdict(), verdict, "Δ = {delta}");
+        assert_eq!(r.ok(), verdict == Verdict::Ok);
+    }
+}
+
+#[test]
+fn a_plan_is_validated_at_its_own_delta_and_recorded() {
+    let s = common::scenario("example_c.toml");
+    let p = plan(&s, PlannerKind::Sos, &PlanOptions::default());
+    assert_eq!(p.status, PlanStatus::Certified, "{}", p.message);
+    let direct = validate_trajectory(&s, &p.trajectory(), &settings(2000, 0.95)).unwrap();
+    let r = validate_plan(&s, &p, Some("plan.json"), &settings(2000, 0.95)).unwrap();
+    assert_eq!(r.trajectory_risk, direct.trajectory_risk);
+    assert_eq!(r.pointwise, direct.pointwise);
+    for (o, planned) in r.per_obstacle.iter().zip(&p.obstacles) {
+        assert_eq!(o.delta, planned.delta);
+    }
+    let summary = r.plan.as_ref().expect("a plan's report records it");
+    assert_eq!(summary.status, p.status.as_str());
+    assert_eq!(summary.source.as_deref(), Some("plan.json"));
+    // A plan without a trajectory, or for other obstacles, is refused by name.
+    let mut infeasible = p.clone();
+    infeasible.status = PlanStatus::Infeasible;
+    let e = validate_plan(&s, &infeasible, None, &settings(10, 0.95)).unwrap_err();
+    assert!(e.to_string().contains("the plan is Infeasible"), "{e}");
+    let e = validate_plan(&lane_change(), &p, None, &settings(10, 0.95)).unwrap_err();
+    assert!(
+        e.to_string().starts_with("plan: made for the obstacles"),
+        "{e}"
+    );
+    // Its trajectory goes through the one check, named as the plan's.
+    let mut bad = p.clone();
+    bad.times.pop();
+    let e = validate_plan(&s, &bad, None, &settings(10, 0.95)).unwrap_err();
+    assert!(e.to_string().starts_with("plan.times: "), "{e}");
 }

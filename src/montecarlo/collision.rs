@@ -72,7 +72,7 @@ impl CompiledTrajectory {
     /// least two), and the obstacles must be polynomials over
     /// `x1, x2, t` and the scenario's parameters.
     pub fn new(scenario: &Scenario, traj: &Trajectory) -> Result<Self, MonteCarloError> {
-        check_trajectory(traj)?;
+        traj.check()?;
         check_scenario(scenario)?;
         let n_params = scenario.params.len();
         let s = traj.pieces();
@@ -381,60 +381,6 @@ fn compile_obstacle(
         monomials,
         coef,
     }
-}
-
-fn check_trajectory(traj: &Trajectory) -> Result<(), MonteCarloError> {
-    let bad =
-        |field: &'static str, problem: String| Err(MonteCarloError::Trajectory { field, problem });
-    if traj.waypoints.len() < 2 {
-        return bad(
-            "waypoints",
-            format!(
-                "{} waypoints: expected at least 2 (one piece)",
-                traj.waypoints.len()
-            ),
-        );
-    }
-    if traj.times.len() != traj.waypoints.len() {
-        return bad(
-            "times",
-            format!(
-                "{} times for {} waypoints: expected one time per waypoint",
-                traj.times.len(),
-                traj.waypoints.len()
-            ),
-        );
-    }
-    if let Some((i, w)) = traj
-        .waypoints
-        .iter()
-        .enumerate()
-        .find(|(_, w)| !(w[0].is_finite() && w[1].is_finite()))
-    {
-        return bad(
-            "waypoints",
-            format!("waypoint {i} = {w:?}: expected finite coordinates"),
-        );
-    }
-    if let Some(i) = traj.times.iter().position(|t| !t.is_finite()) {
-        return bad(
-            "times",
-            format!("time {i} = {}: expected a finite time", traj.times[i]),
-        );
-    }
-    // All finite by now, so `<=` is the negation of `>`.
-    if let Some(i) = traj.times.windows(2).position(|w| w[1] <= w[0]) {
-        return bad(
-            "times",
-            format!(
-                "times {i} and {} are {} and {}: expected strictly increasing times",
-                i + 1,
-                traj.times[i],
-                traj.times[i + 1]
-            ),
-        );
-    }
-    Ok(())
 }
 
 fn check_scenario(scenario: &Scenario) -> Result<(), MonteCarloError> {

@@ -44,4 +44,71 @@ pub struct ValidationReport {
     /// `cantelli[j][g]`: the Cantelli bound of obstacle j at `(x(t_g), t_g)`.
     pub cantelli: Vec<Vec<f64>>,
     pub stopped_by: StoppedBy,
+    /// The scenario's name.
+    #[serde(default)]
+    pub scenario: String,
+    /// The validated plan, or `None` for bare waypoints.
+    #[serde(default)]
+    pub plan: Option<PlanSummary>,
+}
+
+/// What a report records of the plan it validated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanSummary {
+    pub planner: String,
+    pub status: String,
+    pub delta: f64,
+    pub length: f64,
+    pub allocation: String,
+    /// The plan file the plan was read from, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+}
+
+/// An obstacle's pointwise risk against its Δ, from the Clopper–Pearson
+/// interval of the largest pointwise estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// The upper confidence bound is ≤ Δ at every grid time.
+    Ok,
+    /// The lower confidence bound exceeds Δ at some grid time.
+    Violated,
+    /// Neither: Δ lies inside the interval.
+    Inconclusive,
+}
+
+impl Verdict {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Verdict::Ok => "ok",
+            Verdict::Violated => "violated",
+            Verdict::Inconclusive => "inconclusive",
+        }
+    }
+}
+
+impl ObstacleRisk {
+    /// The pointwise risk against Δ (see [`Verdict`]).
+    pub fn verdict(&self) -> Verdict {
+        if self.pointwise_max.hi <= self.delta {
+            Verdict::Ok
+        } else if self.pointwise_max.lo > self.delta {
+            Verdict::Violated
+        } else {
+            Verdict::Inconclusive
+        }
+    }
+}
+
+impl ValidationReport {
+    /// Whether every obstacle's verdict is [`Verdict::Ok`].
+    pub fn ok(&self) -> bool {
+        self.per_obstacle.iter().all(|o| o.verdict() == Verdict::Ok)
+    }
+
+    /// The risks of the obstacle called `name`.
+    pub fn obstacle(&self, name: &str) -> Option<&ObstacleRisk> {
+        self.per_obstacle.iter().find(|o| o.name == name)
+    }
 }

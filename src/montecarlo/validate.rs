@@ -7,10 +7,11 @@ use super::collision::CompiledTrajectory;
 use super::grid::TimeGrid;
 use super::sampling::{count_samples, Counts};
 use super::{
-    stopping_rule, Estimate, MonteCarloError, ObstacleRisk, StoppedBy, ValidationReport,
-    ValidationSettings,
+    stopping_rule, Estimate, MonteCarloError, ObstacleRisk, PlanSummary, StoppedBy,
+    ValidationReport, ValidationSettings,
 };
 use crate::contour::RiskContour;
+use crate::planner::{Plan, PlanStatus};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 
@@ -81,6 +82,55 @@ pub fn validate_trajectory(
     ))
 }
 
+/// Plan statuses that carry no trajectory to validate.
+pub const NO_TRAJECTORY: [PlanStatus; 2] = [PlanStatus::Infeasible, PlanStatus::SolverError];
+
+/// [`validate_trajectory`] of a plan's trajectory, after checking that the
+/// plan holds one and was made for the scenario's obstacles. Each obstacle
+/// is compared with the Δ it was planned with; the report records the plan
+/// (`source`: the file it was read from, if any).
+pub fn validate_plan(
+    scenario: &Scenario,
+    plan: &Plan,
+    source: Option<&str>,
+    settings: &ValidationSettings,
+) -> Result<ValidationReport, MonteCarloError> {
+    if NO_TRAJECTORY.contains(&plan.status) {
+        return Err(MonteCarloError::Plan {
+            problem: format!(
+                "the plan is {}: it holds no trajectory to validate ({})",
+                plan.status.as_str(),
+                plan.message
+            ),
+        });
+    }
+    let names: Vec<&str> = scenario.obstacles.iter().map(|o| o.name.as_str()).collect();
+    let planned: Vec<&str> = plan.obstacles.iter().map(|o| o.name.as_str()).collect();
+    if !planned.is_empty() && planned != names {
+        return Err(MonteCarloError::Plan {
+            problem: format!(
+                "made for the obstacles {planned:?}, but scenario '{}' has {names:?}",
+                scenario.name
+            ),
+        });
+    }
+    let traj = plan.trajectory();
+    traj.check().map_err(MonteCarloError::PlanTrajectory)?;
+    let mut report = validate_trajectory(scenario, &traj, settings)?;
+    for (o, p) in report.per_obstacle.iter_mut().zip(&plan.obstacles) {
+        o.delta = p.delta;
+    }
+    report.plan = Some(PlanSummary {
+        planner: plan.planner.clone(),
+        status: plan.status.as_str().to_string(),
+        delta: plan.delta,
+        length: plan.length,
+        allocation: plan.allocation.clone(),
+        source: source.map(str::to_string),
+    });
+    Ok(report)
+}
+
 fn build_report(
     scenario: &Scenario,
     traj: &Trajectory,
@@ -133,6 +183,8 @@ fn build_report(
         pointwise_hi,
         cantelli,
         stopped_by,
+        scenario: scenario.name.clone(),
+        plan: None,
     }
 }
 
