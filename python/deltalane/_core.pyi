@@ -105,10 +105,87 @@ def verify_plan(
 ) -> VerifyReport: ...
 def planners() -> list[str]: ...
 def clopper_pearson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]: ...
-def validate_json(
+
+NO_TRAJECTORY: list[str]  # plan statuses that hold no trajectory to validate
+
+class Estimate:
+    """``hits`` in ``n`` samples: ``p = hits / n`` and its Clopper–Pearson interval ``[lo, hi]``."""
+
+    hits: int
+    n: int
+    p: float
+    lo: float
+    hi: float
+    confidence: float
+    half_width: float
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> Estimate: ...
+
+class ObstacleRisk:
+    """The risks of one obstacle along the trajectory."""
+
+    name: str
+    delta: float
+    trajectory_risk: Estimate
+    pointwise_max: Estimate
+    pointwise_max_time: float
+    cantelli_max: float
+    cantelli_max_time: float
+    verdict: str  # "ok", "violated" or "inconclusive"
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> ObstacleRisk: ...
+
+class ValidationSettings:
+    samples: int
+    seed: int
+    confidence: float
+    grid: int
+    batch: int
+    stop_below: float | None
+    half_width: float | None
+    time_limit_s: float | None
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> ValidationSettings: ...
+
+class PlanSummary:
+    planner: str
+    status: str
+    delta: float
+    length: float
+    allocation: str
+    source: str | None
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> PlanSummary: ...
+
+class ValidationReport:
+    """Monte Carlo estimates for one trajectory (frozen, picklable)."""
+
+    settings: ValidationSettings
+    samples: int
+    trajectory_risk: Estimate
+    per_obstacle: list[ObstacleRisk]
+    grid_times: np.ndarray  # (grid,)
+    pointwise: np.ndarray  # (obstacles, grid)
+    pointwise_lo: np.ndarray
+    pointwise_hi: np.ndarray
+    cantelli: np.ndarray
+    stopped_by: str  # "max_samples", "below_target", "half_width" or "time_limit"
+    scenario: str
+    plan: PlanSummary | None
+    ok: bool
+    def obstacle(self, name: str) -> ObstacleRisk: ...
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> ValidationReport: ...
+
+def validate(
     scenario: Scenario,
-    waypoints: list[tuple[float, float]],
-    times: list[float],
+    trajectory: Plan | list[tuple[float, float]],
+    times: list[float] | None = None,  # bare waypoints only; default: equal pieces
     samples: int = 1_000_000,
     seed: int = 0,
     confidence: float = 0.95,
@@ -117,7 +194,8 @@ def validate_json(
     stop_below: float | None = None,
     half_width: float | None = None,
     time_limit: float | None = None,  # [s]; None: no limit
-) -> str: ...
+    source: str | None = None,  # the plan's file, recorded in the report
+) -> ValidationReport: ...
 def first_collisions(
     scenario: Scenario, waypoints: list[tuple[float, float]], times: list[float], eta: list[float]
 ) -> list[tuple[float, int] | None]: ...

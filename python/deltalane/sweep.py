@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from deltalane._core import DeltalaneError, Scenario
 from deltalane.planning import as_scenario, plan, planners
-from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationResult, validate
+from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
 
 __all__ = ["COLUMNS", "DEFAULT_DELTAS", "Sweep", "SweepRow", "run_sweep", "write_atomic"]
 
@@ -105,7 +105,7 @@ class SweepRow:
         return out
 
 
-def row_of(planner: str, delta: float, p, result: ValidationResult | None) -> SweepRow:
+def row_of(planner: str, delta: float, p, result: ValidationReport | None) -> SweepRow:
     """The calibration row of plan ``p`` (made at ``delta``) and its validation."""
     bounds = [b for _, b in p.max_risk_bound]
     base = dict(

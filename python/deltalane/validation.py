@@ -15,17 +15,25 @@ every probability with a two-sided Clopper–Pearson interval.
 
 from __future__ import annotations
 
-import copy
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from deltalane._core import DEFAULT_TIME_LIMIT_S, DeltalaneError, Plan, Scenario, validate_json
+from deltalane import _core
+from deltalane._core import (
+    DEFAULT_TIME_LIMIT_S,
+    NO_TRAJECTORY,
+    DeltalaneError,
+    Estimate,
+    ObstacleRisk,
+    Plan,
+    PlanSummary,
+    Scenario,
+    ValidationReport,
+    ValidationSettings,
+)
 from deltalane.planning import as_scenario
 
 __all__ = [
@@ -33,149 +41,12 @@ __all__ = [
     "NO_TRAJECTORY",
     "Estimate",
     "ObstacleRisk",
-    "ValidationResult",
+    "PlanSummary",
+    "ValidationReport",
+    "ValidationSettings",
     "load_plan",
     "validate",
 ]
-
-#: Plan statuses that carry no trajectory to validate.
-NO_TRAJECTORY = ("Infeasible", "SolverError")
-
-
-@dataclass(frozen=True)
-class Estimate:
-    """``hits`` in ``n`` samples: ``p = hits / n`` and its Clopper–Pearson interval ``[lo, hi]``."""
-
-    hits: int
-    n: int
-    p: float
-    lo: float
-    hi: float
-    confidence: float
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Estimate:
-        return cls(
-            int(d["hits"]), int(d["n"]), float(d["p"]), float(d["lo"]), float(d["hi"]), d["confidence"]
-        )
-
-    def __str__(self) -> str:
-        return f"{self.p:.5f} [{self.lo:.5f}, {self.hi:.5f}]"
-
-
-@dataclass(frozen=True)
-class ObstacleRisk:
-    """The risks of one obstacle along the trajectory.
-
-    ``pointwise_max`` is the largest pointwise risk over the grid times; its
-    interval holds for that grid time alone. ``cantelli_max`` is the largest
-    Cantelli bound over the same grid.
-    """
-
-    name: str
-    delta: float
-    trajectory_risk: Estimate
-    pointwise_max: Estimate
-    pointwise_max_time: float
-    cantelli_max: float
-    cantelli_max_time: float
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> ObstacleRisk:
-        return cls(
-            name=d["name"],
-            delta=float(d["delta"]),
-            trajectory_risk=Estimate.from_dict(d["trajectory_risk"]),
-            pointwise_max=Estimate.from_dict(d["pointwise_max"]),
-            pointwise_max_time=float(d["pointwise_max_time"]),
-            cantelli_max=float(d["cantelli_max"]),
-            cantelli_max_time=float(d["cantelli_max_time"]),
-        )
-
-    @property
-    def verdict(self) -> str:
-        """``ok`` when the pointwise upper confidence bound is ≤ Δ at every grid time,
-        ``violated`` when the lower bound exceeds Δ somewhere, else ``inconclusive``."""
-        if self.pointwise_max.hi <= self.delta:
-            return "ok"
-        if self.pointwise_max.lo > self.delta:
-            return "violated"
-        return "inconclusive"
-
-
-class ValidationResult:
-    """A validation report with attribute access.
-
-    Attributes: ``samples``, ``trajectory_risk`` (:class:`Estimate`, any
-    obstacle), ``per_obstacle`` (tuple of :class:`ObstacleRisk`),
-    ``grid_times`` (array), ``pointwise``, ``pointwise_lo``, ``pointwise_hi``
-    and ``cantelli`` (arrays of shape obstacles × grid times), ``stopped_by``
-    (``max_samples``, ``below_target``, ``half_width`` or ``time_limit``), ``settings``,
-    ``scenario`` (its name) and ``plan`` (planner, status, Δ and length of
-    the validated plan, or ``None`` for bare waypoints).
-    """
-
-    def __init__(self, report: dict[str, Any], scenario: str = "", plan: dict[str, Any] | None = None):
-        self._report = copy.deepcopy(report)
-        self.scenario = scenario
-        self.plan = copy.deepcopy(plan)
-        r = self._report
-        self.settings: dict[str, Any] = r["settings"]
-        self.samples: int = int(r["samples"])
-        self.trajectory_risk = Estimate.from_dict(r["trajectory_risk"])
-        self.per_obstacle = tuple(ObstacleRisk.from_dict(o) for o in r["per_obstacle"])
-        self.grid_times = np.asarray(r["grid_times"], dtype=float)
-        shape = (len(self.per_obstacle), len(self.grid_times))
-        self.pointwise = np.asarray(r["pointwise"], dtype=float).reshape(shape)
-        self.pointwise_lo = np.asarray(r["pointwise_lo"], dtype=float).reshape(shape)
-        self.pointwise_hi = np.asarray(r["pointwise_hi"], dtype=float).reshape(shape)
-        self.cantelli = np.asarray(r["cantelli"], dtype=float).reshape(shape)
-        self.stopped_by: str = r["stopped_by"]
-
-    def __getattr__(self, name: str) -> Any:
-        # Fields the report gains later stay reachable as attributes.
-        if not name.startswith("_"):
-            report = self.__dict__.get("_report", {})
-            if name in report:
-                return report[name]
-        raise AttributeError(f"ValidationResult has no attribute {name!r}")
-
-    def obstacle(self, name: str) -> ObstacleRisk:
-        """The risks of the obstacle called ``name``."""
-        for o in self.per_obstacle:
-            if o.name == name:
-                return o
-        names = ", ".join(o.name for o in self.per_obstacle)
-        raise DeltalaneError(f"no obstacle named {name!r}: the scenario has {names}")
-
-    @property
-    def ok(self) -> bool:
-        """Whether every obstacle's pointwise upper confidence bound is ≤ its Δ."""
-        return all(o.verdict == "ok" for o in self.per_obstacle)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The report as plain data (a copy), with ``scenario`` and ``plan``."""
-        d = copy.deepcopy(self._report)
-        d["scenario"] = self.scenario
-        d["plan"] = copy.deepcopy(self.plan)
-        return d
-
-    def to_json(self, indent: int | None = 1) -> str:
-        """The report as JSON (floats written exactly, so equal runs give equal text)."""
-        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> ValidationResult:
-        """The inverse of :meth:`to_dict`."""
-        report = {k: v for k, v in d.items() if k not in ("scenario", "plan")}
-        return cls(report, scenario=d.get("scenario", ""), plan=d.get("plan"))
-
-    def __repr__(self) -> str:
-        return (
-            f"ValidationResult(scenario={self.scenario!r}, samples={self.samples}, "
-            f"trajectory_risk={self.trajectory_risk})"
-        )
-
 
 # ---------------------------------------------------------------------------
 # Where the trajectory comes from
@@ -185,8 +56,8 @@ def load_plan(path: str | PathLike[str], planner: str | None = None) -> dict[str
     """Reads a plan file written by ``deltalane plan --json``.
 
     A file holding several plans (``--planner all``) needs ``planner`` to
-    pick one. A hand-written file needs ``waypoints`` only (``times``
-    optional).
+    pick one; :func:`deltalane.verification.read_plan` makes it a
+    :class:`deltalane.Plan`.
     """
     path = Path(path)
     try:
@@ -212,68 +83,6 @@ def load_plan(path: str | PathLike[str], planner: str | None = None) -> dict[str
     return plan
 
 
-def _plan_dict(source: Any) -> dict[str, Any] | None:
-    """The plan behind ``source`` as plain data, or ``None`` for bare waypoints."""
-    if isinstance(source, Plan):
-        return json.loads(source.to_json())
-    if isinstance(source, (str, PathLike)):
-        return load_plan(source)
-    if isinstance(source, dict):
-        return source
-    return None
-
-
-def _as_waypoints(waypoints: Any, what: str = "waypoints") -> np.ndarray:
-    try:
-        w = np.asarray(waypoints, dtype=float)
-    except (TypeError, ValueError):
-        raise DeltalaneError(f"{what}: expected a list of [x1, x2] pairs") from None
-    if w.ndim != 2 or w.shape[1] != 2:
-        raise DeltalaneError(f"{what}: expected a list of [x1, x2] pairs, got an array of shape {w.shape}")
-    if len(w) < 2:
-        raise DeltalaneError(f"{what}: a trajectory needs at least 2 waypoints, got {len(w)}")
-    if not np.all(np.isfinite(w)):
-        raise DeltalaneError(f"{what}: every coordinate must be a finite number")
-    return w
-
-
-def _as_times(times: Any, count: int, scenario: Scenario) -> np.ndarray:
-    if times is None:
-        return np.linspace(scenario.t0, scenario.tf, count)
-    try:
-        t = np.asarray(times, dtype=float)
-    except (TypeError, ValueError):
-        raise DeltalaneError("times: expected a list of numbers, one per waypoint") from None
-    if t.ndim != 1 or len(t) != count:
-        got = t.size if t.ndim else 1
-        raise DeltalaneError(f"times: {got} values for {count} waypoints; expected one time per waypoint")
-    if not np.all(np.isfinite(t)):
-        raise DeltalaneError("times: every time must be a finite number")
-    if np.any(np.diff(t) <= 0):
-        raise DeltalaneError("times: must be strictly increasing")
-    return t
-
-
-def _check_plan(plan: dict[str, Any], scenario: Scenario) -> None:
-    status = plan.get("status")
-    if status in NO_TRAJECTORY:
-        msg = plan.get("message", "")
-        raise DeltalaneError(f"the plan is {status}: it holds no trajectory to validate ({msg})")
-    if "waypoints" not in plan:
-        raise DeltalaneError("plan: no 'waypoints' field")
-    names = [o["name"] for o in scenario.obstacles()]
-    planned = [o.get("name") for o in plan.get("obstacles") or []]
-    if planned and planned != names:
-        raise DeltalaneError(
-            f"plan: made for the obstacles {planned}, but scenario '{scenario.name}' has {names}"
-        )
-
-
-def _summary(plan: dict[str, Any]) -> dict[str, Any]:
-    keys = ("planner", "status", "delta", "length", "allocation", "source")
-    return {k: plan[k] for k in keys if k in plan}
-
-
 # ---------------------------------------------------------------------------
 
 
@@ -288,7 +97,8 @@ def validate(
     half_width: float | None = None,
     times: Sequence[float] | None = None,
     time_limit: float | None = DEFAULT_TIME_LIMIT_S,
-) -> ValidationResult:
+    planner: str | None = None,
+) -> ValidationReport:
     """Monte Carlo validation of a trajectory in ``scenario``.
 
     ``plan_or_waypoints`` is a :class:`deltalane.Plan`, a plan JSON file
@@ -296,6 +106,9 @@ def validate(
     ``[x1, x2]`` waypoints; bare waypoints take ``times`` (default: equal
     pieces over the scenario's horizon). A plan's Δ per obstacle is what the
     result is compared with; bare waypoints are compared with the scenario's.
+    ``planner`` picks one plan of a file holding several. The waypoints and
+    times are checked in Rust (``Trajectory::check``), and a bad one is
+    named.
 
     ``samples`` is the largest number of samples; ``stop_below`` (stop once
     the trajectory-level upper confidence bound is below it) and
@@ -313,23 +126,24 @@ def validate(
     machine's speed).
 
     A bad setting raises :class:`DeltalaneError` naming it (a wrong type,
-    :class:`ArgumentTypeError`, also a ``TypeError``).
+    :class:`ArgumentTypeError`, also a ``TypeError``). The result is a
+    :class:`ValidationReport` (frozen, picklable, ``to_json``/``from_json``
+    exact); ``report.ok`` and each ``ObstacleRisk.verdict`` compare the
+    pointwise interval with Δ.
     """
-    sc = as_scenario(scenario)
-    plan = _plan_dict(plan_or_waypoints)
-    if plan is not None:
-        if times is not None:
-            raise DeltalaneError("times: a plan brings its own times; pass times only with bare waypoints")
-        _check_plan(plan, sc)
-        w = _as_waypoints(plan["waypoints"], "plan.waypoints")
-        t = _as_times(plan.get("times"), len(w), sc)
-    else:
-        w = _as_waypoints(plan_or_waypoints)
-        t = _as_times(times, len(w), sc)
-    text = validate_json(
-        sc,
-        [tuple(p) for p in w.tolist()],
-        t.tolist(),
+    # Imported here: deltalane.verification reads plan files with load_plan.
+    from deltalane.verification import read_plan
+
+    source = None
+    trajectory: Any = plan_or_waypoints
+    if isinstance(trajectory, (str, PathLike)):
+        source = str(trajectory)
+    if isinstance(trajectory, (str, PathLike, dict)):
+        trajectory = read_plan(trajectory, planner)
+    return _core.validate(
+        as_scenario(scenario),
+        trajectory,
+        times=times,
         samples=samples,
         seed=seed,
         confidence=confidence,
@@ -337,10 +151,5 @@ def validate(
         stop_below=stop_below,
         half_width=half_width,
         time_limit=time_limit,
+        source=source,
     )
-    report = json.loads(text)
-    if plan is not None:
-        planned = {o["name"]: o["delta"] for o in plan.get("obstacles") or [] if "delta" in o}
-        for o in report["per_obstacle"]:
-            o["delta"] = planned.get(o["name"], o["delta"])
-    return ValidationResult(report, scenario=sc.name, plan=None if plan is None else _summary(plan))

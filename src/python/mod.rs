@@ -62,7 +62,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         montecarlo_py::clopper_pearson_interval,
         m
     )?)?;
-    m.add_function(wrap_pyfunction!(montecarlo_py::validate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo_py::validate, m)?)?;
+    m.add("NO_TRAJECTORY", montecarlo_py::no_trajectory())?;
+    m.add_class::<montecarlo_py::PyValidationReport>()?;
+    m.add_class::<montecarlo_py::PyObstacleRisk>()?;
+    m.add_class::<montecarlo_py::PyEstimate>()?;
+    m.add_class::<montecarlo_py::PyValidationSettings>()?;
+    m.add_class::<montecarlo_py::PyPlanSummary>()?;
     m.add_function(wrap_pyfunction!(montecarlo_py::first_collisions, m)?)?;
     m.add_class::<mcap_py::PyEpisodeWriter>()?;
     m.add_class::<sim_py::PyEpisodeTrace>()?;

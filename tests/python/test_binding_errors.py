@@ -49,6 +49,7 @@ def b(tmp_path_factory):
         hw=hw,
         eta=eta,
         plan=deltalane.plan(sc, planner="mean"),
+        report=deltalane.validate(WAYPOINTS, sc, samples=100),
         writer=writer,
         trace=core.EpisodeTrace(hw, eta, (5.0, 2.0), [(5.0, 2.0)] * 3),
         tmp=tmp_path_factory.mktemp("new"),
@@ -189,21 +190,40 @@ CASES = {
         VALUE,
         "confidence = 1.0",
     ),
-    "validate_json batch": (
-        lambda b: core.validate_json(b.sc, WAYPOINTS, TIMES, batch=-5),
+    "verify_plan delta": (lambda b: core.verify_plan(b.plan, b.sc, delta=-1.0), VALUE, "delta = -1"),
+    "validate batch": (
+        lambda b: core.validate(b.sc, WAYPOINTS, TIMES, batch=-5),
         VALUE,
         "batch = -5 is out",
     ),
-    "validate_json waypoints": (
-        lambda b: core.validate_json(b.sc, [(0.0, "a")] * 2, TIMES),
+    "validate waypoints": (
+        lambda b: core.validate(b.sc, [(0.0, "a")] * 2, TIMES),
         TYPE,
         "waypoints = ",
     ),
-    "validate_json times nan": (
-        lambda b: core.validate_json(b.sc, WAYPOINTS, [0.0, math.nan]),
+    "validate times nan": (
+        lambda b: core.validate(b.sc, WAYPOINTS, [0.0, math.nan]),
         VALUE,
-        "time 1 = NaN",
+        "times: time 1 = NaN",
     ),
+    "validate times with a plan": (
+        lambda b: core.validate(b.sc, b.plan, TIMES),
+        VALUE,
+        "times: a plan brings its own times",
+    ),
+    "validate source": (lambda b: core.validate(b.sc, b.plan, source=3), TYPE, "source = 3"),
+    "ValidationReport.from_json text": (
+        lambda b: core.ValidationReport.from_json(b"{}"),
+        TYPE,
+        "text = b'{}'",
+    ),
+    "ValidationReport.to_json indent": (
+        lambda b: b.report.to_json(indent=-1),
+        VALUE,
+        "indent = -1 is out of range",
+    ),
+    "ValidationReport.obstacle name": (lambda b: b.report.obstacle(7), TYPE, "name = 7"),
+    "Estimate.from_json": (lambda b: core.Estimate.from_json("[]"), VALUE, "text: not a Estimate"),
     "first_collisions eta": (
         lambda b: core.first_collisions(b.sc, WAYPOINTS, TIMES, [0.3]),
         VALUE,
@@ -307,6 +327,11 @@ def test_every_binding_is_in_the_table():
         "Plan": core.Plan,
         "EpisodeTrace": core.EpisodeTrace,
         "EpisodeWriter": core.EpisodeWriter,
+        "ValidationReport": core.ValidationReport,
+        "ObstacleRisk": core.ObstacleRisk,
+        "Estimate": core.Estimate,
+        "ValidationSettings": core.ValidationSettings,
+        "PlanSummary": core.PlanSummary,
     }
     # Methods without arguments, or whose only arguments are the ones above.
     takes_nothing = {

@@ -9,8 +9,10 @@ probabilities must lie in the 99.9 % interval.
 import csv
 import json
 import math
+import pickle
 import re
 import time
+from pathlib import Path
 
 import deltalane
 import numpy as np
@@ -18,10 +20,11 @@ import pytest
 from deltalane._core import clopper_pearson_interval
 from deltalane.cli import main
 from deltalane.sweep import run_sweep
-from deltalane.validation import DEFAULT_TIME_LIMIT_S, ValidationResult
+from deltalane.validation import DEFAULT_TIME_LIMIT_S, ValidationReport
 from matplotlib.image import imread
 
 SAMPLES = 50_000
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
 # The documented columns of calibration.csv (README, "Monte Carlo validation").
 CSV_COLUMNS = [
@@ -107,7 +110,7 @@ def test_certified_sos_plan_has_pointwise_risk_below_delta(scenarios_dir, name, 
         assert o.cantelli_max <= delta * (1 + 1e-9)
     assert result.ok
     # The report states the trajectory-level risk beside the pointwise one.
-    doc = result.to_dict()
+    doc = json.loads(result.to_json())
     assert set(doc["trajectory_risk"]) >= {"hits", "n", "p", "lo", "hi", "confidence"}
     assert doc["plan"]["status"] == "Certified" and doc["plan"]["planner"] == "sos"
 
@@ -184,11 +187,15 @@ def test_plan_object_plan_file_and_waypoints_agree(scenarios_dir, tmp_path):
     plan_file = tmp_path / "plan.json"
     assert main(["plan", str(path), "--json", str(plan_file)]) == 0
     kw = dict(samples=20_000, seed=4)
-    from_plan = deltalane.validate(p, path, **kw).to_dict()
-    from_file = deltalane.validate(plan_file, path, **kw).to_dict()
-    from_points = deltalane.validate(p.waypoints, path, times=p.times, **kw).to_dict()
+
+    def doc(source, **more):
+        return json.loads(deltalane.validate(source, path, **kw, **more).to_json())
+
+    from_plan = doc(p)
+    from_file = doc(plan_file)
+    from_points = doc(p.waypoints, times=p.times)
     # example_c's plan has equal pieces, so the default times are the plan's.
-    default_times = deltalane.validate(p.waypoints, path, **kw).to_dict()
+    default_times = doc(p.waypoints)
     assert from_file["plan"].pop("source") == str(plan_file)
     assert from_file == from_plan
     assert from_points["plan"] is None
@@ -200,13 +207,57 @@ def test_plan_object_plan_file_and_waypoints_agree(scenarios_dir, tmp_path):
 def test_result_round_trips_and_has_attribute_access(scenarios_dir):
     sc = deltalane.load_scenario(scenarios_dir / "lane_change.toml")
     result = deltalane.validate(deltalane.plan(sc), sc, samples=20_000)
-    again = ValidationResult.from_dict(json.loads(result.to_json()))
-    assert again.to_json() == result.to_json()
+    again = ValidationReport.from_json(result.to_json())
+    assert again == result and again.to_json() == result.to_json()
     assert [o.name for o in result.per_obstacle] == ["vehicle1", "vehicle2"]
     assert result.pointwise.shape == (2, 101) and result.cantelli.shape == (2, 101)
-    assert result.stopped_by == "max_samples" and result.settings["samples"] == 20_000
+    assert result.stopped_by == "max_samples" and result.settings.samples == 20_000
     with pytest.raises(deltalane.DeltalaneError, match="vehicle1, vehicle2"):
         result.obstacle("truck")
+
+
+@pytest.fixture(scope="module")
+def example_c_report():
+    """Example C planned by sos and validated with seed 1 (20,000 samples)."""
+    sc = deltalane.load_scenario(SCENARIOS / "example_c.toml")
+    return deltalane.validate(deltalane.plan(sc), sc, samples=20_000, seed=1)
+
+
+def test_a_report_survives_pickle_and_json_exactly(example_c_report):
+    r = example_c_report
+    assert r.samples == 20_000 and r.trajectory_risk.hits > 0 and r.plan.status == "Certified"
+    for back in (pickle.loads(pickle.dumps(r)), ValidationReport.from_json(r.to_json(indent=1))):
+        assert isinstance(back, ValidationReport) and back == r
+        # Equality is on every float, bit for bit.
+        np.testing.assert_array_equal(back.pointwise_hi, r.pointwise_hi)
+        np.testing.assert_array_equal(back.cantelli, r.cantelli)
+        assert back.per_obstacle == r.per_obstacle and back.settings == r.settings
+    # The parts are objects of their own, with the same guarantees.
+    disk = r.obstacle("disk")
+    assert pickle.loads(pickle.dumps(disk)) == disk
+    assert pickle.loads(pickle.dumps(disk.pointwise_max)) == disk.pointwise_max
+    assert pickle.loads(pickle.dumps(r.plan)) == r.plan
+    # A report that differs in one count is not equal.
+    doc = json.loads(r.to_json())
+    doc["trajectory_risk"]["hits"] += 1
+    assert ValidationReport.from_json(json.dumps(doc)) != r
+
+
+def test_the_verdict_compares_the_pointwise_interval_with_delta(example_c_report):
+    """ok: upper bound ≤ Δ; violated: lower bound > Δ; else inconclusive (src/montecarlo/report.rs)."""
+    doc = json.loads(example_c_report.to_json())
+    (disk,) = doc["per_obstacle"]
+    lo, hi = disk["pointwise_max"]["lo"], disk["pointwise_max"]["hi"]
+    for delta, verdict in [(hi, "ok"), (lo, "inconclusive"), (math.nextafter(lo, 0.0), "violated")]:
+        disk["delta"] = delta
+        r = ValidationReport.from_json(json.dumps(doc))
+        assert r.obstacle("disk").verdict == verdict
+        assert r.ok == (verdict == "ok")
+
+
+def test_a_report_that_is_not_json_is_named(example_c_report):
+    with pytest.raises(deltalane.DeltalaneError, match="text: not a ValidationReport"):
+        ValidationReport.from_json('{"samples": 1}')
 
 
 def test_a_spent_time_limit_ends_the_run_with_the_samples_drawn(scenarios_dir):
@@ -216,7 +267,7 @@ def test_a_spent_time_limit_ends_the_run_with_the_samples_drawn(scenarios_dir):
     started = time.monotonic()
     result = deltalane.validate(plan, sc, samples=10**15, time_limit=1e-3)
     assert time.monotonic() - started < 10
-    assert result.stopped_by == "time_limit" and result.settings["time_limit_s"] == 1e-3
+    assert result.stopped_by == "time_limit" and result.settings.time_limit_s == 1e-3
     assert 0 < result.samples < 10**15
     # Every interval is the Clopper–Pearson interval of the samples drawn.
     risks = [result.trajectory_risk] + [o.trajectory_risk for o in result.per_obstacle]
@@ -228,7 +279,7 @@ def test_a_spent_time_limit_ends_the_run_with_the_samples_drawn(scenarios_dir):
     assert result.trajectory_risk.hits > 0
     # The same samples without a budget give the same counts.
     exact = deltalane.validate(plan, sc, samples=result.samples, time_limit=None)
-    assert exact.stopped_by == "max_samples" and exact.settings["time_limit_s"] is None
+    assert exact.stopped_by == "max_samples" and exact.settings.time_limit_s is None
     assert exact.trajectory_risk == result.trajectory_risk
     np.testing.assert_array_equal(exact.pointwise, result.pointwise)
 
@@ -236,7 +287,7 @@ def test_a_spent_time_limit_ends_the_run_with_the_samples_drawn(scenarios_dir):
 def test_the_default_time_limit_is_documented_and_recorded(scenarios_dir):
     sc = deltalane.load_scenario(scenarios_dir / "example_c.toml")
     result = deltalane.validate(deltalane.plan(sc), sc, samples=1000)
-    assert DEFAULT_TIME_LIMIT_S == 600.0 and result.settings["time_limit_s"] == DEFAULT_TIME_LIMIT_S
+    assert DEFAULT_TIME_LIMIT_S == 600.0 and result.settings.time_limit_s == DEFAULT_TIME_LIMIT_S
     assert result.stopped_by == "max_samples"
 
 
@@ -296,7 +347,7 @@ def test_validate_cli_plans_on_the_fly(scenarios_dir, tmp_path, capsys):
     assert "disk" in text and "any obstacle" in text and "ok" in text
     doc = json.loads(out.read_text())
     assert doc["samples"] == 20_000 and doc["plan"]["status"] == "Certified"
-    assert doc == deltalane.validate(deltalane.plan(path), path, samples=20_000, seed=5).to_dict()
+    assert doc == json.loads(deltalane.validate(deltalane.plan(path), path, samples=20_000, seed=5).to_json())
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # Without a risk bound the pointwise risk exceeds Δ: exit code 1.
     assert main([*args, "--planner", "mean"]) == 1
@@ -310,7 +361,7 @@ def test_validate_cli_reports_a_spent_time_limit(scenarios_dir, tmp_path, capsys
     doc = json.loads(out.read_text())
     assert doc["stopped_by"] == "time_limit" and doc["samples"] < 10**15
     assert main([*args, "--time-limit", "-1"]) == 2
-    assert "time_limit_s = -1.0" in capsys.readouterr().err
+    assert "--time-limit: '-1': expected a finite number of seconds > 0" in capsys.readouterr().err
 
 
 def test_sweep_rows_record_what_stopped_their_validation(scenarios_dir):

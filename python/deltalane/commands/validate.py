@@ -14,8 +14,8 @@ from deltalane.commands.verify import describe
 from deltalane.figures.calibration import risk_over_time_figure
 from deltalane.planning import as_scenario, plan, planners
 from deltalane.sweep import write_atomic
-from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationResult, load_plan, validate
-from deltalane.verification import verify
+from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
+from deltalane.verification import read_plan, verify
 
 
 def add(sub) -> None:
@@ -47,11 +47,11 @@ def add(sub) -> None:
     p.set_defaults(func=run)
 
 
-def table(result: ValidationResult) -> str:
+def table(result: ValidationReport) -> str:
     """The per-obstacle figures, one line each, and the trajectory-level risk."""
     conf = f"{result.trajectory_risk.confidence:.4g}"
     lines = [
-        f"{result.samples} samples (seed {result.settings['seed']}), Clopper–Pearson {conf} intervals, "
+        f"{result.samples} samples (seed {result.settings.seed}), Clopper–Pearson {conf} intervals, "
         f"stopped by {result.stopped_by}",
         f"{'obstacle':14} {'Δ':>7} {'Cantelli max':>12}  {'pointwise max [CI]':30} {'at t':>8}  "
         f"{'trajectory risk [CI]':30} verdict",
@@ -70,14 +70,11 @@ def run(args) -> int:
     if args.plan:
         if args.delta is not None:
             raise DeltalaneError("--delta applies when planning now; a --plan file brings its own Δ")
-        source = load_plan(args.plan, planner=args.planner)
-        print(f"plan {args.plan}: {source.get('planner', '?')} {source.get('status', '?')}")
+        source = read_plan(args.plan, planner=args.planner)
+        print(f"plan {args.plan}: {source.planner} {source.status}")
         # Verified at the Δ and number of pieces the plan says it was made with.
-        # (Fields of the wrong type are left to the plan reader, which names them.)
-        delta, times = source.get("delta"), source.get("times")
-        delta = delta if isinstance(delta, float) else None
-        own_knots = source.get("planner") != "rrt-sos" and isinstance(times, list) and len(times) > 1
-        report = verify(source, sc, delta=delta, segments=len(times) - 1 if own_knots else None)
+        own_knots = source.planner != "rrt-sos" and len(source.times) > 1
+        report = verify(source, sc, delta=source.delta, segments=len(source.times) - 1 if own_knots else None)
         print(describe(report))
         if not report.verified:
             print("the plan fails verification: not validated")
@@ -89,17 +86,18 @@ def run(args) -> int:
             print("no trajectory to validate")
             return 1
     result = validate(
-        source,
+        args.plan or source,
         sc,
         samples=args.samples,
         seed=args.seed,
         confidence=args.confidence,
         grid=args.grid,
         time_limit=args.time_limit,
+        planner=args.planner if args.plan else None,
     )
     print(table(result))
     if args.json:
-        print(f"wrote {write_atomic(args.json, result.to_json())}")
+        print(f"wrote {write_atomic(args.json, result.to_json(indent=1))}")
     if args.plot:
         print(f"wrote {risk_over_time_figure(result, args.plot)}")
     return 0 if result.ok else 1

@@ -147,7 +147,7 @@ def calibration_figure(rows: Sequence, out: str | Path, title: str | None = None
 def risk_over_time_figure(result, out: str | Path, title: str | None = None) -> Path:
     """The risk along one validated trajectory, one panel per obstacle.
 
-    ``result`` is a :class:`deltalane.validation.ValidationResult`. Each panel
+    ``result`` is a :class:`deltalane.ValidationReport`. Each panel
     shows the estimated pointwise risk ``Prob(x(t) ∈ obstacle)`` with its
     Clopper–Pearson band (each grid time on its own), the Cantelli bound on
     the same grid and the obstacle's Δ; the y axis is logarithmic down to
@@ -185,8 +185,8 @@ def risk_over_time_figure(result, out: str | Path, title: str | None = None) -> 
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=7.5)
     axes[-1, 0].set_xlabel("t")
-    plan = result.plan or {}
-    who = f"{plan.get('planner', 'trajectory')} ({plan.get('status', 'given')})"
+    plan = result.plan
+    who = "trajectory (given)" if plan is None else f"{plan.planner} ({plan.status})"
     r = result.trajectory_risk
     fig.suptitle(
         title or f"{result.scenario}: {who}, {result.samples} samples; collision at some t: {r}",
