@@ -1054,6 +1054,15 @@ fn a_report_reads_back_from_its_json_bit_for_bit() {
     assert_eq!(back, r);
     assert_eq!(serde_json::to_string(&back).unwrap(), text);
     assert_eq!(r.scenario, "test");
+    // The name a report gives its stopping rule is the serialised one.
+    for rule in [
+        StoppedBy::BelowTarget,
+        StoppedBy::HalfWidth,
+        StoppedBy::MaxSamples,
+        StoppedBy::TimeLimit,
+    ] {
+        assert_eq!(serde_json::to_value(rule).unwrap(), rule.as_str());
+    }
     assert!(r.plan.is_none());
 }
 

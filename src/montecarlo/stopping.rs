@@ -23,6 +23,19 @@ pub enum StoppedBy {
     TimeLimit,
 }
 
+impl StoppedBy {
+    /// The name in reports: `below_target`, `half_width`, `max_samples` or
+    /// `time_limit` (as serialised).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            StoppedBy::BelowTarget => "below_target",
+            StoppedBy::HalfWidth => "half_width",
+            StoppedBy::MaxSamples => "max_samples",
+            StoppedBy::TimeLimit => "time_limit",
+        }
+    }
+}
+
 /// The rule that stops the run after a batch with trajectory-level
 /// estimate `risk`, if any, in the order: target Δ, half-width, sample limit.
 ///

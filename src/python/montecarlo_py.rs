@@ -247,7 +247,7 @@ report_class!(
             self.inner.time_limit_s
         }
         fn __repr__(&self) -> String {
-            format!("ValidationSettings({:?})", self.inner)
+            format!("{:?}", self.inner)
         }
     }
 );
@@ -279,7 +279,7 @@ report_class!(PyPlanSummary, PlanSummary, "PlanSummary", {
         self.inner.source.as_deref()
     }
     fn __repr__(&self) -> String {
-        format!("PlanSummary({:?})", self.inner)
+        format!("{:?}", self.inner)
     }
 });
 
@@ -349,8 +349,8 @@ report_class!(PyValidationReport, ValidationReport, "ValidationReport", {
     }
     /// "max_samples", "below_target", "half_width" or "time_limit".
     #[getter]
-    fn stopped_by(&self) -> PyResult<String> {
-        to_json_text(&self.inner.stopped_by, None).map(|s| s.trim_matches('"').to_string())
+    fn stopped_by(&self) -> &'static str {
+        self.inner.stopped_by.as_str()
     }
     /// The scenario's name.
     #[getter]
