@@ -102,7 +102,8 @@ def validate(
     """Monte Carlo validation of a trajectory in ``scenario``.
 
     ``plan_or_waypoints`` is a :class:`deltalane.Plan`, a plan JSON file
-    (``deltalane plan --json``) or its parsed content, or a list of
+    (``deltalane plan --json``) or its parsed content (read as a whole
+    :class:`deltalane.Plan`, so a partial plan is refused), or a list of
     ``[x1, x2]`` waypoints; bare waypoints take ``times`` (default: equal
     pieces over the scenario's horizon). A plan's Δ per obstacle is what the
     result is compared with; bare waypoints are compared with the scenario's.
