@@ -6,7 +6,7 @@ use super::args_py::{arg, arg_f64, arg_f64_where, arg_int, opt};
 use super::scenario_py::PyScenario;
 use super::{guard, scenario_err, DeltalaneError};
 use crate::planner::{plan, Plan, PlanOptions, PlannerKind};
-use crate::scenario::MAX_SEGMENTS;
+use crate::scenario::{Scenario, MAX_SEGMENTS};
 
 /// A planned trajectory (see `deltalane.plan`).
 #[pyclass(name = "Plan", module = "deltalane._core", frozen)]
@@ -77,10 +77,13 @@ impl PyPlan {
     }
     /// Reads a plan written by `to_json` (`source` names it in errors).
     #[staticmethod]
-    #[pyo3(signature = (text, source = "<string>"))]
-    fn from_json(text: &str, source: &str) -> PyResult<Self> {
+    #[pyo3(signature = (text, source = None))]
+    fn from_json(text: &Bound<'_, PyAny>, source: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         guard("Plan.from_json", || {
-            let inner = Plan::from_json(text, source)
+            let text: String = arg("text", text, "a str")?;
+            let source: String =
+                opt(source, |s| arg("source", s, "a str"))?.unwrap_or_else(|| "<string>".into());
+            let inner = Plan::from_json(&text, &source)
                 .map_err(|e| DeltalaneError::new_err(e.to_string()))?;
             Ok(PyPlan { inner })
         })
@@ -115,11 +118,7 @@ pub fn plan_scenario(
     time_limit: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     guard("plan", || {
-        let scenario = PyScenario::arg("scenario", scenario)?;
-        // Δ and the number of pieces are checked by the scenario, which
-        // names them.
-        let delta = opt(delta, |d| arg_f64("delta", d))?;
-        let segments = opt(segments, |s| arg_int("segments", s, 1..=MAX_SEGMENTS))?;
+        let sc = scenario_with(scenario, delta, segments)?;
         let planner: String = opt(planner, |p| arg("planner", p, "a planner name"))?
             .unwrap_or_else(|| PlannerKind::Sos.as_str().into());
         let planner = planner.as_str();
@@ -130,13 +129,6 @@ pub fn plan_scenario(
                 names.join(", ")
             ))
         })?;
-        let mut sc = scenario.get().inner.clone();
-        if let Some(d) = delta {
-            sc = sc.with_delta(d).map_err(scenario_err)?;
-        }
-        if let Some(s) = segments {
-            sc = sc.with_segments(s).map_err(scenario_err)?;
-        }
         let time_limit = opt(time_limit, |t| {
             arg_f64_where("time_limit", t, |v| v > 0.0, "a positive number of seconds")
         })?;
@@ -148,6 +140,27 @@ pub fn plan_scenario(
         let p = py.detach(|| plan(&sc, kind, &opts));
         Ok(PyPlan { inner: p })
     })
+}
+
+/// The `scenario` argument with the `delta` and `segments` arguments applied
+/// (a plan's overrides, read as `plan_scenario` reads them).
+pub(crate) fn scenario_with(
+    scenario: &Bound<'_, PyAny>,
+    delta: Option<&Bound<'_, PyAny>>,
+    segments: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Scenario> {
+    let scenario = PyScenario::arg("scenario", scenario)?;
+    // Δ is checked by the scenario, which names it.
+    let delta = opt(delta, |d| arg_f64("delta", d))?;
+    let segments = opt(segments, |s| arg_int("segments", s, 1..=MAX_SEGMENTS))?;
+    let mut sc = scenario.get().inner.clone();
+    if let Some(d) = delta {
+        sc = sc.with_delta(d).map_err(scenario_err)?;
+    }
+    if let Some(s) = segments {
+        sc = sc.with_segments(s).map_err(scenario_err)?;
+    }
+    Ok(sc)
 }
 
 /// The planner names.

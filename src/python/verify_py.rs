@@ -1,8 +1,8 @@
 use pyo3::prelude::*;
 
-use super::plan_py::PyPlan;
-use super::scenario_py::PyScenario;
-use super::{guard, scenario_err};
+use super::args_py::arg;
+use super::guard;
+use super::plan_py::{scenario_with, PyPlan};
 use crate::planner::verify::{verify, VerifyReport};
 
 /// What re-verifying a plan against its scenario found (see `deltalane.verify`).
@@ -84,20 +84,16 @@ impl PyVerifyReport {
 #[pyo3(signature = (plan, scenario, delta = None, segments = None))]
 pub fn verify_plan(
     py: Python<'_>,
-    plan: &PyPlan,
-    scenario: &PyScenario,
-    delta: Option<f64>,
-    segments: Option<usize>,
+    plan: &Bound<'_, PyAny>,
+    scenario: &Bound<'_, PyAny>,
+    delta: Option<&Bound<'_, PyAny>>,
+    segments: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyVerifyReport> {
     guard("verify", || {
-        let mut sc = scenario.inner.clone();
-        if let Some(d) = delta {
-            sc = sc.with_delta(d).map_err(scenario_err)?;
-        }
-        if let Some(s) = segments {
-            sc = sc.with_segments(s).map_err(scenario_err)?;
-        }
-        let inner = py.detach(|| verify(&plan.inner, &sc));
+        let plan: Bound<'_, PyPlan> = arg("plan", plan, "a deltalane.Plan")?;
+        let sc = scenario_with(scenario, delta, segments)?;
+        let plan = &plan.get().inner;
+        let inner = py.detach(|| verify(plan, &sc));
         Ok(PyVerifyReport { inner })
     })
 }

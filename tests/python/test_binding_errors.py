@@ -174,6 +174,8 @@ CASES = {
         TYPE,
         "certificate = 1: expected a bool",
     ),
+    "Plan.from_json text": (lambda b: core.Plan.from_json(b"{}"), TYPE, "text = b'{}': expected a str"),
+    "Plan.from_json not a plan": (lambda b: core.Plan.from_json("[]", "p.json"), VALUE, "p.json"),
     # Monte Carlo
     "clopper_pearson_interval k > n": (
         lambda b: core.clopper_pearson_interval(5, 3),
@@ -191,6 +193,13 @@ CASES = {
         "confidence = 1.0",
     ),
     "verify_plan delta": (lambda b: core.verify_plan(b.plan, b.sc, delta=-1.0), VALUE, "delta = -1"),
+    # used to be a bare OverflowError
+    "verify_plan segments": (
+        lambda b: core.verify_plan(b.plan, b.sc, segments=-1),
+        VALUE,
+        "segments = -1 is out",
+    ),
+    "verify_plan plan": (lambda b: core.verify_plan("plan.json", b.sc), TYPE, "expected a deltalane.Plan"),
     "validate batch": (
         lambda b: core.validate(b.sc, WAYPOINTS, TIMES, batch=-5),
         VALUE,

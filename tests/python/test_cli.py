@@ -112,9 +112,11 @@ def test_a_contour_map_finer_than_its_limit_is_refused_before_any_work(scenarios
 
 
 def test_the_core_checks_the_number_of_pieces(scenarios_dir, capsys):
-    """The argument type lets any u64 through; how many pieces a plan may have is the scenario rules'."""
+    """The argument type lets any u64 through; how many pieces a plan may have is the core's rule."""
     assert main(["plan", str(scenarios_dir / "example_c.toml"), "--segments", str(2**64 - 1)]) == 2
-    assert f"segments = {2**64 - 1}: expected 1 to 64" in capsys.readouterr().err
+    assert (
+        f"segments = {2**64 - 1} is out of range: expected an integer from 1 to 64" in capsys.readouterr().err
+    )
 
 
 def run_into_closed_pipe(*args):
