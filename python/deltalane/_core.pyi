@@ -16,6 +16,10 @@ class ArgumentTypeError(DeltalaneError, TypeError): ...  # an argument of the wr
 class ArgumentIndexError(DeltalaneError, IndexError): ...  # an index out of range
 
 class Scenario:
+    @staticmethod
+    def load_unchanged(
+        path: str | PathLike[str], hash: str, given: str | PathLike[str] | None = None
+    ) -> Scenario: ...  # what unpickling calls
     name: str
     description: str
     path: str
@@ -75,6 +79,10 @@ class Plan:
     delta: float
     accepted_by_planner: bool
     max_risk_bound: list[tuple[str, float]]
+    certifies: bool  # the planner certifies (sos, rrt-sos) or is a baseline (mean, grid)
+    def to_bytes(self) -> bytes: ...  # exact (CBOR): what pickling sends
+    @staticmethod
+    def from_bytes(data: bytes) -> Plan: ...
     def position(self, t: float) -> tuple[float, float]: ...
     def to_json(self, certificate: bool = False) -> str: ...
     @staticmethod
@@ -104,6 +112,7 @@ def verify_plan(
     plan: Plan, scenario: Scenario, delta: float | None = None, segments: int | None = None
 ) -> VerifyReport: ...
 def planners() -> list[str]: ...
+def plans_made() -> int: ...  # plans made by this process
 def clopper_pearson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]: ...
 def validate_json(
     scenario: Scenario,

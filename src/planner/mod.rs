@@ -62,6 +62,12 @@ impl PlannerKind {
         }
     }
 
+    /// Whether the planner certifies its plans against the Δ-contours:
+    /// `sos` and `rrt-sos`; `mean` and `grid` are baselines.
+    pub fn certifies(&self) -> bool {
+        matches!(self, PlannerKind::Sos | PlannerKind::RrtSos)
+    }
+
     pub fn parse(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.as_str() == name)
     }
@@ -105,6 +111,7 @@ impl Default for PlanOptions {
 
 /// Plans with the chosen planner on the scenario's Δ and number of pieces.
 pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
+    plan::count_plan();
     let t = Instant::now();
     // A budget too large for `Instant` is no budget.
     let deadline = t.checked_add(opts.time_limit);

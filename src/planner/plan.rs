@@ -1,4 +1,5 @@
 use serde::{Deserialize, Deserializer, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::certificate::{Certificate, Verification};
 use crate::trajectory::Trajectory;
@@ -139,5 +140,256 @@ impl Plan {
             p.certificate = None;
             serde_json::to_string_pretty(&p).unwrap_or_default()
         }
+    }
+}
+
+/// A plan's bytes as they cross a process boundary (pickle): [`Plan::to_bytes`].
+#[derive(Debug, thiserror::Error)]
+#[error("not a pickled plan ({0})")]
+pub struct PlanBytesError(String);
+
+impl Plan {
+    /// The whole plan, certificate included, as CBOR: every `f64` bit for
+    /// bit, infinities and NaN too (JSON writes those as `null`, which
+    /// reads back as NaN: an infinite margin would not survive it).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        // Writing into a Vec cannot fail, and every field is serialisable.
+        ciborium::into_writer(self, &mut out).expect("a plan serialises to CBOR");
+        out
+    }
+
+    /// Reads [`Plan::to_bytes`].
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, PlanBytesError> {
+        ciborium::from_reader(bytes).map_err(|e| PlanBytesError(e.to_string()))
+    }
+}
+
+/// Equal when every field is, certificate included; floats compare bit for
+/// bit, except that every NaN equals every NaN (JSON reads them back as one
+/// NaN). An infinity is not a NaN: a plan file, which writes both as
+/// `null`, reads back unequal to a plan with an infinite field.
+impl PartialEq for Plan {
+    fn eq(&self, other: &Self) -> bool {
+        self.same(other)
+    }
+}
+
+/// Exact equality for the values in a [`Plan`] (see its `PartialEq`).
+trait Same {
+    fn same(&self, other: &Self) -> bool;
+}
+
+impl Same for f64 {
+    fn same(&self, other: &Self) -> bool {
+        self.to_bits() == other.to_bits() || (self.is_nan() && other.is_nan())
+    }
+}
+
+/// Types whose `==` is already exact.
+macro_rules! same_by_eq {
+    ($($t:ty),*) => {$(
+        impl Same for $t {
+            fn same(&self, other: &Self) -> bool {
+                self == other
+            }
+        }
+    )*};
+}
+same_by_eq!(
+    bool,
+    usize,
+    u64,
+    String,
+    PlanStatus,
+    super::ConstraintKind,
+    super::sos::Weight
+);
+
+impl<T: Same> Same for Option<T> {
+    fn same(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Some(a), Some(b)) => a.same(b),
+            (None, None) => true,
+            _ => false,
+        }
+    }
+}
+
+impl<T: Same> Same for [T] {
+    fn same(&self, other: &Self) -> bool {
+        self.len() == other.len() && self.iter().zip(other).all(|(a, b)| a.same(b))
+    }
+}
+
+impl<T: Same> Same for Vec<T> {
+    fn same(&self, other: &Self) -> bool {
+        self.as_slice().same(other.as_slice())
+    }
+}
+
+impl<T: Same, const N: usize> Same for [T; N] {
+    fn same(&self, other: &Self) -> bool {
+        self.as_slice().same(other.as_slice())
+    }
+}
+
+impl<A: Same, B: Same> Same for (A, B) {
+    fn same(&self, other: &Self) -> bool {
+        self.0.same(&other.0) && self.1.same(&other.1)
+    }
+}
+
+/// `Same` for a struct, field by field; the pattern names every field, so a
+/// field added to the struct and not here does not compile.
+macro_rules! same_fields {
+    ($t:path { $($f:ident),* $(,)? }) => {
+        impl Same for $t {
+            fn same(&self, other: &Self) -> bool {
+                let $t { $($f),* } = self;
+                true $(&& $f.same(&other.$f))*
+            }
+        }
+    };
+}
+
+same_fields!(Plan {
+    planner,
+    status,
+    message,
+    times,
+    waypoints,
+    length,
+    iterations,
+    solve_time_s,
+    delta,
+    allocation,
+    accepted_by_planner,
+    obstacles,
+    blocking,
+    verification,
+    certificate,
+    scenario_hash,
+});
+same_fields!(ObstacleReport {
+    name,
+    delta,
+    max_risk_bound,
+    max_risk_time,
+});
+same_fields!(Blocking { obstacle, piece });
+same_fields!(Verification {
+    entries,
+    sos_passed,
+    exact_passed,
+    min_margin,
+    min_exact,
+});
+same_fields!(Certificate { entries });
+same_fields!(super::certificate::CertEntry {
+    piece,
+    obstacle,
+    constraint,
+    scale,
+    gamma,
+    blocks,
+    grams,
+    residual_l1,
+    min_eigenvalues,
+    margin,
+    exact_min,
+    exact_argmin,
+    sos_ok,
+    exact_ok,
+});
+
+/// Plans made by [`super::plan`] in this process (all threads).
+static PLANS_MADE: AtomicUsize = AtomicUsize::new(0);
+
+/// How many plans [`super::plan`] has made in this process: lets a campaign
+/// show that its worker processes plan nothing.
+pub fn plans_made() -> usize {
+    PLANS_MADE.load(Ordering::Relaxed)
+}
+
+pub(super) fn count_plan() {
+    PLANS_MADE.fetch_add(1, Ordering::Relaxed);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plan with `n` waypoints whose floats are spread over many
+    /// magnitudes and mantissas (a fixed LCG, so the test is reproducible).
+    fn plan_with(n: usize) -> Plan {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let mantissa = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let exponent = ((state >> 3) % 40) as i32 - 20;
+            (mantissa - 0.5) * 2f64.powi(exponent)
+        };
+        Plan {
+            planner: "sos".into(),
+            status: PlanStatus::Certified,
+            message: String::new(),
+            times: (0..n).map(|_| next()).collect(),
+            waypoints: (0..n).map(|_| [next(), next()]).collect(),
+            length: next(),
+            iterations: 3,
+            solve_time_s: next(),
+            delta: next(),
+            allocation: "equal".into(),
+            accepted_by_planner: true,
+            obstacles: vec![ObstacleReport {
+                name: "o".into(),
+                delta: next(),
+                max_risk_bound: next(),
+                max_risk_time: next(),
+            }],
+            blocking: None,
+            verification: Some(Verification {
+                entries: 0,
+                sos_passed: 0,
+                exact_passed: 0,
+                min_margin: next(),
+                min_exact: next(),
+            }),
+            certificate: None,
+            scenario_hash: Some(7),
+        }
+    }
+
+    #[test]
+    fn json_reads_back_every_finite_float_exactly() {
+        // serde_json's `float_roundtrip` guarantees it (its default parser
+        // may be one ulp off in rare cases).
+        let p = plan_with(20_000);
+        let back = Plan::from_json(&p.to_json(true), "<test>").unwrap();
+        assert!(back == p);
+    }
+
+    #[test]
+    fn bytes_keep_infinities_and_nan_which_json_does_not() {
+        let mut p = plan_with(3);
+        // A verification with no entries has infinite minima.
+        p.verification.as_mut().unwrap().min_margin = f64::INFINITY;
+        p.obstacles[0].max_risk_bound = f64::NAN;
+        assert!(Plan::from_bytes(&p.to_bytes()).unwrap() == p);
+        assert!(Plan::from_json(&p.to_json(true), "<test>").unwrap() != p);
+    }
+
+    #[test]
+    fn plans_differing_in_one_bit_are_unequal() {
+        let p = plan_with(3);
+        let mut q = p.clone();
+        q.waypoints[1][0] = f64::from_bits(q.waypoints[1][0].to_bits() ^ 1);
+        assert!(p != q);
+        let mut r = p.clone();
+        r.scenario_hash = None;
+        assert!(p != r);
     }
 }

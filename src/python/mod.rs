@@ -56,6 +56,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan_py::PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan_py::plan_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(plan_py::planners, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_py::plans_made, m)?)?;
     m.add_class::<verify_py::PyVerifyReport>()?;
     m.add_function(wrap_pyfunction!(verify_py::verify_plan, m)?)?;
     m.add_function(wrap_pyfunction!(

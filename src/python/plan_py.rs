@@ -1,6 +1,7 @@
 use std::time::Duration;
 
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes};
 
 use super::args_py::{arg, arg_f64, arg_f64_where, arg_int, opt};
 use super::scenario_py::PyScenario;
@@ -16,6 +17,39 @@ pub struct PyPlan {
 
 #[pymethods]
 impl PyPlan {
+    /// Whether this plan's planner certifies (`sos`, `rrt-sos`) or is a
+    /// baseline (`mean`, `grid`); False for a planner this build does not know.
+    #[getter]
+    fn certifies(&self) -> bool {
+        PlannerKind::parse(&self.inner.planner).is_some_and(|k| k.certifies())
+    }
+    /// The whole plan, certificate included, as bytes (CBOR): every float
+    /// exact, infinities and NaN included; what pickling sends.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.to_bytes())
+    }
+    /// Reads `to_bytes`.
+    #[staticmethod]
+    fn from_bytes(data: &Bound<'_, PyAny>) -> PyResult<Self> {
+        guard("Plan.from_bytes", || {
+            let data: Vec<u8> = arg("data", data, "bytes from Plan.to_bytes")?;
+            let inner =
+                Plan::from_bytes(&data).map_err(|e| DeltalaneError::new_err(e.to_string()))?;
+            Ok(PyPlan { inner })
+        })
+    }
+    /// Pickled through `to_bytes` (exact; JSON writes infinities as null).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let from_bytes = slf.get_type().getattr("from_bytes")?;
+        Ok((from_bytes, (slf.get().to_bytes(slf.py()),)))
+    }
+    /// Equal to another plan when every field is, certificate included
+    /// (floats bit for bit; NaN equals NaN).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> Py<PyAny> {
+        eq_or_not_implemented(other, |o: &PyPlan| self.inner == o.inner)
+    }
     #[getter]
     fn planner(&self) -> &str {
         &self.inner.planner
@@ -148,6 +182,28 @@ pub fn plan_scenario(
         let p = py.detach(|| plan(&sc, kind, &opts));
         Ok(PyPlan { inner: p })
     })
+}
+
+/// `__eq__` of a pyclass `T` (`NotImplemented` when `other` is not a `T`).
+pub(crate) fn eq_or_not_implemented<T: pyo3::PyClass>(
+    other: &Bound<'_, PyAny>,
+    eq: impl FnOnce(&T) -> bool,
+) -> Py<PyAny> {
+    let py = other.py();
+    match other.cast::<T>() {
+        Ok(o) => PyBool::new(py, eq(&o.borrow()))
+            .to_owned()
+            .into_any()
+            .unbind(),
+        Err(_) => py.NotImplemented(),
+    }
+}
+
+/// How many plans this process has made (`deltalane.plan` and every
+/// planner run through it).
+#[pyfunction]
+pub fn plans_made() -> usize {
+    crate::planner::plans_made()
 }
 
 /// The planner names.

@@ -479,6 +479,70 @@ impl PyScenario {
             Ok(o.contains(x, t, &eta))
         })
     }
+    // Pickling and equality.
+    //
+    // A scenario is pickled as its file's path (absolute, to load it from
+    // any working folder, and as it was given, which the unpickled scenario
+    // keeps) and hash, and loaded again from that file when unpickled
+    // (refused, naming the file, if its hash changed): the compiled model (expressions, moments) has no
+    // serialised form to check, while the file is what every reader of a run
+    // (workers, `resume`, `verify`) already loads and checks by hash. A
+    // scenario made from text (`scenario_from_str`) has no file and cannot be
+    // pickled. Overrides of Δ or the pieces are arguments of the planners
+    // (`deltalane.plan(…, delta=…)`), not part of a `Scenario`.
+
+    /// Loads the scenario file at `path`, refusing it unless its hash is
+    /// `hash`; `given` (default `path`) is the path the scenario reports.
+    #[staticmethod]
+    #[pyo3(signature = (path, hash, given = None))]
+    fn load_unchanged(
+        path: &Bound<'_, PyAny>,
+        hash: &Bound<'_, PyAny>,
+        given: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        guard("Scenario.load_unchanged", || {
+            let path: std::path::PathBuf = arg("path", path, "a path (str or os.PathLike)")?;
+            let hash: String = arg("hash", hash, "a scenario hash (16 hex digits)")?;
+            let given = opt(given, |g| arg("given", g, "a path (str or os.PathLike)"))?;
+            let mut inner = Scenario::load(&path).map_err(scenario_err)?;
+            if let Some(given) = given {
+                inner.path = given;
+            }
+            let sc = PyScenario::new(inner);
+            let found = sc.hash();
+            if found != hash {
+                return Err(DeltalaneError::new_err(format!(
+                    "{}: changed since the scenario was pickled (hash {found}, expected {hash})",
+                    path.display()
+                )));
+            }
+            Ok(sc)
+        })
+    }
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (std::path::PathBuf, String, std::path::PathBuf),
+    )> {
+        let sc = slf.get();
+        let path = std::path::absolute(&sc.inner.path)
+            .ok()
+            .filter(|p| p.is_file())
+            .ok_or_else(|| {
+                DeltalaneError::new_err(format!(
+                    "scenario {:?} (path {}): not loaded from a file, so it cannot be pickled",
+                    sc.inner.name,
+                    sc.inner.path.display()
+                ))
+            })?;
+        let load = slf.get_type().getattr("load_unchanged")?;
+        Ok((load, (path, sc.hash(), sc.inner.path.clone())))
+    }
+    /// Equal to another scenario when the compiled scenarios are (path included).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> Py<PyAny> {
+        super::plan_py::eq_or_not_implemented(other, |o: &PyScenario| self.inner == o.inner)
+    }
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, obstacles={}, params={}, delta={})",
