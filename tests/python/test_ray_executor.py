@@ -16,7 +16,7 @@ import pytest
 from deltalane.cli import main
 from deltalane.harness import Campaign, read_jsonl, run_campaign
 from deltalane.harness.ray_executor import batches, run_on_ray
-from deltalane.harness.workers import PlanRecord, RunSpec
+from deltalane.harness.workers import RunSpec
 from deltalane.planning import as_scenario
 from deltalane.planning import plan as make_plan
 from deltalane.replay import read_episode
@@ -138,7 +138,7 @@ def test_the_driver_records_each_episode_once(tmp_path: Path, ray_runtime: None)
     sc = as_scenario(HIGHWAY)
     spec = RunSpec(
         scenario_path=str(sc.path), scenario_hash=sc.hash, delta=float(sc.delta), seed=SEED,
-        vehicles="scripted", tracking="ideal", plans=(PlanRecord.of(make_plan(sc, planner="mean")),),
+        vehicles="scripted", tracking="ideal", plans=(make_plan(sc, planner="mean"),),
     )  # fmt: skip
     recorded: list[dict] = []
     # a repeated (planner, k), as a batch run again after its worker died would return, is dropped

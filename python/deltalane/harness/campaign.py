@@ -32,7 +32,7 @@ from deltalane.commands._args import U64_MAX, check_integer
 from deltalane.harness.baseline import MOBIL, MOBIL_STATUS
 from deltalane.harness.output import JsonlAppender, new_run_dir, write_json_atomic, write_jsonl_atomic
 from deltalane.harness.summary import summarise
-from deltalane.harness.workers import EpisodeRunner, PlanRecord, RunSpec, init_worker, run_in_worker
+from deltalane.harness.workers import EpisodeRunner, RunSpec, init_worker, run_in_worker
 from deltalane.planning import as_scenario
 from deltalane.planning import plan as make_plan
 from deltalane.planning import planners as core_planners
@@ -49,7 +49,7 @@ EPISODES_PER_WORKER = 200
 
 One worker plays in this process. More are forked from a fork server that imports
 highway-env once (about a second of wall time, as long as ~200–300 logged episodes take);
-each worker then loads the scenario and plans (tens of milliseconds) before its first episode."""
+each worker then loads the scenario (the plans come with the run) before its first episode."""
 
 MAX_EPISODES = 100_000
 """At most this many episodes per planner in one run (checked before anything is planned or
@@ -120,6 +120,11 @@ class CampaignResult:
     summary: dict[str, Any]
     rows: list[dict[str, Any]] = field(default_factory=list)
     interrupted: bool = False
+    plans: dict[str, Plan] = field(default_factory=dict)
+    """The run's plans by planner (those its episodes played)."""
+    worker_plans: dict[int, int] = field(default_factory=dict)
+    """Plans made by each local worker process (by pid) as it last reported: none, since the
+    plans travel with the :class:`~deltalane.harness.workers.RunSpec`; empty without worker processes."""
 
     @property
     def done(self) -> int:
@@ -251,10 +256,8 @@ class _Progress:
         self.bar.close()
 
 
-def _run_in_process(
-    spec: RunSpec, plans: dict[str, Plan], tasks: list[tuple[str, int]], record: Callable
-) -> None:
-    runner = EpisodeRunner(spec, plans)
+def _run_in_process(spec: RunSpec, tasks: list[tuple[str, int]], record: Callable) -> None:
+    runner = EpisodeRunner(spec)
     for planner, k in tasks:
         record(runner.run(planner, k))
 
@@ -284,9 +287,12 @@ WORKER_MODULE = "deltalane.harness.workers"
 without importing highway-env again (about 1 s of CPU per worker)."""
 
 
-def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], record: Callable) -> None:
+def _run_in_pool(
+    spec: RunSpec, workers: int, tasks: list[tuple[str, int]], record: Callable, worker_plans: dict[int, int]
+) -> None:
     """Runs ``tasks`` in ``workers`` processes, in order, with at most two tasks per worker in
     flight, so an interrupted run has done a prefix of the tasks (plus those in flight).
+    ``worker_plans`` receives how many plans each worker process has made (by pid).
 
     The workers are forked from a fork server (``multiprocessing``'s ``forkserver``): a fresh
     process, started once with one thread per numerical library, that has imported
@@ -315,6 +321,11 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
         running: dict[Future, int] = {}  # the task's place in ``tasks``
         submitted = itertools.count()
 
+        def keep(f: Future) -> None:
+            result = f.result()
+            worker_plans[result.pid] = result.plans_made
+            record(result.row)
+
         def submit(n: int) -> None:
             for p, k in itertools.islice(pending, 0 if stopped() else n):
                 running[pool.submit(run_in_worker, p, k)] = next(submitted)
@@ -324,7 +335,7 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
             while running:
                 done, _ = wait(running, return_when=FIRST_COMPLETED)
                 for f in sorted(done, key=running.__getitem__):
-                    record(f.result())
+                    keep(f)
                     del running[f]
                 submit(len(done))
         except BaseException:
@@ -333,7 +344,7 @@ def _run_in_pool(spec: RunSpec, workers: int, tasks: list[tuple[str, int]], reco
             for f in sorted(running, key=running.__getitem__, reverse=True):
                 if not f.cancel():
                     try:
-                        record(f.result())
+                        keep(f)
                     except Exception:
                         continue
             raise
@@ -430,7 +441,7 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
     record = _Recorder(
         run_dir, summary_of, _Progress(len(tasks), names, scenario.name, c.confidence, c.progress)
     )
-    return execute(c, spec, plans, workers, tasks, record, names, run_dir)
+    return execute(c, spec, workers, tasks, record, names, run_dir)
 
 
 def run_spec(c: Campaign, scenario: Any, delta: float, plans: dict[str, Plan], run_dir: Path) -> RunSpec:
@@ -442,7 +453,7 @@ def run_spec(c: Campaign, scenario: Any, delta: float, plans: dict[str, Plan], r
         seed=c.seed,
         vehicles=c.vehicles,
         tracking=c.tracking,
-        plans=tuple(PlanRecord.of(p) for p in plans.values()),
+        plans=tuple(plans.values()),
         run_dir=str(run_dir) if log_mode(c.logs) != "none" else None,
         logs=log_mode(c.logs),
     )
@@ -481,7 +492,6 @@ def summary_maker(
 def execute(
     c: Campaign,
     spec: RunSpec,
-    plans: dict[str, Plan],
     workers: int,
     tasks: list[tuple[str, int]],
     record: _Recorder,
@@ -490,6 +500,7 @@ def execute(
 ) -> CampaignResult:
     """Runs ``tasks`` on the chosen executor, recording every row; Ctrl-C ends it cleanly."""
     interrupted = False
+    worker_plans: dict[int, int] = {}
     try:
         if not tasks:
             pass
@@ -498,11 +509,12 @@ def execute(
 
             run_on_ray(spec, workers, tasks, record, address=c.address)
         elif workers == 1:
-            _run_in_process(spec, plans, tasks, record)
+            _run_in_process(spec, tasks, record)
         else:
-            _run_in_pool(spec, workers, tasks, record)
+            _run_in_pool(spec, workers, tasks, record, worker_plans)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         rows, summary = record.finish({p: i for i, p in enumerate(names)}, interrupted)
-    return CampaignResult(run_dir, summary, rows, interrupted)
+    plans = {p.planner: p for p in spec.plans}
+    return CampaignResult(run_dir, summary, rows, interrupted, plans, worker_plans)

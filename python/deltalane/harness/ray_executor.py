@@ -1,10 +1,11 @@
 """The Ray executor of ``deltalane run --executor ray``: episodes as Ray tasks, in batches.
 
-Each task gets the :class:`~deltalane.harness.workers.RunSpec` and a batch of
-(planner, k) pairs; it builds its worker state once (loads the scenario by path
-and plans, as :func:`~deltalane.harness.workers.init_worker` does; a Ray worker
-process keeps it for the next batch of the same run) and returns the batch's
-rows. The MCAP logs are written by the workers into the run folder (on a
+Each task gets the :class:`~deltalane.harness.workers.RunSpec`, with the
+parent's plans, and a batch of (planner, k) pairs; it builds its worker state
+once (loads the scenario by path, as
+:func:`~deltalane.harness.workers.init_worker` does, and plans nothing; a Ray
+worker process keeps it for the next batch of the same run) and returns the
+batch's rows. The MCAP logs are written by the workers into the run folder (on a
 cluster it must be a path shared by every node). The driver waits on the tasks
 (``ray.wait``) and hands each row to the campaign's recorder, so the progress
 bar, ``episodes.jsonl`` and ``summary.json`` are the local executor's.

@@ -195,4 +195,4 @@ def resume_campaign(
     for row in prior:
         record.rows.append(row)
         bar.update(row)
-    return execute(c, spec, plans, workers, tasks, record, names, run_dir)
+    return execute(c, spec, workers, tasks, record, names, run_dir)

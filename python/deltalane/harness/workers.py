@@ -1,10 +1,8 @@
 """Running episodes: one :class:`EpisodeRunner` per process, and the worker-process entry points.
 
-A campaign plans once per planner in the parent (:mod:`deltalane.harness.campaign`).
-Plans cannot be pickled, so each worker process loads the scenario and plans
-again, once, when it starts; its plans must equal the parent's exactly
-(status, waypoints, times — the planners are deterministic), or every episode
-of that worker fails with a :class:`~deltalane.DeltalaneError`. An episode's
+A campaign plans once per planner, in the parent (:mod:`deltalane.harness.campaign`);
+the plans reach the workers inside the :class:`RunSpec` (a :class:`~deltalane.Plan`
+pickles exactly, certificate included), so a worker plans nothing. An episode's
 row then depends only on (scenario, plan, seed, k, vehicles, tracking),
 whatever the worker: rows are identical for any number of workers (apart
 from the wall-clock ``wall_time``). A worker keeps one environment per
@@ -27,17 +25,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario
+from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario, plans_made
 from deltalane.harness.baseline import MOBIL, MobilLaneChangeEnv
 from deltalane.harness.episode_log import EpisodeLogger
-from deltalane.planning import plan as make_plan
 from deltalane.sim import LaneChangeEnv
 from deltalane.sim.episode import episode_summary, play
 
 __all__ = [
     "EpisodeRunner",
-    "PlanRecord",
     "RunSpec",
+    "WorkerResult",
     "die_with",
     "episode_row",
     "init_worker",
@@ -46,40 +43,14 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class PlanRecord:
-    """What a worker's own plan must equal: the parent's plan of ``planner``.
-
-    ``planning_time`` [s] is the parent's (wall clock) and is what every row reports.
-    """
-
-    planner: str
-    status: str
-    waypoints: tuple[tuple[float, float], ...]
-    times: tuple[float, ...]
-    planning_time: float
-
-    @classmethod
-    def of(cls, plan: Plan) -> PlanRecord:
-        return cls(
-            plan.planner,
-            plan.status,
-            tuple((float(a), float(b)) for a, b in plan.waypoints),
-            tuple(float(t) for t in plan.times),
-            float(plan.solve_time_s),
-        )
-
-    def matches(self, plan: Plan) -> bool:
-        other = PlanRecord.of(plan)
-        return (self.status, self.waypoints, self.times) == (other.status, other.waypoints, other.times)
-
-
-@dataclass(frozen=True)
 class RunSpec:
     """Everything a worker needs (picklable).
 
     ``scenario_path`` is loaded and checked against ``scenario_hash``;
-    ``delta`` the Δ planned with; ``run_dir`` the run folder whose ``episodes/``
-    receives the MCAP logs (None: no logs).
+    ``delta`` the Δ planned with; ``plans`` the parent's plans, one per Rust
+    planner (each row reports its ``solve_time_s`` as ``planning_time``);
+    ``run_dir`` the run folder whose ``episodes/`` receives the MCAP logs
+    (None: no logs).
     """
 
     scenario_path: str
@@ -88,7 +59,7 @@ class RunSpec:
     seed: int
     vehicles: str
     tracking: str
-    plans: tuple[PlanRecord, ...]
+    plans: tuple[Plan, ...]
     run_dir: str | None = None
     logs: str = "all"
 
@@ -159,13 +130,12 @@ def episode_row(
 
 
 class EpisodeRunner:
-    """Plays episodes of one run in this process.
+    """Plays episodes of one run in this process, with the plans of ``spec``.
 
     :param spec: the run.
-    :param plans: the parent's plans by planner; None: plan again here and check them against ``spec.plans``.
     """
 
-    def __init__(self, spec: RunSpec, plans: dict[str, Plan] | None = None) -> None:
+    def __init__(self, spec: RunSpec) -> None:
         self.spec = spec
         self.scenario = load_scenario(spec.scenario_path)
         if self.scenario.hash != spec.scenario_hash:
@@ -173,19 +143,7 @@ class EpisodeRunner:
                 f"scenario {spec.scenario_path!r} changed since the run started "
                 f"(hash {self.scenario.hash}, expected {spec.scenario_hash})"
             )
-        self.records = {r.planner: r for r in spec.plans}
-        if plans is None:
-            plans = {}
-            for name, record in self.records.items():
-                mine = make_plan(self.scenario, delta=spec.delta, planner=name)
-                if not record.matches(mine):
-                    raise DeltalaneError(
-                        f"planner {name!r}: this worker's plan ({mine.status}, {list(mine.waypoints)}) "
-                        f"differs from the parent's ({record.status}, {list(record.waypoints)}); the planner "
-                        "is not deterministic here: run with --workers 1"
-                    )
-                plans[name] = mine
-        self.plans = plans
+        self.plans = {p.planner: p for p in spec.plans}
         self.run_dir = Path(spec.run_dir) if spec.run_dir else None
         self._envs: dict[str, LaneChangeEnv] = {}
         self.logger = None
@@ -223,7 +181,7 @@ class EpisodeRunner:
         trace, info = play(env, spec.seed, k)
         episode = episode_summary(env, trace, info, spec.seed, k)
         plan = self.plans.get(planner)
-        planning_time = self.records[planner].planning_time if planner in self.records else None
+        planning_time = plan.solve_time_s if plan is not None else None
         log = None
         wanted = spec.logs == "all" or (spec.logs == "events" and has_events(episode))
         if wanted and self.logger is not None and self.run_dir is not None:
@@ -282,7 +240,7 @@ DIED_WITH_PARENT = 128 + signal.SIGKILL
 
 def init_worker(spec: RunSpec, parent: int | None = None) -> None:
     """Worker-process initialiser: end with ``parent`` (the campaign's process, see :func:`die_with`),
-    ignore Ctrl-C, load the scenario, plan (errors are kept for ``run``)."""
+    ignore Ctrl-C, load the scenario (errors are kept for ``run``)."""
     global _RUNNER, _INIT_ERROR
     if parent is not None:
         die_with(parent)
@@ -293,10 +251,21 @@ def init_worker(spec: RunSpec, parent: int | None = None) -> None:
         _INIT_ERROR = e
 
 
-def run_in_worker(planner: str, k: int) -> dict[str, Any]:
+@dataclass(frozen=True)
+class WorkerResult:
+    """What a worker-process task returns: the episode's ``row``, and, besides it (not in
+    ``episodes.jsonl``), the worker's ``pid`` and how many plans it has made (``plans_made``:
+    0, since the plans come with the :class:`RunSpec`)."""
+
+    row: dict[str, Any]
+    pid: int
+    plans_made: int
+
+
+def run_in_worker(planner: str, k: int) -> WorkerResult:
     """Worker-process task: the row of episode ``k`` of ``planner``."""
     if _INIT_ERROR is not None:
         raise _INIT_ERROR
     if _RUNNER is None:
         raise DeltalaneError("worker not initialised (init_worker was not run)")
-    return _RUNNER.run(planner, k)
+    return WorkerResult(_RUNNER.run(planner, k), os.getpid(), plans_made())
