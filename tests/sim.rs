@@ -247,3 +247,30 @@ fn a_trace_records_the_steps_measurements_and_sums_them_up() {
         }
     );
 }
+
+/// A knot inside the horizon belongs to the piece it starts; the velocity at
+/// `t` is that piece's, the finite difference of the position.
+#[test]
+fn velocity_at_is_the_driven_piece_s() {
+    use deltalane::trajectory::Trajectory;
+    let tr = Trajectory {
+        times: vec![0.0, 1.0, 3.0],
+        waypoints: vec![[0.0, 0.0], [10.0, 2.0], [30.0, 2.0]],
+    };
+    assert_eq!(
+        (tr.piece_at(-1.0), tr.piece_at(0.0), tr.piece_at(0.5)),
+        (0, 0, 0)
+    );
+    assert_eq!(
+        (tr.piece_at(1.0), tr.piece_at(3.0), tr.piece_at(9.0)),
+        (1, 1, 1)
+    );
+    assert_eq!(tr.velocity_at(0.5), [10.0, 2.0]);
+    assert_eq!(tr.velocity_at(1.0), [10.0, 0.0]);
+    let h = 1e-6;
+    for t in [0.3, 0.9, 1.7, 2.5] {
+        let (a, b) = (tr.position(t - h), tr.position(t + h));
+        let v = tr.velocity_at(t);
+        assert!((0..2).all(|c| ((b[c] - a[c]) / (2.0 * h) - v[c]).abs() < 1e-6));
+    }
+}

@@ -105,3 +105,68 @@ fn ellipse_leaves_the_neighbouring_lane_free() {
         assert_eq!(ob.contains([c.0, c.1 + 4.0], 0.0, &eta), covers, "{shape}");
     }
 }
+
+/// The centre of a sampled vehicle is the model's `c(t) = (x1 + offset +
+/// speed · t, lane_width · lane)`: the highway file's leader (lane 0, x1 = 35,
+/// speed 18, Uniform offset) and ahead (lane 1, x1 = 50, speed 24).
+#[test]
+fn the_vehicle_centre_is_the_model_formula() {
+    let sc = highway("ellipse");
+    let eta = CounterSampler::new(3).sample(5, &sc.dists());
+    let index = |name: &str| sc.params.iter().position(|p| p.name == name).unwrap();
+    let mut vars = vec![0.0, 0.0, 0.0];
+    vars.extend_from_slice(&eta);
+    for (j, (x1, speed, lane)) in [(0, (35.0, 18.0, 0.0)), (2, (50.0, 24.0, 1.0))] {
+        let v = sc.obstacles[j].vehicle().unwrap();
+        let offset = vars[3 + index(&format!("{}_offset", sc.obstacles[j].name))];
+        for t in [0.0, 1.5, 4.0] {
+            assert_eq!(v.centre(&vars, t), (x1 + offset + speed * t, 4.0 * lane));
+        }
+    }
+}
+
+/// `track` is the centre after each step, summed from the place at t0 as a
+/// simulator steps a vehicle (the scripted vehicles of the highway-env loop).
+#[test]
+fn the_track_steps_the_centre_from_t0() {
+    let sc = highway("ellipse");
+    let eta = CounterSampler::new(0).sample(0, &sc.dists());
+    let mut vars = vec![0.0, 0.0, 0.0];
+    vars.extend_from_slice(&eta);
+    let v = sc.obstacles[1].vehicle().unwrap();
+    let (t0, dt) = (0.5, 1.0 / 15.0);
+    let track = v.track(&vars, t0, dt, 60);
+    assert_eq!(track.len(), 61);
+    let start = v.centre(&vars, t0).0;
+    for (n, &x1) in track.iter().enumerate() {
+        assert_eq!(x1, start + v.speed_of(&vars) * (n as f64 * dt));
+        assert!((x1 - v.centre(&vars, t0 + n as f64 * dt).0).abs() < 1e-9);
+    }
+}
+
+/// Lanes of the highway file (2 lanes of 4 m): a centre is in its lane, the
+/// boundary x2 = 2 goes to the even lane 0 (ties to even), positions off the
+/// road to the nearest outer lane.
+#[test]
+fn lane_of_is_the_nearest_lane_centre() {
+    let sc = highway("ellipse");
+    let road = sc.road.as_ref().unwrap();
+    assert_eq!((road.lane_of(0.0), road.lane_of(4.0)), (0, 1));
+    assert_eq!(
+        (road.lane_of(1.999), road.lane_of(2.0), road.lane_of(2.001)),
+        (0, 0, 1)
+    );
+    assert_eq!((road.lane_of(-7.0), road.lane_of(30.0)), (0, 1));
+    assert_eq!(sc.lane_of(4.0), Some(1));
+    assert_eq!(sc.goal_lane(), Some(1));
+}
+
+/// The highway goal: lane 1 (x2 = 4) within half a lane (2 m), x1 in [60, 130].
+#[test]
+fn the_goal_lane_is_reached_within_half_a_lane_in_the_window() {
+    let sc = highway("ellipse");
+    assert!(sc.goal_reached([95.0, 4.0]));
+    assert!(sc.goal_reached([60.0, 2.0]) && sc.goal_reached([130.0, 6.0]));
+    assert!(!sc.goal_reached([59.9, 4.0]) && !sc.goal_reached([95.0, 1.99]));
+    assert!(!sc.goal_reached([95.0, 0.0]));
+}

@@ -62,6 +62,12 @@ impl PlannerKind {
         }
     }
 
+    /// Whether the planner bounds the risk itself, so that a plan of it is
+    /// followed only when `Certified` (`mean` and `grid` are baselines).
+    pub fn certifies(&self) -> bool {
+        matches!(self, PlannerKind::Sos | PlannerKind::RrtSos)
+    }
+
     pub fn parse(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.as_str() == name)
     }

@@ -16,6 +16,11 @@ use crate::obstacle::{Obstacle, ObstacleSource};
 use crate::poly::{parse_expr, FIRST_PARAM};
 use crate::uncertainty::Distribution;
 
+/// [m] The lane width compiled into goal lanes and vehicles of a file
+/// without a `[road]`: only while its problems are collected, since a goal
+/// lane or a vehicle without a road is itself reported and the file rejected.
+const NO_ROAD_LANE_WIDTH: f64 = 4.0;
+
 impl Road {
     /// Checks that `field = lane` is one of the road's lanes.
     fn check_lane(&self, field: &str, lane: i64, problems: &mut Vec<String>) {
@@ -116,12 +121,13 @@ fn compile_ego(
                 Some(r) => r.check_lane("ego.goal_lane", lane, problems),
             }
             check::window(problems, "ego.goal_x1", w, "m");
-            let lw = road.map(|r| r.lane_width).unwrap_or(4.0);
+            let lw = road.map_or(NO_ROAD_LANE_WIDTH, |r| r.lane_width);
             Goal::Lane {
                 lane,
                 x2: lw * lane as f64,
                 x1_min: w[0],
                 x1_max: w[1],
+                lane_width: lw,
             }
         }
         (None, Some(_), None) => {
@@ -192,6 +198,7 @@ fn compile_ego(
             x2,
             x1_min,
             x1_max,
+            ..
         } if x1_min < x1_max => {
             within(
                 format!("ego.goal_x1 = [{x1_min}, {x1_max}]"),
@@ -339,7 +346,7 @@ fn compile_vehicles(
         check::number(problems, &format!("{at}.x1"), v.x1, Expect::Finite, "m");
         let model = VehicleModel {
             lane: v.lane,
-            lane_width: road.map(|r| r.lane_width).unwrap_or(4.0),
+            lane_width: road.map_or(NO_ROAD_LANE_WIDTH, |r| r.lane_width),
             x1: v.x1,
             offset,
             speed: *speed,

@@ -26,7 +26,42 @@ pub enum Goal {
         x2: f64,
         x1_min: f64,
         x1_max: f64,
+        /// The road's lane width [m] (a goal lane needs a `[road]`).
+        lane_width: f64,
     },
+}
+
+impl Goal {
+    /// [m] How far from a point goal an end position still reaches it.
+    pub const POINT_TOLERANCE: f64 = 1.0;
+
+    /// The goal point: the point, or the goal lane's centre line at the
+    /// window's centre (where the planner aims first).
+    pub fn point(&self) -> [f64; 2] {
+        match *self {
+            Goal::Point(p) => p,
+            Goal::Lane {
+                x2, x1_min, x1_max, ..
+            } => [0.5 * (x1_min + x1_max), x2],
+        }
+    }
+
+    /// Whether an end position `x` (the ego's centre at tf) reaches the goal:
+    /// for a point goal, within [`Goal::POINT_TOLERANCE`] of it (Euclidean,
+    /// boundary included); for a goal lane, `x2` within half a lane width of
+    /// the lane's centre line and `x1` in the window, both boundaries included.
+    pub fn reached(&self, x: [f64; 2]) -> bool {
+        match *self {
+            Goal::Point(g) => (x[0] - g[0]).hypot(x[1] - g[1]) <= Self::POINT_TOLERANCE,
+            Goal::Lane {
+                x2,
+                x1_min,
+                x1_max,
+                lane_width,
+                ..
+            } => (x[1] - x2).abs() <= lane_width / 2.0 && x1_min <= x[0] && x[0] <= x1_max,
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -77,11 +112,28 @@ pub struct Limits {
     pub x2: Option<[f64; 2]>,
 }
 
+/// Straight parallel lanes; lane k is centred on `x2 = k · lane_width`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Road {
     pub lanes: usize,
     pub lane_width: f64,
     pub length: f64,
+}
+
+impl Road {
+    /// The lane whose centre line is nearest to the lateral position `x2`
+    /// [m], clamped to the road's lanes `0 … lanes − 1`. A position exactly
+    /// on a boundary between two lanes (`x2 / lane_width` half an integer)
+    /// goes to the lane of even index (ties to even, as Python's `round`).
+    pub fn lane_of(&self, x2: f64) -> usize {
+        let k = (x2 / self.lane_width).round_ties_even();
+        k.clamp(0.0, self.lanes.saturating_sub(1) as f64) as usize
+    }
+
+    /// The centre line `x2` [m] of lane `lane`.
+    pub fn lane_centre(&self, lane: usize) -> f64 {
+        self.lane_width * lane as f64
+    }
 }
 
 /// A validated, compiled scenario.
@@ -189,12 +241,33 @@ impl Scenario {
 
     /// The goal point used to start the planner (the window's centre for lanes).
     pub fn goal_point(&self) -> [f64; 2] {
+        self.ego.goal.point()
+    }
+
+    /// The lane width [m] of the road, None without a `[road]`.
+    pub fn lane_width(&self) -> Option<f64> {
+        self.road.as_ref().map(|r| r.lane_width)
+    }
+
+    /// The lane of the lateral position `x2` ([`Road::lane_of`]), None
+    /// without a `[road]` (a scenario of the plane has no lanes).
+    pub fn lane_of(&self, x2: f64) -> Option<usize> {
+        self.road.as_ref().map(|r| r.lane_of(x2))
+    }
+
+    /// The lane the ego must reach: the goal lane, or the lane of a point
+    /// goal's `x2`; None for a point goal without a `[road]`.
+    pub fn goal_lane(&self) -> Option<usize> {
         match self.ego.goal {
-            Goal::Point(p) => p,
-            Goal::Lane {
-                x2, x1_min, x1_max, ..
-            } => [0.5 * (x1_min + x1_max), x2],
+            Goal::Lane { lane, .. } => Some(lane as usize),
+            Goal::Point(g) => self.lane_of(g[1]),
         }
+    }
+
+    /// Whether the ego's centre `x` at the end of the horizon reaches the
+    /// goal ([`Goal::reached`]).
+    pub fn goal_reached(&self, x: [f64; 2]) -> bool {
+        self.ego.goal.reached(x)
     }
 
     /// The same scenario with a different default risk bound Δ: the

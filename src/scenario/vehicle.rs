@@ -103,6 +103,19 @@ impl VehicleModel {
         )
     }
 
+    /// The centre's `x1` after each of `steps` steps of `dt` from `t0`, for
+    /// a sampled parameter vector: `steps + 1` values, the n-th
+    /// `c1(t0) + speed · (n · dt)` — the model's `c1(t0 + n · dt)`, summed as
+    /// a simulator that steps a vehicle from its place at `t0` sums it (the
+    /// same floating-point operations, so the same bits). `x2` is constant.
+    pub fn track(&self, vars: &[f64], t0: f64, dt: f64, steps: usize) -> Vec<f64> {
+        let start = self.centre(vars, t0).0;
+        let speed = self.speed_of(vars);
+        (0..=steps)
+            .map(|n| start + speed * (n as f64 * dt))
+            .collect()
+    }
+
     /// Length and width for a sampled parameter vector.
     pub fn size(&self, vars: &[f64]) -> (f64, f64) {
         let val = |q: &Quantity, v: Option<usize>| v.map(|i| vars[i]).unwrap_or(q.mean());

@@ -21,11 +21,19 @@ impl Trajectory {
         self.waypoints.len() - 1
     }
 
+    /// The piece driven at time `t`: the last one starting at or before `t`
+    /// (so a knot `t_i` inside the horizon belongs to the piece it starts),
+    /// piece 0 before `t_0` and the last piece from `t_s` on.
+    pub fn piece_at(&self, t: f64) -> usize {
+        let s = self.pieces();
+        self.times.partition_point(|&ti| ti <= t).clamp(1, s) - 1
+    }
+
     /// Position at time `t` (clamped to the horizon).
     pub fn position(&self, t: f64) -> [f64; 2] {
         let s = self.pieces();
         let t = t.clamp(self.times[0], self.times[s]);
-        let i = self.times.partition_point(|&ti| ti <= t).clamp(1, s) - 1;
+        let i = self.piece_at(t);
         let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
         let h = self.times[i + 1] - self.times[i];
         let tau = if h > 0.0 {
@@ -41,6 +49,11 @@ impl Trajectory {
         let h = self.times[i + 1] - self.times[i];
         let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
         [(b[0] - a[0]) / h, (b[1] - a[1]) / h]
+    }
+
+    /// Velocity at time `t`: that of the piece driven at `t` ([`Self::piece_at`]).
+    pub fn velocity_at(&self, t: f64) -> [f64; 2] {
+        self.velocity(self.piece_at(t))
     }
 
     /// Path length `∫ ‖ẋ‖ dt` (seed eq. (5a)).
