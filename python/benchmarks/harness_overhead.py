@@ -62,14 +62,13 @@ def bare_episodes(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int,
     reference = PlanReference(plan)  # one for all episodes, as an environment keeps it
     for k in range(episodes):
         draw = scenario.sample(seed, k)
-        network = lane_network(
-            road_spec["lanes"], road_spec["lane_width"], cfg["road_start"], road_spec["length"]
-        )
+        network = lane_network(road_spec, cfg["road_start"])
         road = Road(network=network, record_history=False)
         ego = resize(PlannedEgo(road, reference, scenario.t0), ego_spec["length"], ego_spec["width"])
         road.vehicles.append(ego)
-        for v in draw["vehicles"]:
-            other = ScriptedVehicle(road, v["name"], v["x1"], v["x2"], v["speed"])
+        eta = list(draw["eta"].values())
+        for j, v in enumerate(draw["vehicles"]):
+            other = ScriptedVehicle(road, scenario.vehicle_motion(j, eta))
             road.vehicles.append(resize(other, v["length"], v["width"]))
         for _ in range(steps):
             road.act()

@@ -16,7 +16,7 @@ from deltalane._core import (
     load_scenario,
     scenario_from_str,
 )
-from deltalane.planning import plan, planners
+from deltalane.planning import PlannerKind, plan, planner_kinds, planners
 from deltalane.validation import validate
 from deltalane.verification import VerifyReport, verify
 
@@ -26,6 +26,8 @@ __all__ = [
     "Plan",
     "plan",
     "planners",
+    "planner_kinds",
+    "PlannerKind",
     "DeltalaneError",
     "Scenario",
     "ScenarioError",

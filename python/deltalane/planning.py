@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from os import PathLike
 
-from deltalane._core import Plan, Scenario, load_scenario, plan_scenario, planners
+from deltalane._core import Plan, PlannerKind, Scenario, load_scenario, plan_scenario, planner_kinds, planners
 
-__all__ = ["plan", "planners", "as_scenario"]
+__all__ = ["plan", "planners", "planner_kinds", "PlannerKind", "as_scenario"]
 
 
 def as_scenario(scenario: Scenario | str | PathLike[str]) -> Scenario:

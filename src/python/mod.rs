@@ -51,11 +51,16 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         crate::montecarlo::DEFAULT_TIME_LIMIT_S,
     )?;
     m.add_class::<scenario_py::PyScenario>()?;
+    m.add_class::<scenario_py::PyRoad>()?;
+    m.add_class::<scenario_py::PyGoal>()?;
+    m.add_class::<scenario_py::PyVehicleMotion>()?;
     m.add_function(wrap_pyfunction!(scenario_py::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_py::scenario_from_str, m)?)?;
     m.add_class::<plan_py::PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan_py::plan_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(plan_py::planners, m)?)?;
+    m.add_class::<plan_py::PyPlannerKind>()?;
+    m.add_function(wrap_pyfunction!(plan_py::planner_kinds, m)?)?;
     m.add_class::<verify_py::PyVerifyReport>()?;
     m.add_function(wrap_pyfunction!(verify_py::verify_plan, m)?)?;
     m.add_function(wrap_pyfunction!(

@@ -91,6 +91,23 @@ impl PyPlan {
         let certificate = opt(certificate, |c| arg("certificate", c, "a bool"))?;
         Ok(self.inner.to_json(certificate.unwrap_or(false)))
     }
+    // --- the piecewise-linear trajectory ------------------------------------
+    /// The knot times t_0 … t_s [s] (the same as `times`).
+    #[getter]
+    fn knot_times(&self) -> Vec<f64> {
+        self.inner.times.clone()
+    }
+    /// The piece driven at time `t` [s]: the last one starting at or before
+    /// `t` (a knot inside the horizon belongs to the piece it starts), 0
+    /// before t_0, the last piece from t_s on.
+    fn piece(&self, t: &Bound<'_, PyAny>) -> PyResult<usize> {
+        Ok(self.inner.trajectory().piece_at(arg_f64("t", t)?))
+    }
+    /// The velocity `[v1, v2]` [m/s] at time `t` [s]: that of the piece driven at `t` (see `piece`).
+    fn velocity(&self, t: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let [v1, v2] = self.inner.trajectory().velocity_at(arg_f64("t", t)?);
+        Ok((v1, v2))
+    }
     fn __repr__(&self) -> String {
         format!(
             "Plan(planner={:?}, status={}, length={:.4}, solve_time_s={:.4})",
@@ -154,4 +171,43 @@ pub fn plan_scenario(
 #[pyfunction]
 pub fn planners() -> Vec<&'static str> {
     PlannerKind::ALL.iter().map(|k| k.as_str()).collect()
+}
+
+/// A planner of `plan`: its `name` and whether it `certifies` (bounds the
+/// risk itself, so that its plan is followed only when `Certified`).
+#[pyclass(name = "PlannerKind", module = "deltalane._core", frozen)]
+pub struct PyPlannerKind {
+    kind: PlannerKind,
+}
+
+#[pymethods]
+impl PyPlannerKind {
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.kind.as_str()
+    }
+    #[getter]
+    fn certifies(&self) -> bool {
+        self.kind.certifies()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "PlannerKind(name={:?}, certifies={})",
+            self.kind.as_str(),
+            if self.kind.certifies() {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+}
+
+/// The planners, in the order of `planners()`.
+#[pyfunction]
+pub fn planner_kinds() -> Vec<PyPlannerKind> {
+    PlannerKind::ALL
+        .into_iter()
+        .map(|kind| PyPlannerKind { kind })
+        .collect()
 }

@@ -6,7 +6,7 @@ use super::args_py::{arg, arg_array, arg_f64, arg_f64_where, arg_int, arg_unit, 
 use super::{guard, scenario_err, DeltalaneError};
 use crate::contour::RiskContour;
 use crate::obstacle::ObstacleSource;
-use crate::scenario::{Goal, Scenario};
+use crate::scenario::{Goal, Road, Scenario, VehicleModel};
 
 /// The range of `rays` of `contour_points`.
 const MIN_RAYS: usize = 3;
@@ -176,28 +176,11 @@ impl PyScenario {
     fn goal(&self) -> [f64; 2] {
         self.inner.goal_point()
     }
-    /// The goal as a dict: `{"kind": "point", "point": [..]}` or
-    /// `{"kind": "lane", "lane": k, "x2": .., "x1": [min, max]}`.
-    fn goal_spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        match self.inner.ego.goal {
-            Goal::Point(p) => {
-                d.set_item("kind", "point")?;
-                d.set_item("point", p)?;
-            }
-            Goal::Lane {
-                lane,
-                x2,
-                x1_min,
-                x1_max,
-            } => {
-                d.set_item("kind", "lane")?;
-                d.set_item("lane", lane)?;
-                d.set_item("x2", x2)?;
-                d.set_item("x1", [x1_min, x1_max])?;
-            }
+    /// The goal at tf (a `Goal`: a point, or a lane with an x1 window).
+    fn goal_spec(&self) -> PyGoal {
+        PyGoal {
+            inner: self.inner.ego.goal,
         }
-        Ok(d)
     }
     /// Ego footprint and speed: `{"length", "width", "speed", "heading_max"}`.
     fn ego<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -209,18 +192,9 @@ impl PyScenario {
         d.set_item("heading_max", e.heading_max)?;
         Ok(d)
     }
-    /// The road (`None` for non-highway scenarios): `{"lanes", "lane_width", "length"}`.
-    fn road<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        match &self.inner.road {
-            None => Ok(None),
-            Some(r) => {
-                let d = PyDict::new(py);
-                d.set_item("lanes", r.lanes)?;
-                d.set_item("lane_width", r.lane_width)?;
-                d.set_item("length", r.length)?;
-                Ok(Some(d))
-            }
-        }
+    /// The road (a `Road`; `None` for scenarios of the plane, without `[road]`).
+    fn road(&self) -> Option<PyRoad> {
+        self.inner.road.clone().map(|inner| PyRoad { inner })
     }
     /// Environment bounds from `[limits]`: `(x1 or None, x2 or None)`.
     fn bounds(&self) -> (Option<[f64; 2]>, Option<[f64; 2]>) {
@@ -479,6 +453,59 @@ impl PyScenario {
             Ok(o.contains(x, t, &eta))
         })
     }
+    // --- scenario facts: lanes, the goal, the vehicles' model motion --------
+    /// The road's lane width [m]; `None` without `[road]`.
+    #[getter]
+    fn lane_width(&self) -> Option<f64> {
+        self.inner.lane_width()
+    }
+    /// The lane of the lateral position `x2` [m] (see `Road.lane_of`);
+    /// `None` without `[road]`.
+    fn lane_of(&self, x2: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+        Ok(self.inner.lane_of(arg_f64("x2", x2)?))
+    }
+    /// The lane the ego must reach: the goal lane, or the lane of a point
+    /// goal's x2 (`None` for a point goal without `[road]`).
+    fn goal_lane(&self) -> Option<usize> {
+        self.inner.goal_lane()
+    }
+    /// Whether the ego's centre `x = [x1, x2]` at tf reaches the goal (see `Goal.reached`).
+    fn goal_reached(&self, x: &Bound<'_, PyAny>) -> PyResult<bool> {
+        Ok(self.inner.goal_reached(point_arg(x)?))
+    }
+    /// The model motion of vehicle `vehicle` (its index among the scenario's
+    /// vehicles, the order of `sample()["vehicles"]`) for the sampled
+    /// parameters `eta` (values in the order of `params()`).
+    fn vehicle_motion(
+        &self,
+        vehicle: &Bound<'_, PyAny>,
+        eta: &Bound<'_, PyAny>,
+    ) -> PyResult<PyVehicleMotion> {
+        guard("vehicle_motion", || {
+            let mut vehicles: Vec<_> = self
+                .inner
+                .obstacles
+                .iter()
+                .filter_map(|o| o.vehicle().map(|v| (o.name.clone(), v.clone())))
+                .collect();
+            if vehicles.is_empty() {
+                return Err(DeltalaneError::new_err(
+                    "vehicle: the scenario has no vehicles",
+                ));
+            }
+            let j = arg_int("vehicle", vehicle, 0..=vehicles.len() - 1)?;
+            let eta = self.eta_arg(eta)?;
+            let mut vars = vec![0.0, 0.0, self.inner.t0];
+            vars.extend_from_slice(&eta);
+            let (name, model) = vehicles.swap_remove(j);
+            Ok(PyVehicleMotion {
+                name,
+                model,
+                vars,
+                t0: self.inner.t0,
+            })
+        })
+    }
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, obstacles={}, params={}, delta={})",
@@ -486,6 +513,174 @@ impl PyScenario {
             self.inner.obstacles.len(),
             self.inner.params.len(),
             self.inner.planner.delta
+        )
+    }
+}
+
+/// The argument `x`: a finite point `[x1, x2]`.
+fn point_arg(x: &Bound<'_, PyAny>) -> PyResult<[f64; 2]> {
+    let x: [f64; 2] = arg("x", x, "a point [x1, x2]")?;
+    finite("x", &x)?;
+    Ok(x)
+}
+
+/// The most steps `VehicleMotion.track` computes in one call (8 MB of values).
+const MAX_TRACK_STEPS: usize = 1_000_000;
+
+/// The road of a scenario: `lanes` straight lanes of `lane_width` [m], lane
+/// k centred on `x2 = k · lane_width`, `length` [m] long.
+#[pyclass(name = "Road", module = "deltalane._core", frozen)]
+pub struct PyRoad {
+    pub(crate) inner: Road,
+}
+
+#[pymethods]
+impl PyRoad {
+    #[getter]
+    fn lanes(&self) -> usize {
+        self.inner.lanes
+    }
+    /// [m]
+    #[getter]
+    fn lane_width(&self) -> f64 {
+        self.inner.lane_width
+    }
+    /// [m]
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length
+    }
+    /// The lane whose centre line is nearest to `x2` [m], clamped to
+    /// `0 … lanes − 1`; on a boundary between two lanes, the even one.
+    fn lane_of(&self, x2: &Bound<'_, PyAny>) -> PyResult<usize> {
+        Ok(self.inner.lane_of(arg_f64("x2", x2)?))
+    }
+    /// The centre line x2 [m] of lane `lane`.
+    fn lane_centre(&self, lane: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let last = self.inner.lanes.saturating_sub(1);
+        Ok(self.inner.lane_centre(arg_int("lane", lane, 0..=last)?))
+    }
+    fn __repr__(&self) -> String {
+        let r = &self.inner;
+        format!(
+            "Road(lanes={}, lane_width={:?}, length={:?})",
+            r.lanes, r.lane_width, r.length
+        )
+    }
+}
+
+/// The goal at tf: a point, or a lane with a longitudinal window.
+#[pyclass(name = "Goal", module = "deltalane._core", frozen)]
+pub struct PyGoal {
+    pub(crate) inner: Goal,
+}
+
+#[pymethods]
+impl PyGoal {
+    /// "point" or "lane".
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.inner {
+            Goal::Point(_) => "point",
+            Goal::Lane { .. } => "lane",
+        }
+    }
+    /// The goal point, or the goal lane's goal point: its centre line at the window's centre.
+    #[getter]
+    fn point(&self) -> (f64, f64) {
+        let [x1, x2] = self.inner.point();
+        (x1, x2)
+    }
+    /// The goal lane (`None` for a point goal).
+    #[getter]
+    fn lane(&self) -> Option<i64> {
+        match self.inner {
+            Goal::Lane { lane, .. } => Some(lane),
+            Goal::Point(_) => None,
+        }
+    }
+    /// The goal lane's window `(x1_min, x1_max)` [m] (`None` for a point goal).
+    #[getter]
+    fn x1_window(&self) -> Option<(f64, f64)> {
+        match self.inner {
+            Goal::Lane { x1_min, x1_max, .. } => Some((x1_min, x1_max)),
+            Goal::Point(_) => None,
+        }
+    }
+    /// [m] How far from a point goal an end position still reaches it.
+    #[classattr]
+    const POINT_TOLERANCE: f64 = Goal::POINT_TOLERANCE;
+    /// Whether the ego's centre `x = [x1, x2]` at tf reaches the goal: within
+    /// `POINT_TOLERANCE` of a point goal; for a goal lane, x2 within half a
+    /// lane width of its centre line and x1 in the window (boundaries included).
+    fn reached(&self, x: &Bound<'_, PyAny>) -> PyResult<bool> {
+        Ok(self.inner.reached(point_arg(x)?))
+    }
+    fn __repr__(&self) -> String {
+        match self.inner {
+            Goal::Point([x1, x2]) => format!("Goal(point=({x1:?}, {x2:?}))"),
+            Goal::Lane {
+                lane,
+                x1_min,
+                x1_max,
+                ..
+            } => format!("Goal(lane={lane}, x1_window=({x1_min:?}, {x1_max:?}))"),
+        }
+    }
+}
+
+/// A sampled vehicle's motion in the scenario model: its centre
+/// `(x1 + offset + speed · t, lane_width · lane)` for the sampled parameters.
+#[pyclass(name = "VehicleMotion", module = "deltalane._core", frozen)]
+pub struct PyVehicleMotion {
+    name: String,
+    model: VehicleModel,
+    /// All variables: x1, x2, t (unused), then the sampled parameters.
+    vars: Vec<f64>,
+    t0: f64,
+}
+
+#[pymethods]
+impl PyVehicleMotion {
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+    #[getter]
+    fn lane(&self) -> i64 {
+        self.model.lane
+    }
+    /// [m/s]
+    #[getter]
+    fn speed(&self) -> f64 {
+        self.model.speed_of(&self.vars)
+    }
+    /// [s] The scenario's start time, where `track` starts.
+    #[getter]
+    fn t0(&self) -> f64 {
+        self.t0
+    }
+    /// The centre `(x1, x2)` [m] at time `t` [s].
+    fn centre(&self, t: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        Ok(self.model.centre(&self.vars, arg_f64("t", t)?))
+    }
+    /// The centre's x1 [m] at t0 and after each of `steps` steps of `dt` [s]
+    /// (`steps + 1` values, the n-th `x1(t0) + speed · (n · dt)`, as a
+    /// simulator stepping the vehicle sums it); x2 is constant. At most
+    /// 1,000,000 steps per call.
+    fn track(&self, dt: &Bound<'_, PyAny>, steps: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        guard("VehicleMotion.track", || {
+            let dt = arg_f64_where("dt", dt, |v| v > 0.0, "a positive time step [s]")?;
+            let steps = arg_int("steps", steps, 0..=MAX_TRACK_STEPS)?;
+            Ok(self.model.track(&self.vars, self.t0, dt, steps))
+        })
+    }
+    fn __repr__(&self) -> String {
+        let (x1, x2) = self.model.centre(&self.vars, self.t0);
+        format!(
+            "VehicleMotion(name={:?}, x1={x1:?}, x2={x2:?}, speed={:?})",
+            self.name,
+            self.model.speed_of(&self.vars)
         )
     }
 }

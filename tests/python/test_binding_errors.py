@@ -166,8 +166,20 @@ CASES = {
     "sample k huge": (lambda b: b.sc.sample(0, 2**64), VALUE, "k = 18446744073709551616 is out"),
     "contains eta length": (lambda b: b.sc.contains(0, (0.0, 0.0), 0.0, [0.3]), VALUE, "eta has 1 values"),
     "contains x": (lambda b: b.sc.contains(0, (0.0, math.nan), 0.0, [0.3, 0.0]), VALUE, "x[1] = NaN"),
+    "lane_of x2": (lambda b: b.hw.lane_of("4"), TYPE, "x2 = '4'"),
+    "Road.lane_centre lane": (lambda b: b.hw.road().lane_centre(2), VALUE, "lane = 2 is out of range"),
+    "goal_reached x": (lambda b: b.hw.goal_reached((math.nan, 0.0)), VALUE, "x[0] = NaN"),
+    "vehicle_motion vehicle": (lambda b: b.hw.vehicle_motion(3, b.eta), VALUE, "vehicle = 3 is out of range"),
+    "vehicle_motion eta": (lambda b: b.hw.vehicle_motion(0, [0.0]), VALUE, "eta has 1 values"),
+    "VehicleMotion.track steps": (
+        lambda b: b.hw.vehicle_motion(0, b.eta).track(0.1, -1),
+        VALUE,
+        "steps = -1 is out of range",
+    ),
     # plans
     "Plan.position t": (lambda b: b.plan.position("0.5"), TYPE, "t = '0.5'"),
+    "Plan.velocity t": (lambda b: b.plan.velocity(math.inf), VALUE, "t = inf"),
+    "Plan.piece t": (lambda b: b.plan.piece(None), TYPE, "t = None"),
     "Plan.to_json certificate": (
         lambda b: b.plan.to_json(certificate=1),
         TYPE,
@@ -311,6 +323,8 @@ def test_every_binding_is_in_the_table():
     # Methods without arguments, or whose only arguments are the ones above.
     takes_nothing = {
         "planners",
+        "planner_kinds",
+        "goal_lane",
         "finish",
         "rows",
         "summary",

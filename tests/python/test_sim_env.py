@@ -68,7 +68,7 @@ def test_config_follows_highway_env_conventions(scenario: deltalane.Scenario) ->
         obs, _ = env.reset(seed=0)  # highway-env's own observation also works
         assert obs.shape == (4, 5)
         assert env.road.network.get_lane(("0", "1", 1)).position(0.0, 0.0)[1] == 4.0
-        assert env.road.network.get_lane(("0", "1", 1)).width == scenario.road()["lane_width"]
+        assert env.road.network.get_lane(("0", "1", 1)).width == scenario.road().lane_width
     finally:
         env.close()
 
@@ -248,7 +248,7 @@ def test_scripted_vehicles_are_where_the_model_says(
     sample = scenario.sample(seed, k)
     eta = [sample["eta"][p["name"]] for p in scenario.params()]
     vehicle_obstacles = [j for j, o in enumerate(scenario.obstacles()) if o["kind"] == "vehicle"]
-    lane_width = scenario.road()["lane_width"]
+    lane_width = scenario.road().lane_width
     env = LaneChangeEnv(scenario, plan=sos_plan, vehicles="scripted")
     try:
         _, info = env.reset(seed=seed, options={"sample": k})
@@ -295,7 +295,7 @@ def test_ideal_tracking_puts_the_ego_on_the_plan(
         assert abs(ego["heading"]) <= heading_max + 1e-9
         assert ego["tracking_error"] == 0.0
     assert len(infos) == 61 and infos[-1]["t"] == pytest.approx(scenario.tf)
-    assert infos[-1]["ego"]["y"] == pytest.approx(scenario.goal_spec()["x2"], abs=1e-6)
+    assert infos[-1]["ego"]["y"] == pytest.approx(scenario.goal_spec().point[1], abs=1e-6)
 
 
 def test_controller_tracking_drives_the_bicycle_model(
@@ -322,7 +322,7 @@ def test_controller_tracking_drives_the_bicycle_model(
         env.close()
     assert max(cross) < 0.3  # lateral tracking is tight …
     assert 0.5 < max(errors) < 6.0  # … the speed steps of the plan (25 → 30 → 32 m/s) lag at ≤ 5 m/s²
-    assert info["ego"]["y"] == pytest.approx(scenario.goal_spec()["x2"], abs=0.5)
+    assert info["ego"]["y"] == pytest.approx(scenario.goal_spec().point[1], abs=0.5)
 
 
 @pytest.mark.parametrize("tracking", ["ideal", "controller"])

@@ -23,10 +23,10 @@ def describe(sc) -> str:
         f"  horizon [{sc.t0:g}, {sc.tf:g}], Δ = {sc.delta:g} ({sc.allocation}), {sc.segments} pieces"
     )
     goal = sc.goal_spec()
-    if goal["kind"] == "point":
-        lines.append(f"  start {list(sc.start)} → goal {list(goal['point'])}")
+    if goal.kind == "point":
+        lines.append(f"  start {list(sc.start)} → goal {list(goal.point)}")
     else:
-        lines.append(f"  start {list(sc.start)} → lane {goal['lane']} with x1 in {goal['x1']} at tf")
+        lines.append(f"  start {list(sc.start)} → lane {goal.lane} with x1 in {list(goal.x1_window)} at tf")
     lines.append("  parameters:")
     for p in sc.params():
         lines.append(

@@ -48,7 +48,7 @@ def contour_map(
     (x_lo, x_hi), (y_lo, y_hi) = plot_extent(scenario, pts, margin=0.25)
     road = scenario.road()
     if road is not None:  # show the road, not the whole margin around it
-        y_lo, y_hi = -road["lane_width"], road["lane_width"] * road["lanes"]
+        y_lo, y_hi = -road.lane_width, road.lane_width * road.lanes
     gx, gy = np.meshgrid(np.linspace(x_lo, x_hi, resolution), np.linspace(y_lo, y_hi, resolution))
     fx, fy = gx.ravel().copy(), gy.ravel().copy()
 

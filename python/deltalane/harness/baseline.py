@@ -42,7 +42,6 @@ __all__ = [
     "MOBIL_STATUS",
     "MobilEgo",
     "MobilLaneChangeEnv",
-    "goal_lane",
     "run_mobil_episode",
 ]
 
@@ -51,16 +50,6 @@ MOBIL = "mobil"
 
 MOBIL_STATUS = "Online"
 """Its ``plan_status``: no plan is made at t0, MOBIL decides while driving."""
-
-
-def goal_lane(scenario: Scenario) -> int:
-    """The lane index the ego must reach: the goal lane, or the lane of a point goal's x2."""
-    goal = scenario.goal_spec()
-    if goal["kind"] == "lane":
-        return int(goal["lane"])
-    road = scenario.road() or {}
-    width = float(road.get("lane_width", 4.0))
-    return max(0, min(int(road.get("lanes", 1)) - 1, round(goal["point"][1] / width)))
 
 
 class MobilEgo(ContactRecorder, IDMVehicle):
@@ -128,7 +117,7 @@ class MobilLaneChangeEnv(LaneChangeEnv):
         super()._reset()  # builds the road, the sampled vehicles and a lane-keeping ego …
         sc = self.scenario
         ego_spec = sc.ego()
-        lane = goal_lane(sc)
+        lane = sc.goal_lane()  # the goal lane, or the lane of a point goal (the env has a road)
         ego = MobilEgo(
             self.road, list(sc.start), heading=0.0, speed=ego_spec["speed"], target_speed=ego_spec["speed"]
         )

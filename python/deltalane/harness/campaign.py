@@ -41,8 +41,8 @@ from deltalane.sim.vehicles import BEHAVIOURS
 
 __all__ = ["Campaign", "CampaignResult", "PLANNERS", "available_planners", "default_workers", "run_campaign"]
 
-PLANNERS = ("sos", "rrt-sos", "mean", "grid", MOBIL)
-"""Planners the runner knows; the Rust ones must also be in ``deltalane.planners()`` of this build."""
+PLANNERS = (*core_planners(), MOBIL)
+"""Planners the runner knows: the Rust planners (``deltalane.planners()``) and ``mobil``."""
 
 EPISODES_PER_WORKER = 200
 """Default number of workers: one per this many episodes (all planners), at most the CPU count.
@@ -62,7 +62,7 @@ SUMMARY_EVERY_S = 5.0
 
 def available_planners() -> list[str]:
     """The planners this build can run: the Rust planners and ``mobil``."""
-    return [*core_planners(), MOBIL]
+    return list(PLANNERS)
 
 
 @dataclass
@@ -155,14 +155,9 @@ def _check(c: Campaign) -> list[str]:
             raise DeltalaneError(f"--address={c.address!r}: expected a Ray cluster address (host:port)")
     if not c.planners:
         raise DeltalaneError("--planner: expected at least one planner")
-    have = available_planners()
     for p in c.planners:
         if p not in PLANNERS:
             raise DeltalaneError(f"--planner={p!r}: expected some of {', '.join(PLANNERS)}")
-        if p not in have:
-            raise DeltalaneError(
-                f"--planner={p!r}: not in this build of deltalane (it has {', '.join(have)})"
-            )
     return list(dict.fromkeys(c.planners))
 
 

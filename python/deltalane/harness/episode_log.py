@@ -84,7 +84,7 @@ class EpisodeLogger:
             eta=episode["eta"],
         ) as w:
             if self.road is not None:
-                w.log_road(self.road["lanes"], self.road["lane_width"], *self.road_x)
+                w.log_road(self.road.lanes, self.road.lane_width, *self.road_x)
             if plan is not None:
                 w.log_plan(t0, [tuple(p) for p in plan.waypoints], list(plan.times))
             names = trace.vehicle_names

@@ -17,7 +17,6 @@ episodes and lets the running ones finish. They end with the campaign's process
 
 from __future__ import annotations
 
-import math
 import os
 import select
 import signal
@@ -94,23 +93,10 @@ class RunSpec:
 
 
 def _final_lane_and_goal(scenario: Scenario, last: dict[str, Any]) -> tuple[int | None, bool]:
-    """The lane of the ego's centre at the end, and whether it ended at the goal.
-
-    A lane goal is reached with the centre within half a lane of the goal lane's
-    centre line and x1 inside the goal window; a point goal within 1 m.
-    """
-    road = scenario.road()
+    """The lane of the ego's centre at the end (``Scenario.lane_of``), and whether it ended at the
+    goal (``Scenario.goal_reached``)."""
     x, y = last["x"], last["y"]
-    lane = None
-    if road is not None:
-        lane = max(0, min(road["lanes"] - 1, round(y / road["lane_width"])))
-    goal = scenario.goal_spec()
-    if goal["kind"] == "lane":
-        half = (road["lane_width"] if road else 4.0) / 2.0
-        lo, hi = goal["x1"]
-        return lane, bool(abs(y - goal["x2"]) <= half and lo <= x <= hi)
-    gx, gy = goal["point"]
-    return lane, bool(math.hypot(x - gx, y - gy) <= 1.0)
+    return scenario.lane_of(y), scenario.goal_reached((x, y))
 
 
 def has_events(episode: dict[str, Any]) -> bool:
@@ -191,9 +177,9 @@ class EpisodeRunner:
         self.logger = None
         if self.run_dir is not None:
             cfg = LaneChangeEnv.default_config()
-            road = self.scenario.road() or {"length": 400.0}
+            road = self.scenario.road()
             start = float(cfg["road_start"])
-            self.logger = EpisodeLogger(self.scenario, (start, start + float(road["length"])))
+            self.logger = EpisodeLogger(self.scenario, (start, start + (road.length if road else 400.0)))
 
     def env(self, planner: str) -> LaneChangeEnv:
         """This process's environment for ``planner``, made once and reused by its episodes."""

@@ -42,6 +42,7 @@ from highway_env.road.lane import LineType, StraightLane
 from highway_env.road.road import Road, RoadNetwork
 
 from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario
+from deltalane._core import Road as ScenarioRoad
 from deltalane.planning import as_scenario
 from deltalane.sim.observation import SceneObservation
 from deltalane.sim.tracking import (
@@ -61,16 +62,18 @@ _GAINS = frozenset(inspect.signature(PlanController).parameters) - {"reference"}
 """The gains ``config["controller"]`` may set (the parameters of :class:`PlanController`)."""
 
 
-def lane_network(lanes: int, lane_width: float, start: float, length: float) -> RoadNetwork:
-    """Straight lanes from x1 = ``start`` [m], ``length`` [m] long; lane k centred on x2 = k·lane_width."""
+def lane_network(road: ScenarioRoad, start: float) -> RoadNetwork:
+    """The scenario's straight lanes from x1 = ``start`` [m], ``road.length`` [m] long; lane k
+    centred on ``road.lane_centre(k)`` (x2 = k·lane_width)."""
     net = RoadNetwork()
+    lanes, length, width = road.lanes, road.length, road.lane_width
     for k in range(lanes):
         line_types = (
             LineType.CONTINUOUS_LINE if k == 0 else LineType.STRIPED,
             LineType.CONTINUOUS_LINE if k == lanes - 1 else LineType.NONE,
         )
-        y = k * lane_width
-        lane = StraightLane([start, y], [start + length, y], width=lane_width, line_types=line_types)
+        y = road.lane_centre(k)
+        lane = StraightLane([start, y], [start + length, y], width=width, line_types=line_types)
         net.add_lane("0", "1", lane)
     return net
 
@@ -268,7 +271,7 @@ class LaneChangeEnv(AbstractEnv):
         self.eta = {name: float(v) for name, v in draw["eta"].items()}
         road = self._road_spec
         self.road = Road(
-            network=lane_network(road["lanes"], road["lane_width"], cfg["road_start"], road["length"]),
+            network=lane_network(road, cfg["road_start"]),
             np_random=self.np_random,
             record_history=cfg["show_trajectories"],
         )
@@ -292,7 +295,11 @@ class LaneChangeEnv(AbstractEnv):
         if type_path not in self._idm_classes:
             self._idm_classes[type_path] = utils.class_from_path(type_path)
         idm_class = self._idm_classes[type_path]
-        self.others = [make_vehicle(self.road, v, cfg["vehicles"], idm_class) for v in draw["vehicles"]]
+        eta = [self.eta[name] for name in self.param_names]
+        self.others = [
+            make_vehicle(self.road, v, cfg["vehicles"], idm_class, sc.vehicle_motion(j, eta))
+            for j, v in enumerate(draw["vehicles"])
+        ]
         self.road.vehicles.extend(self.others)
         self.collision_time: float | None = None
         self.collision_vehicle: str | None = None

@@ -16,13 +16,12 @@ A plan that must not be followed (see :func:`fallback_reason`) is replaced by
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
 from typing import Any, Protocol
 
 import numpy as np
 from highway_env.road.road import Road
 
-from deltalane._core import Plan
+from deltalane._core import Plan, planner_kinds
 from deltalane.sim.vehicles import EgoVehicle, PlainSnapshots, take_impact
 
 __all__ = [
@@ -40,8 +39,8 @@ __all__ = [
 TRACKINGS = ("ideal", "controller")
 """How the ego follows its reference."""
 
-CERTIFYING_PLANNERS = ("sos", "rrt-sos")
-"""Planners whose output is only followed when ``Certified``."""
+CERTIFYING_PLANNERS = frozenset(k.name for k in planner_kinds() if k.certifies)
+"""Planners whose output is only followed when ``Certified`` (``PlannerKind.certifies``)."""
 
 
 class Reference(Protocol):
@@ -56,45 +55,46 @@ class PlanReference:
 
     Inside the horizon ``position`` is exactly ``plan.position(t)``; before
     ``t0`` the start is held, after ``tf`` the last piece is extended at its
-    velocity (so a longer simulation keeps driving). ``velocity(t)`` is the
-    velocity of the piece that starts at or before ``t`` (the last piece at ``tf``).
+    velocity (so a longer simulation keeps driving). ``velocity(t)`` is
+    ``plan.velocity(t)``: that of the piece that starts at or before ``t`` (the last piece from ``tf``).
+    Both are remembered by ``t``, since an environment reused from episode to episode asks for
+    the same step times (at most a few hundred per reference).
     """
 
     def __init__(self, plan: Plan) -> None:
         self.plan = plan
-        self.times = [float(t) for t in plan.times]
-        self.waypoints = [(float(a), float(b)) for a, b in plan.waypoints]
-        if len(self.times) < 2 or len(self.times) != len(self.waypoints):
+        times = plan.knot_times
+        if len(times) < 2 or len(times) != len(plan.waypoints):
             raise ValueError("plan: expected at least two waypoints with one time each")
+        self.t0, self.tf = float(times[0]), float(times[-1])
+        self.end = tuple(float(a) for a in plan.waypoints[-1])
         self._positions: dict[float, tuple[float, float]] = {}
-        self._velocities = []
-        for i in range(len(self.times) - 1):
-            dt = self.times[i + 1] - self.times[i]
-            (a1, a2), (b1, b2) = self.waypoints[i], self.waypoints[i + 1]
-            self._velocities.append(((b1 - a1) / dt, (b2 - a2) / dt))
+        self._velocities: dict[float, tuple[float, float]] = {}
 
     def piece(self, t: float) -> int:
-        """Index of the piece driven at ``t`` [s]."""
-        return min(max(bisect_right(self.times, t) - 1, 0), len(self._velocities) - 1)
+        """Index of the piece driven at ``t`` [s] (``plan.piece``)."""
+        return self.plan.piece(t)
 
     def velocity(self, t: float) -> tuple[float, float]:
-        return self._velocities[self.piece(t)]
+        v = self._velocities.get(t)
+        if v is None:
+            v1, v2 = self.plan.velocity(t)
+            v = self._velocities[t] = (v1, v2)
+        return v
 
     def position(self, t: float) -> tuple[float, float]:
-        """The position at ``t`` [s]; remembered, since an environment reused from episode to
-        episode asks for the same step times (at most a few hundred per reference)."""
+        """The position at ``t`` [s]."""
         p = self._positions.get(t)
         if p is None:
             p = self._positions[t] = self._position(t)
         return p
 
     def _position(self, t: float) -> tuple[float, float]:
-        tf = self.times[-1]
-        if t <= tf:
-            p = self.plan.position(max(t, self.times[0]))
+        if t <= self.tf:
+            p = self.plan.position(max(t, self.t0))
             return float(p[0]), float(p[1])
-        (x1, x2), (v1, v2) = self.waypoints[-1], self._velocities[-1]
-        return x1 + v1 * (t - tf), x2 + v2 * (t - tf)
+        (x1, x2), (v1, v2) = self.end, self.velocity(self.tf)
+        return x1 + v1 * (t - self.tf), x2 + v2 * (t - self.tf)
 
 
 class LaneKeeping:

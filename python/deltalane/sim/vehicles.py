@@ -18,6 +18,8 @@ import numpy as np
 from highway_env.road.road import Road
 from highway_env.vehicle.kinematics import Vehicle
 
+from deltalane._core import VehicleMotion
+
 __all__ = [
     "BEHAVIOURS",
     "ContactRecorder",
@@ -27,6 +29,10 @@ __all__ = [
     "make_vehicle",
     "resize",
 ]
+
+TRACK_STEPS = 64
+"""Steps of a :class:`ScriptedVehicle`'s positions asked for at once (an episode of the shipped
+scenarios has 60); more are asked for when a longer episode needs them."""
 
 BEHAVIOURS = ("scripted", "idm")
 """Behaviours of the surrounding vehicles: the scenario model exactly, or highway-env's IDM/MOBIL."""
@@ -92,26 +98,34 @@ class EgoVehicle(ContactRecorder, Vehicle):
 class ScriptedVehicle(PlainSnapshots, Vehicle):
     """A vehicle that moves exactly as the scenario model says.
 
-    ``x1(t) = x1(t0) + speed · (t − t0)``, ``x2`` constant, heading 0, whatever
-    happens: ``act`` is ignored and a crash only sets ``crashed`` (as
-    ``Vehicle.step`` does for an impact) without displacing or braking it.
+    Its centre after the n-th step of ``dt`` is ``motion``'s (a
+    ``deltalane._core.VehicleMotion``, the scenario's vehicle model for the
+    sample): ``x1(t0) + speed · (n · dt)``, ``x2`` constant, heading 0,
+    whatever happens: ``act`` is ignored and a crash only sets ``crashed`` (as
+    ``Vehicle.step`` does for an impact) without displacing or braking it. The
+    steps' positions are asked for all at once (:data:`TRACK_STEPS` at a time).
     """
 
-    def __init__(self, road: Road, name: str, x1: float, x2: float, speed: float) -> None:
-        super().__init__(road, [x1, x2], heading=0.0, speed=speed)
-        self.name = name
-        self.x1_start = float(x1)
+    def __init__(self, road: Road, motion: VehicleMotion) -> None:
+        x1, x2 = motion.centre(motion.t0)
+        super().__init__(road, [x1, x2], heading=0.0, speed=motion.speed)
+        self.name = motion.name
+        self.motion = motion
         self.x2_lane = float(x2)
         self.steps_taken = 0
+        self._track: list[float] = []
+        self._track_dt: float | None = None
 
     def act(self, action: dict | str | None = None) -> None:
         """Scripted: no decisions."""
 
     def step(self, dt: float) -> None:
-        """Moves to ``x1(t0) + speed · n · dt`` after the n-th step of ``dt`` [s]."""
+        """Moves to the model's centre after the n-th step of ``dt`` [s]."""
         take_impact(self)
-        self.steps_taken += 1
-        self.position = np.array([self.x1_start + self.speed * (self.steps_taken * dt), self.x2_lane])
+        n = self.steps_taken = self.steps_taken + 1
+        if n >= len(self._track) or dt != self._track_dt:
+            self._track, self._track_dt = self.motion.track(dt, n + TRACK_STEPS), dt
+        self.position = np.array([self._track[n], self.x2_lane])
         self.heading = 0.0
         self.on_state_update()
 
@@ -123,17 +137,21 @@ class ScriptedVehicle(PlainSnapshots, Vehicle):
             self.history.appendleft(self.create_from(self))
 
 
-def make_vehicle(road: Road, spec: dict[str, Any], behaviour: str, idm_class: type[Vehicle]) -> Vehicle:
-    """A surrounding vehicle from one entry of ``Scenario.sample()["vehicles"]``.
+def make_vehicle(
+    road: Road, spec: dict[str, Any], behaviour: str, idm_class: type[Vehicle], motion: VehicleMotion
+) -> Vehicle:
+    """A surrounding vehicle from one entry of ``Scenario.sample()["vehicles"]`` and its model motion.
 
     ``spec`` holds ``name``, ``x1``, ``x2`` (centre at t0 [m]), ``speed``
-    [m/s], ``length`` and ``width`` [m]. ``behaviour`` is ``scripted``
-    (:class:`ScriptedVehicle`) or ``idm`` (``idm_class``, highway-env's
-    ``IDMVehicle`` by default, with the sampled speed as initial and target speed).
+    [m/s], ``length`` and ``width`` [m]; ``motion`` is
+    ``Scenario.vehicle_motion`` of the same vehicle and sample. ``behaviour`` is
+    ``scripted`` (:class:`ScriptedVehicle`, driven by ``motion``) or ``idm``
+    (``idm_class``, highway-env's ``IDMVehicle`` by default, with the sampled
+    speed as initial and target speed).
     """
     x1, x2, speed = float(spec["x1"]), float(spec["x2"]), float(spec["speed"])
     if behaviour == "scripted":
-        vehicle: Vehicle = ScriptedVehicle(road, spec["name"], x1, x2, speed)
+        vehicle: Vehicle = ScriptedVehicle(road, motion)
     elif behaviour == "idm":
         vehicle = idm_class(road, [x1, x2], heading=0.0, speed=speed, target_speed=speed)
         vehicle.name = spec["name"]
