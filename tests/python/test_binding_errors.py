@@ -179,6 +179,18 @@ CASES = {
     ),
     # plans
     "Plan.position t": (lambda b: b.plan.position("0.5"), TYPE, "t = '0.5'"),
+    "Plan.from_bytes data": (lambda b: core.Plan.from_bytes(1.5), TYPE, "data = 1.5: expected bytes"),
+    "Plan.from_bytes not a plan": (lambda b: core.Plan.from_bytes(b"\x00junk"), VALUE, "not a pickled plan"),
+    "Scenario.load_unchanged path": (
+        lambda b: core.Scenario.load_unchanged(3, "0"),
+        TYPE,
+        "path = 3: expected a path",
+    ),
+    "Scenario.load_unchanged hash": (
+        lambda b: core.Scenario.load_unchanged(SCENARIOS / "example_c.toml", "0000000000000000"),
+        VALUE,
+        "changed since the scenario was pickled",
+    ),
     "Plan.velocity t": (lambda b: b.plan.velocity(math.inf), VALUE, "t = inf"),
     "Plan.piece t": (lambda b: b.plan.piece(None), TYPE, "t = None"),
     "Plan.to_json certificate": (
@@ -367,6 +379,8 @@ def test_every_binding_is_in_the_table():
         "goal_spec",
         "ego",
         "road",
+        "plans_made",
+        "to_bytes",
     }
     takes_nothing |= {"bounds", "var_names", "params", "obstacles"}
     missing = [
