@@ -12,11 +12,12 @@ from deltalane._core import (
     Plan,
     Scenario,
     ScenarioError,
+    ValidationReport,
     __version__,
     load_scenario,
     scenario_from_str,
 )
-from deltalane.planning import plan, planners
+from deltalane.planning import PlannerKind, plan, planner_kinds, planners
 from deltalane.validation import validate
 from deltalane.verification import VerifyReport, verify
 
@@ -26,9 +27,12 @@ __all__ = [
     "Plan",
     "plan",
     "planners",
+    "planner_kinds",
+    "PlannerKind",
     "DeltalaneError",
     "Scenario",
     "ScenarioError",
+    "ValidationReport",
     "__version__",
     "load_scenario",
     "scenario_from_str",

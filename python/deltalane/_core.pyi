@@ -15,7 +15,34 @@ class ScenarioError(DeltalaneError): ...
 class ArgumentTypeError(DeltalaneError, TypeError): ...  # an argument of the wrong type
 class ArgumentIndexError(DeltalaneError, IndexError): ...  # an index out of range
 
+class Road:
+    lanes: int
+    lane_width: float  # [m]
+    length: float  # [m]
+    def lane_of(self, x2: float) -> int: ...  # nearest lane centre, clamped; ties to the even lane
+    def lane_centre(self, lane: int) -> float: ...
+
+class Goal:
+    POINT_TOLERANCE: float  # [m]
+    kind: str  # "point" or "lane"
+    point: tuple[float, float]
+    lane: int | None
+    x1_window: tuple[float, float] | None
+    def reached(self, x: tuple[float, float]) -> bool: ...
+
+class VehicleMotion:
+    name: str
+    lane: int
+    speed: float  # [m/s]
+    t0: float  # [s]
+    def centre(self, t: float) -> tuple[float, float]: ...
+    def track(self, dt: float, steps: int) -> list[float]: ...  # x1 at t0 + n·dt, n = 0 … steps
+
 class Scenario:
+    @staticmethod
+    def load_unchanged(
+        path: str | PathLike[str], hash: str, given: str | PathLike[str] | None = None
+    ) -> Scenario: ...  # what unpickling calls
     name: str
     description: str
     path: str
@@ -27,9 +54,14 @@ class Scenario:
     allocation: str
     start: tuple[float, float]
     goal: tuple[float, float]
-    def goal_spec(self) -> dict[str, Any]: ...
+    lane_width: float | None
+    def goal_spec(self) -> Goal: ...
     def ego(self) -> dict[str, Any]: ...
-    def road(self) -> dict[str, Any] | None: ...
+    def road(self) -> Road | None: ...
+    def lane_of(self, x2: float) -> int | None: ...
+    def goal_lane(self) -> int | None: ...
+    def goal_reached(self, x: tuple[float, float]) -> bool: ...
+    def vehicle_motion(self, vehicle: int, eta: list[float]) -> VehicleMotion: ...
     def bounds(self) -> tuple[tuple[float, float] | None, tuple[float, float] | None]: ...
     def var_names(self) -> list[str]: ...
     def params(self) -> list[dict[str, Any]]: ...
@@ -75,7 +107,14 @@ class Plan:
     delta: float
     accepted_by_planner: bool
     max_risk_bound: list[tuple[str, float]]
+    certifies: bool  # the planner certifies (sos, rrt-sos) or is a baseline (mean, grid)
+    def to_bytes(self) -> bytes: ...  # exact (CBOR): what pickling sends
+    @staticmethod
+    def from_bytes(data: bytes) -> Plan: ...
     def position(self, t: float) -> tuple[float, float]: ...
+    knot_times: list[float]
+    def piece(self, t: float) -> int: ...
+    def velocity(self, t: float) -> tuple[float, float]: ...
     def to_json(self, certificate: bool = False) -> str: ...
     @staticmethod
     def from_json(text: str, source: str = "<string>") -> Plan: ...
@@ -104,11 +143,95 @@ def verify_plan(
     plan: Plan, scenario: Scenario, delta: float | None = None, segments: int | None = None
 ) -> VerifyReport: ...
 def planners() -> list[str]: ...
+def plans_made() -> int: ...  # plans made by this process
+
+class PlannerKind:
+    name: str
+    certifies: bool  # its plans are followed only when Certified
+
+def planner_kinds() -> list[PlannerKind]: ...
 def clopper_pearson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]: ...
-def validate_json(
+
+NO_TRAJECTORY: list[str]  # plan statuses that hold no trajectory to validate
+
+class Estimate:
+    """``hits`` in ``n`` samples: ``p = hits / n`` and its Clopper–Pearson interval ``[lo, hi]``."""
+
+    hits: int
+    n: int
+    p: float
+    lo: float
+    hi: float
+    confidence: float
+    half_width: float
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> Estimate: ...
+
+class ObstacleRisk:
+    """The risks of one obstacle along the trajectory."""
+
+    name: str
+    delta: float
+    trajectory_risk: Estimate
+    pointwise_max: Estimate
+    pointwise_max_time: float
+    cantelli_max: float
+    cantelli_max_time: float
+    verdict: str  # "ok", "violated" or "inconclusive"
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> ObstacleRisk: ...
+
+class ValidationSettings:
+    samples: int
+    seed: int
+    confidence: float
+    grid: int
+    batch: int
+    stop_below: float | None
+    half_width: float | None
+    time_limit_s: float | None
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> ValidationSettings: ...
+
+class PlanSummary:
+    planner: str
+    status: str
+    delta: float
+    length: float
+    allocation: str
+    source: str | None
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> PlanSummary: ...
+
+class ValidationReport:
+    """Monte Carlo estimates for one trajectory (frozen, picklable)."""
+
+    settings: ValidationSettings
+    samples: int
+    trajectory_risk: Estimate
+    per_obstacle: list[ObstacleRisk]
+    grid_times: np.ndarray  # (grid,)
+    pointwise: np.ndarray  # (obstacles, grid)
+    pointwise_lo: np.ndarray
+    pointwise_hi: np.ndarray
+    cantelli: np.ndarray
+    stopped_by: str  # "max_samples", "below_target", "half_width" or "time_limit"
+    scenario: str
+    plan: PlanSummary | None
+    ok: bool
+    def obstacle(self, name: str) -> ObstacleRisk: ...
+    def to_json(self, indent: int | None = None) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> ValidationReport: ...
+
+def validate(
     scenario: Scenario,
-    waypoints: list[tuple[float, float]],
-    times: list[float],
+    trajectory: Plan | list[tuple[float, float]],
+    times: list[float] | None = None,  # bare waypoints only; default: equal pieces
     samples: int = 1_000_000,
     seed: int = 0,
     confidence: float = 0.95,
@@ -117,7 +240,8 @@ def validate_json(
     stop_below: float | None = None,
     half_width: float | None = None,
     time_limit: float | None = None,  # [s]; None: no limit
-) -> str: ...
+    source: str | None = None,  # the plan's file, recorded in the report
+) -> ValidationReport: ...
 def first_collisions(
     scenario: Scenario, waypoints: list[tuple[float, float]], times: list[float], eta: list[float]
 ) -> list[tuple[float, int] | None]: ...

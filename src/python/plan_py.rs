@@ -1,12 +1,13 @@
 use std::time::Duration;
 
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes};
 
 use super::args_py::{arg, arg_f64, arg_f64_where, arg_int, opt};
 use super::scenario_py::PyScenario;
 use super::{guard, scenario_err, DeltalaneError};
 use crate::planner::{plan, Plan, PlanOptions, PlannerKind};
-use crate::scenario::MAX_SEGMENTS;
+use crate::scenario::{Scenario, MAX_SEGMENTS};
 
 /// A planned trajectory (see `deltalane.plan`).
 #[pyclass(name = "Plan", module = "deltalane._core", frozen)]
@@ -16,6 +17,39 @@ pub struct PyPlan {
 
 #[pymethods]
 impl PyPlan {
+    /// Whether this plan's planner certifies (`sos`, `rrt-sos`) or is a
+    /// baseline (`mean`, `grid`); False for a planner this build does not know.
+    #[getter]
+    fn certifies(&self) -> bool {
+        PlannerKind::parse(&self.inner.planner).is_some_and(|k| k.certifies())
+    }
+    /// The whole plan, certificate included, as bytes (CBOR): every float
+    /// exact, infinities and NaN included; what pickling sends.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.to_bytes())
+    }
+    /// Reads `to_bytes`.
+    #[staticmethod]
+    fn from_bytes(data: &Bound<'_, PyAny>) -> PyResult<Self> {
+        guard("Plan.from_bytes", || {
+            let data: Vec<u8> = arg("data", data, "bytes from Plan.to_bytes")?;
+            let inner =
+                Plan::from_bytes(&data).map_err(|e| DeltalaneError::new_err(e.to_string()))?;
+            Ok(PyPlan { inner })
+        })
+    }
+    /// Pickled through `to_bytes` (exact; JSON writes infinities as null).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let from_bytes = slf.get_type().getattr("from_bytes")?;
+        Ok((from_bytes, (slf.get().to_bytes(slf.py()),)))
+    }
+    /// Equal to another plan when every field is, certificate included
+    /// (floats bit for bit; NaN equals NaN).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> Py<PyAny> {
+        eq_or_not_implemented(other, |o: &PyPlan| self.inner == o.inner)
+    }
     #[getter]
     fn planner(&self) -> &str {
         &self.inner.planner
@@ -77,10 +111,13 @@ impl PyPlan {
     }
     /// Reads a plan written by `to_json` (`source` names it in errors).
     #[staticmethod]
-    #[pyo3(signature = (text, source = "<string>"))]
-    fn from_json(text: &str, source: &str) -> PyResult<Self> {
+    #[pyo3(signature = (text, source = None))]
+    fn from_json(text: &Bound<'_, PyAny>, source: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         guard("Plan.from_json", || {
-            let inner = Plan::from_json(text, source)
+            let text: String = arg("text", text, "a str")?;
+            let source: String =
+                opt(source, |s| arg("source", s, "a str"))?.unwrap_or_else(|| "<string>".into());
+            let inner = Plan::from_json(&text, &source)
                 .map_err(|e| DeltalaneError::new_err(e.to_string()))?;
             Ok(PyPlan { inner })
         })
@@ -90,6 +127,23 @@ impl PyPlan {
     fn to_json(&self, certificate: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         let certificate = opt(certificate, |c| arg("certificate", c, "a bool"))?;
         Ok(self.inner.to_json(certificate.unwrap_or(false)))
+    }
+    // --- the piecewise-linear trajectory ------------------------------------
+    /// The knot times t_0 … t_s [s] (the same as `times`).
+    #[getter]
+    fn knot_times(&self) -> Vec<f64> {
+        self.inner.times.clone()
+    }
+    /// The piece driven at time `t` [s]: the last one starting at or before
+    /// `t` (a knot inside the horizon belongs to the piece it starts), 0
+    /// before t_0, the last piece from t_s on.
+    fn piece(&self, t: &Bound<'_, PyAny>) -> PyResult<usize> {
+        Ok(self.inner.trajectory().piece_at(arg_f64("t", t)?))
+    }
+    /// The velocity `[v1, v2]` [m/s] at time `t` [s]: that of the piece driven at `t` (see `piece`).
+    fn velocity(&self, t: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let [v1, v2] = self.inner.trajectory().velocity_at(arg_f64("t", t)?);
+        Ok((v1, v2))
     }
     fn __repr__(&self) -> String {
         format!(
@@ -115,11 +169,7 @@ pub fn plan_scenario(
     time_limit: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     guard("plan", || {
-        let scenario = PyScenario::arg("scenario", scenario)?;
-        // Δ and the number of pieces are checked by the scenario, which
-        // names them.
-        let delta = opt(delta, |d| arg_f64("delta", d))?;
-        let segments = opt(segments, |s| arg_int("segments", s, 1..=MAX_SEGMENTS))?;
+        let sc = scenario_with(scenario, delta, segments)?;
         let planner: String = opt(planner, |p| arg("planner", p, "a planner name"))?
             .unwrap_or_else(|| PlannerKind::Sos.as_str().into());
         let planner = planner.as_str();
@@ -130,13 +180,6 @@ pub fn plan_scenario(
                 names.join(", ")
             ))
         })?;
-        let mut sc = scenario.get().inner.clone();
-        if let Some(d) = delta {
-            sc = sc.with_delta(d).map_err(scenario_err)?;
-        }
-        if let Some(s) = segments {
-            sc = sc.with_segments(s).map_err(scenario_err)?;
-        }
         let time_limit = opt(time_limit, |t| {
             arg_f64_where("time_limit", t, |v| v > 0.0, "a positive number of seconds")
         })?;
@@ -150,8 +193,90 @@ pub fn plan_scenario(
     })
 }
 
+/// The `scenario` argument with the `delta` and `segments` arguments applied
+/// (a plan's overrides, read as `plan_scenario` reads them).
+pub(crate) fn scenario_with(
+    scenario: &Bound<'_, PyAny>,
+    delta: Option<&Bound<'_, PyAny>>,
+    segments: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Scenario> {
+    let scenario = PyScenario::arg("scenario", scenario)?;
+    // Δ is checked by the scenario, which names it.
+    let delta = opt(delta, |d| arg_f64("delta", d))?;
+    let segments = opt(segments, |s| arg_int("segments", s, 1..=MAX_SEGMENTS))?;
+    let mut sc = scenario.get().inner.clone();
+    if let Some(d) = delta {
+        sc = sc.with_delta(d).map_err(scenario_err)?;
+    }
+    if let Some(s) = segments {
+        sc = sc.with_segments(s).map_err(scenario_err)?;
+    }
+    Ok(sc)
+}
+
+/// `__eq__` of a pyclass `T` (`NotImplemented` when `other` is not a `T`).
+pub(crate) fn eq_or_not_implemented<T: pyo3::PyClass>(
+    other: &Bound<'_, PyAny>,
+    eq: impl FnOnce(&T) -> bool,
+) -> Py<PyAny> {
+    let py = other.py();
+    match other.cast::<T>() {
+        Ok(o) => PyBool::new(py, eq(&o.borrow()))
+            .to_owned()
+            .into_any()
+            .unbind(),
+        Err(_) => py.NotImplemented(),
+    }
+}
+
+/// How many plans this process has made (`deltalane.plan` and every
+/// planner run through it).
+#[pyfunction]
+pub fn plans_made() -> usize {
+    crate::planner::plans_made()
+}
+
 /// The planner names.
 #[pyfunction]
 pub fn planners() -> Vec<&'static str> {
     PlannerKind::ALL.iter().map(|k| k.as_str()).collect()
+}
+
+/// A planner of `plan`: its `name` and whether it `certifies` (bounds the
+/// risk itself, so that its plan is followed only when `Certified`).
+#[pyclass(name = "PlannerKind", module = "deltalane._core", frozen)]
+pub struct PyPlannerKind {
+    kind: PlannerKind,
+}
+
+#[pymethods]
+impl PyPlannerKind {
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.kind.as_str()
+    }
+    #[getter]
+    fn certifies(&self) -> bool {
+        self.kind.certifies()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "PlannerKind(name={:?}, certifies={})",
+            self.kind.as_str(),
+            if self.kind.certifies() {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+}
+
+/// The planners, in the order of `planners()`.
+#[pyfunction]
+pub fn planner_kinds() -> Vec<PyPlannerKind> {
+    PlannerKind::ALL
+        .into_iter()
+        .map(|kind| PyPlannerKind { kind })
+        .collect()
 }

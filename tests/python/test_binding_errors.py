@@ -49,6 +49,7 @@ def b(tmp_path_factory):
         hw=hw,
         eta=eta,
         plan=deltalane.plan(sc, planner="mean"),
+        report=deltalane.validate(WAYPOINTS, sc, samples=100),
         writer=writer,
         trace=core.EpisodeTrace(hw, eta, (5.0, 2.0), [(5.0, 2.0)] * 3),
         tmp=tmp_path_factory.mktemp("new"),
@@ -173,13 +174,39 @@ CASES = {
     "sample k huge": (lambda b: b.sc.sample(0, 2**64), VALUE, "k = 18446744073709551616 is out"),
     "contains eta length": (lambda b: b.sc.contains(0, (0.0, 0.0), 0.0, [0.3]), VALUE, "eta has 1 values"),
     "contains x": (lambda b: b.sc.contains(0, (0.0, math.nan), 0.0, [0.3, 0.0]), VALUE, "x[1] = NaN"),
+    "lane_of x2": (lambda b: b.hw.lane_of("4"), TYPE, "x2 = '4'"),
+    "Road.lane_centre lane": (lambda b: b.hw.road().lane_centre(2), VALUE, "lane = 2 is out of range"),
+    "goal_reached x": (lambda b: b.hw.goal_reached((math.nan, 0.0)), VALUE, "x[0] = NaN"),
+    "vehicle_motion vehicle": (lambda b: b.hw.vehicle_motion(3, b.eta), VALUE, "vehicle = 3 is out of range"),
+    "vehicle_motion eta": (lambda b: b.hw.vehicle_motion(0, [0.0]), VALUE, "eta has 1 values"),
+    "VehicleMotion.track steps": (
+        lambda b: b.hw.vehicle_motion(0, b.eta).track(0.1, -1),
+        VALUE,
+        "steps = -1 is out of range",
+    ),
     # plans
     "Plan.position t": (lambda b: b.plan.position("0.5"), TYPE, "t = '0.5'"),
+    "Plan.from_bytes data": (lambda b: core.Plan.from_bytes(1.5), TYPE, "data = 1.5: expected bytes"),
+    "Plan.from_bytes not a plan": (lambda b: core.Plan.from_bytes(b"\x00junk"), VALUE, "not a pickled plan"),
+    "Scenario.load_unchanged path": (
+        lambda b: core.Scenario.load_unchanged(3, "0"),
+        TYPE,
+        "path = 3: expected a path",
+    ),
+    "Scenario.load_unchanged hash": (
+        lambda b: core.Scenario.load_unchanged(SCENARIOS / "example_c.toml", "0000000000000000"),
+        VALUE,
+        "changed since the scenario was pickled",
+    ),
+    "Plan.velocity t": (lambda b: b.plan.velocity(math.inf), VALUE, "t = inf"),
+    "Plan.piece t": (lambda b: b.plan.piece(None), TYPE, "t = None"),
     "Plan.to_json certificate": (
         lambda b: b.plan.to_json(certificate=1),
         TYPE,
         "certificate = 1: expected a bool",
     ),
+    "Plan.from_json text": (lambda b: core.Plan.from_json(b"{}"), TYPE, "text = b'{}': expected a str"),
+    "Plan.from_json not a plan": (lambda b: core.Plan.from_json("[]", "p.json"), VALUE, "p.json"),
     # Monte Carlo
     "clopper_pearson_interval k > n": (
         lambda b: core.clopper_pearson_interval(5, 3),
@@ -196,21 +223,47 @@ CASES = {
         VALUE,
         "confidence = 1.0",
     ),
-    "validate_json batch": (
-        lambda b: core.validate_json(b.sc, WAYPOINTS, TIMES, batch=-5),
+    "verify_plan delta": (lambda b: core.verify_plan(b.plan, b.sc, delta=-1.0), VALUE, "delta = -1"),
+    # used to be a bare OverflowError
+    "verify_plan segments": (
+        lambda b: core.verify_plan(b.plan, b.sc, segments=-1),
+        VALUE,
+        "segments = -1 is out",
+    ),
+    "verify_plan plan": (lambda b: core.verify_plan("plan.json", b.sc), TYPE, "expected a deltalane.Plan"),
+    "validate batch": (
+        lambda b: core.validate(b.sc, WAYPOINTS, TIMES, batch=-5),
         VALUE,
         "batch = -5 is out",
     ),
-    "validate_json waypoints": (
-        lambda b: core.validate_json(b.sc, [(0.0, "a")] * 2, TIMES),
+    "validate waypoints": (
+        lambda b: core.validate(b.sc, [(0.0, "a")] * 2, TIMES),
         TYPE,
         "waypoints = ",
     ),
-    "validate_json times nan": (
-        lambda b: core.validate_json(b.sc, WAYPOINTS, [0.0, math.nan]),
+    "validate times nan": (
+        lambda b: core.validate(b.sc, WAYPOINTS, [0.0, math.nan]),
         VALUE,
-        "time 1 = NaN",
+        "times: time 1 = NaN",
     ),
+    "validate times with a plan": (
+        lambda b: core.validate(b.sc, b.plan, TIMES),
+        VALUE,
+        "times: a plan brings its own times",
+    ),
+    "validate source": (lambda b: core.validate(b.sc, b.plan, source=3), TYPE, "source = 3"),
+    "ValidationReport.from_json text": (
+        lambda b: core.ValidationReport.from_json(b"{}"),
+        TYPE,
+        "text = b'{}'",
+    ),
+    "ValidationReport.to_json indent": (
+        lambda b: b.report.to_json(indent=-1),
+        VALUE,
+        "indent = -1 is out of range",
+    ),
+    "ValidationReport.obstacle name": (lambda b: b.report.obstacle(7), TYPE, "name = 7"),
+    "Estimate.from_json": (lambda b: core.Estimate.from_json("[]"), VALUE, "text: not a Estimate"),
     "first_collisions eta": (
         lambda b: core.first_collisions(b.sc, WAYPOINTS, TIMES, [0.3]),
         VALUE,
@@ -311,10 +364,17 @@ def test_every_binding_is_in_the_table():
         "EpisodeTrace": core.EpisodeTrace,
         "EpisodeWriter": core.EpisodeWriter,
         "EpisodeLog": core.EpisodeLog,
+        "ValidationReport": core.ValidationReport,
+        "ObstacleRisk": core.ObstacleRisk,
+        "Estimate": core.Estimate,
+        "ValidationSettings": core.ValidationSettings,
+        "PlanSummary": core.PlanSummary,
     }
     # Methods without arguments, or whose only arguments are the ones above.
     takes_nothing = {
         "planners",
+        "planner_kinds",
+        "goal_lane",
         "finish",
         "rows",
         "summary",
@@ -324,6 +384,8 @@ def test_every_binding_is_in_the_table():
         "ego",
         "road",
         "vehicle_deltas",
+        "plans_made",
+        "to_bytes",
     }
     takes_nothing |= {"bounds", "var_names", "params", "obstacles"}
     missing = [
