@@ -1,6 +1,7 @@
 //! Planning time of the `sos` planner on the seed's examples, the §6.1 lane
-//! change with s = 8 and the highway scenario (criterion medians go to
-//! BENCHMARKS.md).
+//! change with s = 8 and the highway scenario, and the loading time of every
+//! shipped scenario with and without its risk contours (criterion medians go
+//! to BENCHMARKS.md).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -62,5 +63,36 @@ fn contour_points(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, planning, contour_points);
+/// Every shipped scenario: read and compiled, then also with the moments
+/// and Δ-contours of its obstacles built (what a plan or a query needs).
+fn loading(c: &mut Criterion) {
+    let mut g = c.benchmark_group("load");
+    g.sample_size(20);
+    let mut files: Vec<_> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|f| f.ends_with(".toml"))
+            .collect();
+    files.sort();
+    for file in files {
+        let label = file.trim_end_matches(".toml");
+        g.bench_function(label, |b| b.iter(|| black_box(load(&file, None))));
+        g.bench_function(format!("{label}_contours"), |b| {
+            b.iter(|| {
+                let sc = load(&file, None);
+                let dists = sc.dists();
+                let contours: Vec<RiskContour> = sc
+                    .obstacles
+                    .iter()
+                    .map(|o| RiskContour::of(o, &dists))
+                    .collect();
+                black_box((sc, contours))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, planning, contour_points, loading);
 criterion_main!(benches);
