@@ -1,5 +1,5 @@
+use super::VehicleModel;
 use crate::poly::{Poly, T};
-use crate::scenario::VehicleModel;
 
 /// Where an obstacle came from.
 #[derive(Debug, Clone, PartialEq)]

@@ -273,8 +273,8 @@ impl PyScenario {
                     d.set_item(
                         "shape",
                         match v.shape {
-                            crate::scenario::VehicleShape::Circle => "circle",
-                            crate::scenario::VehicleShape::Ellipse => "ellipse",
+                            crate::obstacle::VehicleShape::Circle => "circle",
+                            crate::obstacle::VehicleShape::Ellipse => "ellipse",
                         },
                     )?;
                 }

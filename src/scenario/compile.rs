@@ -7,12 +7,11 @@ use std::path::Path;
 use super::check::{self, Expect};
 use super::load::{valid_ident, RESERVED};
 use super::{
-    allocate, ego_extent, Allocation, Delta, Ego, EgoFile, Goal, Limits, LimitsFile, Param,
-    PlannerSettings, Quantity, Road, RoadFile, Scenario, ScenarioError, ScenarioFile, VehicleFile,
-    VehicleModel, VehicleShape, MAX_LANES, MAX_LANE_WIDTH, MAX_OBSTACLES, MAX_PARAMETERS,
-    MAX_SEGMENTS,
+    allocate, Allocation, Delta, Ego, EgoFile, Goal, Limits, LimitsFile, Param, PlannerSettings,
+    Road, RoadFile, Scenario, ScenarioError, ScenarioFile, VehicleFile, MAX_LANES, MAX_LANE_WIDTH,
+    MAX_OBSTACLES, MAX_PARAMETERS, MAX_SEGMENTS,
 };
-use crate::obstacle::{Obstacle, ObstacleSource};
+use crate::obstacle::{ego_extent, Obstacle, ObstacleSource, Quantity, VehicleModel, VehicleShape};
 use crate::poly::{parse_expr, FIRST_PARAM};
 use crate::uncertainty::Distribution;
 

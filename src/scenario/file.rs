@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::Quantity;
+use crate::obstacle::Quantity;
 use crate::uncertainty::Distribution;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -9,12 +9,8 @@ mod delta;
 mod error;
 mod file;
 mod load;
-mod quantity;
-mod vehicle;
 
 pub use delta::*;
 pub use error::*;
 pub use file::*;
 pub use load::*;
-pub use quantity::*;
-pub use vehicle::*;
