@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use deltalane::contour::{boundary_points, RiskContour};
+use deltalane::contour::boundary_points;
 use deltalane::planner::{plan, PlanOptions, PlannerKind};
 use deltalane::scenario::Scenario;
 
@@ -45,10 +45,8 @@ fn planning(c: &mut Criterion) {
 /// logged by the episode harness (`Scenario.contour_points`).
 fn contour_points(c: &mut Criterion) {
     let sc = load("highway_lane_change.toml", None);
-    let dists = sc.dists();
     let mut g = c.benchmark_group("contour_points");
-    for ob in &sc.obstacles {
-        let rc = RiskContour::of(ob, &dists);
+    for (ob, rc) in sc.obstacles.iter().zip(sc.contours()) {
         g.bench_function(format!("highway_{}_24", ob.name), |b| {
             b.iter(|| {
                 black_box(boundary_points(
@@ -81,13 +79,8 @@ fn loading(c: &mut Criterion) {
         g.bench_function(format!("{label}_contours"), |b| {
             b.iter(|| {
                 let sc = load(&file, None);
-                let dists = sc.dists();
-                let contours: Vec<RiskContour> = sc
-                    .obstacles
-                    .iter()
-                    .map(|o| RiskContour::of(o, &dists))
-                    .collect();
-                black_box((sc, contours))
+                black_box(sc.contours());
+                black_box(sc)
             })
         });
     }

@@ -21,7 +21,7 @@ fn coef(p: &Poly, e: &[u8]) -> f64 {
 #[test]
 fn example_a_moment_polynomials_match_the_seed() {
     let sc = scenario("example_a.toml");
-    let c = RiskContour::of(&sc.obstacles[0], &sc.dists());
+    let c = &sc.contours()[0];
     let (m, s) = (&c.moments.mean, &c.moments.second);
     // E[η1²] + E[η2²] = 0.37/3 + 0.01 = 0.13333…
     assert!((coef(m, &[0, 0, 0, 0, 0]) - (0.37 / 3.0 + 0.01)).abs() < 1e-12);
@@ -46,7 +46,7 @@ fn example_a_moment_polynomials_match_the_seed() {
 #[test]
 fn contour_constraints_agree_with_the_cantelli_bound() {
     let sc = scenario("example_a.toml");
-    let c = RiskContour::of(&sc.obstacles[0], &sc.dists()).at_delta(0.1);
+    let c = sc.contours()[0].at_delta(0.1);
     for i in 0..200 {
         let r = 0.3 + 0.005 * i as f64;
         let x = [r * 0.6, r * 0.8];
@@ -71,7 +71,7 @@ fn points_outside_each_contour_have_risk_at_most_delta() {
         let ob = &sc.obstacles[0];
         let dists = sc.dists();
         for &delta in &[0.03, 0.1, 0.3] {
-            let c = RiskContour::of(ob, &dists).at_delta(delta);
+            let c = sc.contours()[0].at_delta(delta);
             for &t in &times {
                 let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
                 for k in 0..8 {
@@ -121,7 +121,7 @@ fn boundary_points_lie_on_the_contour() {
         ("highway_lane_change.toml", 2.0),
     ] {
         let sc = scenario(file);
-        let c = RiskContour::of(&sc.obstacles[0], &sc.dists());
+        let c = &sc.contours()[0];
         let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
         let pts = c.boundary(t, 24);
         assert_eq!(pts.len(), 24, "{file}");
@@ -189,11 +189,10 @@ fn boundary_points_match_bisection_on_contains() {
     ] {
         let sc = scenario(file);
         assert!(!sc.obstacles.is_empty(), "{file}");
-        let dists = sc.dists();
         let (t0, tf) = (sc.t0, sc.tf);
-        for ob in &sc.obstacles {
+        for (ob, contour) in sc.obstacles.iter().zip(sc.contours()) {
             for &delta in &[0.01, 0.05, 0.3] {
-                let c = RiskContour::of(ob, &dists).at_delta(delta);
+                let c = contour.at_delta(delta);
                 for s in [0.0, 0.3, 0.5, 1.0] {
                     let t = t0 + s * (tf - t0);
                     let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
@@ -255,4 +254,57 @@ fn rays_that_never_reach_the_contour_give_no_point() {
             "{p:?}"
         );
     }
+}
+
+/// The scenario builds its moments once and its contours once per set of
+/// Δ_j, and the planner, the validator and the bindings read them from it
+/// (`Scenario::contours`). A scenario made with another Δ shares the moments
+/// (they do not involve Δ) but must not keep the contours of the old Δ: the
+/// safety bug this guards against is a plan certified against contours of a
+/// larger Δ than the one it reports.
+#[test]
+fn a_scenario_shares_its_moments_and_never_keeps_contours_of_a_stale_delta() {
+    let sc = scenario("lane_change.toml");
+    // Built before the derived scenarios are made, so they could inherit it.
+    let at_file = sc.contours();
+    assert!(at_file.iter().all(|c| c.delta == 0.1));
+    // The moments are those of each obstacle on its own (seed §4.1).
+    let dists = sc.dists();
+    for (ob, m) in sc.obstacles.iter().zip(sc.moments()) {
+        assert_eq!(*m, MomentPolys::of(ob, &dists), "{}", ob.name);
+    }
+
+    let wider = sc.with_delta(0.3).unwrap();
+    assert!(std::ptr::eq(wider.moments(), sc.moments()));
+    for ((c, ob), old) in wider.contours().iter().zip(&wider.obstacles).zip(at_file) {
+        assert_eq!(c.delta, 0.3, "{}", ob.name);
+        assert_eq!(c.delta, ob.delta, "{}", ob.name);
+        assert_eq!(*c, old.at_delta(0.3), "{}", ob.name);
+        assert_ne!(c.g2, old.g2, "{}", ob.name);
+    }
+
+    // The same Δ_j, or other pieces: the contours themselves are shared.
+    assert!(std::ptr::eq(
+        sc.with_delta(0.1).unwrap().contours(),
+        at_file
+    ));
+    assert!(std::ptr::eq(
+        sc.with_segments(3).unwrap().contours(),
+        at_file
+    ));
+    assert!(std::ptr::eq(
+        deltalane::planner::Contours::of(&sc).risk,
+        at_file
+    ));
+}
+
+/// A scenario made with another Δ before anything was built gets the
+/// contours of its own Δ_j, and the original still those of the file's Δ.
+#[test]
+fn contours_built_after_with_delta_belong_to_each_scenario() {
+    let sc = scenario("lane_change.toml");
+    let wider = sc.with_delta(0.3).unwrap();
+    assert!(wider.contours().iter().all(|c| c.delta == 0.3));
+    assert!(sc.contours().iter().all(|c| c.delta == 0.1));
+    assert!(std::ptr::eq(wider.moments(), sc.moments()));
 }

@@ -1,9 +1,8 @@
 use rayon::prelude::*;
 
 use super::boundary_points;
-use crate::obstacle::{MomentPolys, Obstacle};
+use crate::obstacle::MomentPolys;
 use crate::poly::Poly;
-use crate::uncertainty::Distribution;
 
 /// The two contour constraints of one obstacle at one Δ, as polynomials in
 /// `(x1, x2, t)` that must both be non-negative (seed eq. (8) / (10)):
@@ -29,11 +28,6 @@ impl RiskContour {
             g1,
             g2,
         }
-    }
-
-    /// The contour of an obstacle at its own Δ.
-    pub fn of(obstacle: &Obstacle, dists: &[Distribution]) -> Self {
-        Self::new(MomentPolys::of(obstacle, dists), obstacle.delta)
     }
 
     /// The same moments at another Δ.

@@ -10,7 +10,6 @@ use super::{
     stopping_rule, Estimate, MonteCarloError, ObstacleRisk, StoppedBy, ValidationReport,
     ValidationSettings,
 };
-use crate::contour::RiskContour;
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 
@@ -91,7 +90,6 @@ fn build_report(
 ) -> ValidationReport {
     let (n, conf) = (counts.n, settings.confidence);
     let n_grid = grid.len();
-    let dists = scenario.dists();
     let positions: Vec<[f64; 2]> = grid.times.iter().map(|&t| traj.position(t)).collect();
     let mut per_obstacle = Vec::with_capacity(scenario.obstacles.len());
     let (mut pointwise, mut pointwise_lo, mut pointwise_hi, mut cantelli) =
@@ -99,7 +97,7 @@ fn build_report(
     for (j, o) in scenario.obstacles.iter().enumerate() {
         let hits = &counts.pointwise[j * n_grid..(j + 1) * n_grid];
         let curve: Vec<Estimate> = hits.iter().map(|&h| Estimate::new(h, n, conf)).collect();
-        let contour = RiskContour::of(o, &dists);
+        let contour = &scenario.contours()[j];
         let bound: Vec<f64> = grid
             .times
             .iter()

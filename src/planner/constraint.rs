@@ -35,22 +35,17 @@ pub struct PathConstraint {
     pub g: Poly,
 }
 
-/// The Δ-contours of a scenario's obstacles and their constraints,
-/// computed once per plan.
+/// The Δ-contours of a scenario's obstacles (built once, by the scenario:
+/// [`Scenario::contours`]) and the constraints a plan takes from them.
 #[derive(Debug, Clone)]
-pub struct Contours {
-    pub risk: Vec<RiskContour>,
+pub struct Contours<'a> {
+    pub risk: &'a [RiskContour],
     pub constraints: Vec<PathConstraint>,
 }
 
-impl Contours {
-    pub fn of(scenario: &Scenario) -> Self {
-        let dists = scenario.dists();
-        let risk: Vec<RiskContour> = scenario
-            .obstacles
-            .iter()
-            .map(|ob| RiskContour::of(ob, &dists))
-            .collect();
+impl<'a> Contours<'a> {
+    pub fn of(scenario: &'a Scenario) -> Self {
+        let risk = scenario.contours();
         let mut constraints = Vec::new();
         for (j, c) in risk.iter().enumerate() {
             constraints.push(PathConstraint {

@@ -242,7 +242,7 @@ pub fn initial_guesses(sc: &Scenario, times: &[f64]) -> Result<Vec<Vec<[f64; 2]>
 pub(crate) fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> Vec<ObstacleReport> {
     sc.obstacles
         .iter()
-        .zip(&contours.risk)
+        .zip(contours.risk)
         .map(|(o, c)| {
             let (b, t) = risk_along::max_risk_bound(c, traj);
             ObstacleReport {

@@ -15,22 +15,16 @@ const MAX_RAYS: usize = 4096;
 /// Two float arrays returned together.
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// A validated scenario with its compiled obstacles and risk contours.
+/// A validated scenario with its compiled obstacles and risk contours
+/// (built once, by the scenario, on first use).
 #[pyclass(name = "Scenario", module = "deltalane._core", frozen)]
 pub struct PyScenario {
     pub(crate) inner: Scenario,
-    pub(crate) contours: Vec<RiskContour>,
 }
 
 impl PyScenario {
     pub(crate) fn new(inner: Scenario) -> Self {
-        let dists = inner.dists();
-        let contours = inner
-            .obstacles
-            .iter()
-            .map(|o| RiskContour::of(o, &dists))
-            .collect();
-        Self { inner, contours }
+        Self { inner }
     }
 
     /// Argument `name` as a scenario.
@@ -86,7 +80,7 @@ impl PyScenario {
         obstacle: &Bound<'_, PyAny>,
         delta: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(&RiskContour, f64)> {
-        let c = &self.contours[self.obstacle_arg(obstacle)?];
+        let c = &self.inner.contours()[self.obstacle_arg(obstacle)?];
         let delta = opt(delta, |d| arg_unit("delta", d))?;
         Ok((c, delta.unwrap_or(c.delta)))
     }
@@ -250,7 +244,7 @@ impl PyScenario {
         let names = self.inner.var_names();
         let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
         let out = PyList::empty(py);
-        for (o, c) in self.inner.obstacles.iter().zip(&self.contours) {
+        for (o, c) in self.inner.obstacles.iter().zip(self.inner.contours()) {
             let d = PyDict::new(py);
             d.set_item("name", &o.name)?;
             d.set_item("delta", o.delta)?;

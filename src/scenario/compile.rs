@@ -626,5 +626,7 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
         obstacles,
         own_delta,
         hash,
+        moments: Default::default(),
+        contours: Default::default(),
     })
 }

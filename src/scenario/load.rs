@@ -1,10 +1,12 @@
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
 
 use super::compile::compile;
 use super::{allocate, Delta, ScenarioError, ScenarioFile};
-use crate::obstacle::Obstacle;
+use crate::contour::RiskContour;
+use crate::obstacle::{MomentPolys, Obstacle};
 use crate::poly::FIRST_PARAM;
 use crate::uncertainty::Distribution;
 
@@ -105,6 +107,36 @@ pub struct Scenario {
     pub own_delta: BTreeMap<String, Delta>,
     /// FNV-1a hash of the file's text (identifies the scenario in logs).
     pub hash: u64,
+    /// `E[P]`, `E[P²]` of each obstacle ([`Scenario::moments`]): they do
+    /// not depend on Δ, so every scenario derived from this one shares them.
+    pub(super) moments: Derived<Vec<MomentPolys>>,
+    /// The Δ_j-contour of each obstacle ([`Scenario::contours`]): shared
+    /// while the obstacles' Δ_j stay the same.
+    pub(super) contours: Derived<Vec<RiskContour>>,
+}
+
+/// A value computed from a scenario's other fields, built once on first
+/// use and shared by the clones that keep those fields. Two scenarios with
+/// equal fields have equal derived values, so it never makes them unequal.
+#[derive(Debug, Default)]
+pub(super) struct Derived<T>(Arc<OnceLock<T>>);
+
+impl<T> Derived<T> {
+    fn get_or_init(&self, build: impl FnOnce() -> T) -> &T {
+        self.0.get_or_init(build)
+    }
+}
+
+impl<T> Clone for Derived<T> {
+    fn clone(&self) -> Self {
+        Self(Arc::clone(&self.0))
+    }
+}
+
+impl<T> PartialEq for Derived<T> {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 pub(super) const RESERVED: [&str; 3] = ["x1", "x2", "t"];
@@ -187,6 +219,33 @@ impl Scenario {
         self.params.iter().map(|p| p.dist).collect()
     }
 
+    /// The moment polynomials `E[P]`, `E[P²]` of each obstacle, in the
+    /// order of `obstacles` (seed §4.1), computed once for this scenario
+    /// and every scenario made from it by [`Scenario::with_delta`] or
+    /// [`Scenario::with_segments`].
+    pub fn moments(&self) -> &[MomentPolys] {
+        self.moments.get_or_init(|| {
+            let dists = self.dists();
+            self.obstacles
+                .iter()
+                .map(|o| MomentPolys::of(o, &dists))
+                .collect()
+        })
+    }
+
+    /// The risk contour of each obstacle at its own Δ_j (seed eq. (8) /
+    /// (10)), in the order of `obstacles`, built once from [`Scenario::moments`]:
+    /// what the planner, the validator and the bindings all use.
+    pub fn contours(&self) -> &[RiskContour] {
+        self.contours.get_or_init(|| {
+            self.moments()
+                .iter()
+                .zip(&self.obstacles)
+                .map(|(m, o)| RiskContour::new(m.clone(), o.delta))
+                .collect()
+        })
+    }
+
     /// The goal point used to start the planner (the window's centre for lanes).
     pub fn goal_point(&self) -> [f64; 2] {
         match self.ego.goal {
@@ -211,6 +270,10 @@ impl Scenario {
             .map_err(|p| invalid(format!("with delta = {delta}: {p}")))?;
         let mut s = self.clone();
         s.planner.delta = delta.get();
+        if s.obstacles.iter().zip(&deltas).any(|(o, &d)| o.delta != d) {
+            // The moments stay shared; the contours are those of other Δ_j.
+            s.contours = Derived::default();
+        }
         for (o, d) in s.obstacles.iter_mut().zip(deltas) {
             o.delta = d;
         }
