@@ -1,12 +1,13 @@
 //! Planning time of the `sos` planner on the seed's examples, the §6.1 lane
-//! change with s = 8 and the highway scenario (criterion medians go to
-//! BENCHMARKS.md).
+//! change with s = 8 and the highway scenario, and the loading time of every
+//! shipped scenario with and without its risk contours (criterion medians go
+//! to BENCHMARKS.md).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use deltalane::contour::{boundary_points, RiskContour};
+use deltalane::contour::boundary_points;
 use deltalane::planner::{plan, PlanOptions, PlannerKind};
 use deltalane::scenario::Scenario;
 
@@ -44,10 +45,8 @@ fn planning(c: &mut Criterion) {
 /// logged by the episode harness (`Scenario.contour_points`).
 fn contour_points(c: &mut Criterion) {
     let sc = load("highway_lane_change.toml", None);
-    let dists = sc.dists();
     let mut g = c.benchmark_group("contour_points");
-    for ob in &sc.obstacles {
-        let rc = RiskContour::of(ob, &dists);
+    for (ob, rc) in sc.obstacles.iter().zip(sc.contours()) {
         g.bench_function(format!("highway_{}_24", ob.name), |b| {
             b.iter(|| {
                 black_box(boundary_points(
@@ -62,5 +61,31 @@ fn contour_points(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, planning, contour_points);
+/// Every shipped scenario: read and compiled, then also with the moments
+/// and Δ-contours of its obstacles built (what a plan or a query needs).
+fn loading(c: &mut Criterion) {
+    let mut g = c.benchmark_group("load");
+    g.sample_size(20);
+    let mut files: Vec<_> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|f| f.ends_with(".toml"))
+            .collect();
+    files.sort();
+    for file in files {
+        let label = file.trim_end_matches(".toml");
+        g.bench_function(label, |b| b.iter(|| black_box(load(&file, None))));
+        g.bench_function(format!("{label}_contours"), |b| {
+            b.iter(|| {
+                let sc = load(&file, None);
+                black_box(sc.contours());
+                black_box(sc)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, planning, contour_points, loading);
 criterion_main!(benches);

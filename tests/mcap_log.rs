@@ -6,7 +6,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use deltalane::contour::RiskContour;
 use deltalane::mcap_log::{
     EpisodeInfo, EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry,
     OUTLINE_SPACING,
@@ -415,10 +414,9 @@ fn a_run_log_draws_each_contour_at_its_obstacles_delta_j() {
     }
     let path = tmp("total.mcap");
     log.write(&path, &EPISODE, None, &trace, &[]).unwrap();
-    let dists = sc.dists();
     let rows = read_all(&path);
     for (j, (name, dj)) in expected.iter().enumerate() {
-        let contour = RiskContour::of(&sc.obstacles[j], &dists);
+        let contour = &sc.contours()[j];
         let clouds: Vec<&Row> = rows
             .iter()
             .filter(|r| r.0 == format!("/world/contours/{name}"))

@@ -81,22 +81,16 @@ pub struct RunLog {
 }
 
 impl RunLog {
-    /// The logs of runs of `scenario` at Δ = `delta`, with `contours` the
-    /// scenario's risk contours (one per obstacle) and the road drawn over
+    /// The logs of runs of `scenario` at Δ = `delta`, with the road drawn over
     /// `road_x` = (x_min, x_max) \[m\] when the scenario has one. An error
     /// when `delta` is not a risk bound or the scenario's allocation cannot
     /// share it.
-    pub fn new(
-        scenario: &Scenario,
-        contours: &[RiskContour],
-        delta: f64,
-        road_x: (f64, f64),
-    ) -> Result<Self, ScenarioError> {
+    pub fn new(scenario: &Scenario, delta: f64, road_x: (f64, f64)) -> Result<Self, ScenarioError> {
         let at_delta = scenario.with_delta(delta)?;
         let vehicles = at_delta
             .obstacles
             .iter()
-            .zip(contours)
+            .zip(at_delta.contours())
             .filter(|(o, _)| o.vehicle().is_some())
             .map(|(o, c)| Drawn {
                 name: o.name.clone(),

@@ -318,8 +318,7 @@ impl PyEpisodeLog {
             let delta = arg_f64("EpisodeLog: delta", delta)?;
             let road_x: (f64, f64) =
                 args_py::arg("EpisodeLog: road_x", road_x, "an (x_min, x_max) pair")?;
-            let inner =
-                RunLog::new(&sc.inner, &sc.contours, delta, road_x).map_err(scenario_err)?;
+            let inner = RunLog::new(&sc.inner, delta, road_x).map_err(scenario_err)?;
             Ok(Self { inner })
         })
     }

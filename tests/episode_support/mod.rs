@@ -1,7 +1,6 @@
 //! A campaign worker's run log and a recorded episode trace, shared by
 //! `tests/mcap_log.rs` and `benches/mcap_log.rs`.
 
-use deltalane::contour::RiskContour;
 use deltalane::mcap_log::RunLog;
 use deltalane::scenario::Scenario;
 use deltalane::sim::{BodyState, StepProbe, Trace};
@@ -13,12 +12,7 @@ use deltalane::sim::{BodyState, StepProbe, Trace};
 /// 24 m/s), placed as in `highway_lane_change.toml`.
 pub fn run_log_and_trace(sc: &Scenario, steps: usize) -> (RunLog, Trace) {
     let dists = sc.dists();
-    let contours: Vec<RiskContour> = sc
-        .obstacles
-        .iter()
-        .map(|o| RiskContour::of(o, &dists))
-        .collect();
-    let log = RunLog::new(sc, &contours, sc.planner.delta, (-100.0, 300.0)).unwrap();
+    let log = RunLog::new(sc, sc.planner.delta, (-100.0, 300.0)).unwrap();
     let eta: Vec<f64> = dists.iter().map(|d| d.mean()).collect();
     let probe = StepProbe::new(sc, &eta).unwrap();
     let mut trace = Trace::new(probe, [5.0, 2.0], vec![[5.0, 2.0]; 3]).unwrap();
