@@ -14,7 +14,6 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from os import PathLike
-from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
@@ -23,7 +22,7 @@ from deltalane._core import DeltalaneError, Scenario
 from deltalane.planning import as_scenario, plan, planners
 from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
 
-__all__ = ["COLUMNS", "DEFAULT_DELTAS", "Sweep", "SweepRow", "run_sweep", "write_atomic"]
+__all__ = ["COLUMNS", "DEFAULT_DELTAS", "Sweep", "SweepRow", "run_sweep"]
 
 DEFAULT_DELTAS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3)
 
@@ -259,13 +258,3 @@ def run_sweep(
         time_limit=time_limit,
     )
     return Sweep(scenario=sc.name, scenario_hash=sc.hash, settings=settings, rows=rows)
-
-
-def write_atomic(path: str | PathLike[str], text: str) -> Path:
-    """Writes ``text`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-    return path

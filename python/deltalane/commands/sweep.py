@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from deltalane.atomic import write_text_atomic
 from deltalane.commands._args import positive_int, seconds, seed
 from deltalane.figures.calibration import calibration_figure
 from deltalane.planning import as_scenario, planners
-from deltalane.sweep import DEFAULT_DELTAS, Sweep, run_sweep, write_atomic
+from deltalane.sweep import DEFAULT_DELTAS, Sweep, run_sweep
 from deltalane.validation import DEFAULT_TIME_LIMIT_S
 
 
@@ -97,8 +98,8 @@ def table(sweep: Sweep) -> str:
 
 def write_outputs(sweep: Sweep, out: Path, title: str) -> None:
     """Writes ``calibration.{csv,json,png}`` into ``out`` (each atomically)."""
-    write_atomic(out / "calibration.csv", sweep.to_csv())
-    write_atomic(out / "calibration.json", sweep.to_json())
+    write_text_atomic(out / "calibration.csv", sweep.to_csv())
+    write_text_atomic(out / "calibration.json", sweep.to_json())
     calibration_figure(sweep.rows, out / "calibration.png", title=title)
     print(f"wrote {out / 'calibration.csv'}, {out / 'calibration.json'}, {out / 'calibration.png'}")
 

@@ -8,12 +8,12 @@ Monte Carlo.
 from __future__ import annotations
 
 from deltalane import DeltalaneError
+from deltalane.atomic import write_text_atomic
 from deltalane.commands._args import positive_int, seconds, seed
 from deltalane.commands.plan import summary
 from deltalane.commands.verify import describe
 from deltalane.figures.calibration import risk_over_time_figure
 from deltalane.planning import as_scenario, plan, planners
-from deltalane.sweep import write_atomic
 from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
 from deltalane.verification import read_plan, verify
 
@@ -97,7 +97,7 @@ def run(args) -> int:
     )
     print(table(result))
     if args.json:
-        print(f"wrote {write_atomic(args.json, result.to_json(indent=1))}")
+        print(f"wrote {write_text_atomic(args.json, result.to_json(indent=1))}")
     if args.plot:
         print(f"wrote {risk_over_time_figure(result, args.plot)}")
     return 0 if result.ok else 1

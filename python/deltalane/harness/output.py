@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from deltalane._core import DeltalaneError
+from deltalane.atomic import write_text_atomic
 
 __all__ = [
     "JsonlAppender",
@@ -67,27 +68,14 @@ def new_run_dir(out: str | os.PathLike[str] | None, scenario_name: str, now: flo
     raise DeltalaneError(f"--out={str(base)!r}: 10 000 folders of that name exist already")
 
 
-def _replace_atomically(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
     """Writes ``obj`` as indented JSON to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    _replace_atomically(path, dumps(obj, indent=1) + "\n")
-    return path
+    return write_text_atomic(path, dumps(obj, indent=1) + "\n")
 
 
 def write_jsonl_atomic(path: str | os.PathLike[str], rows: Iterable[dict[str, Any]]) -> Path:
     """Replaces ``path`` by one JSON line per row, atomically."""
-    path = Path(path)
-    _replace_atomically(path, "".join(dumps(r) + "\n" for r in rows))
-    return path
+    return write_text_atomic(path, "".join(dumps(r) + "\n" for r in rows))
 
 
 def type_problem(name: str, value: Any, types: tuple[type, ...]) -> str | None:
