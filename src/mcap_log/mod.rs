@@ -31,8 +31,11 @@
 //! | `/events` | `foxglove.Log` | plan result, collisions, fallbacks |
 
 mod cdr;
+mod channels;
+mod chunks;
 mod episode;
 mod error;
+mod level;
 mod meta;
 mod pointcloud;
 pub mod topics;
@@ -41,8 +44,9 @@ mod writer;
 pub use crate::sim::Footprint;
 pub use episode::{EpisodeInfo, Event, RunLog, CONTOUR_RAYS};
 pub use error::McapLogError;
+pub use level::Level;
 pub use meta::{EpisodeMeta, RoadGeometry};
-pub use writer::{EpisodeWriter, Level, OUTLINE_SPACING};
+pub use writer::{EpisodeWriter, OUTLINE_SPACING};
 
 /// The single frame of reference of every spatial message.
 pub const FRAME_ID: &str = "world";

@@ -1,8 +1,9 @@
-use std::collections::HashMap;
+//! [`EpisodeWriter`]: the domain messages of an episode (road, plan,
+//! steps, contours, events) and the file they are written to.
+
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use foxglove::messages::{Log, PointCloud, Timestamp};
 use foxglove::Encode;
@@ -10,18 +11,12 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions};
 
 use super::cdr;
-use super::meta::META_JSON_SCHEMA;
+use super::channels::{Channels, Kind, Topic};
+use super::chunks::Chunks;
 use super::pointcloud::{Cloud, Layout};
-use super::topics::{self, child};
-use super::{EpisodeMeta, Footprint, McapLogError, RoadGeometry};
+use super::topics;
+use super::{EpisodeMeta, Footprint, Level, McapLogError, RoadGeometry};
 
-/// Target size of an uncompressed chunk. Small enough that a file cut short
-/// keeps most of its messages in complete chunks, large enough for zstd.
-/// Chunks are closed (and handed to the OS) at the start of a step once this
-/// much has been written, so a recovered file holds whole steps.
-const CHUNK_SIZE: u64 = 64 * 1024;
-/// Bytes of MCAP framing per message record (opcode, length, header).
-const RECORD_OVERHEAD: u64 = 1 + 8 + 2 + 4 + 8 + 8;
 /// Largest spacing of the points along vehicle outlines \[m\]: a 5 m × 2 m
 /// car is drawn with 14 points. The outlines are most of a log's bytes, and
 /// the time to write a log is mostly compressing them.
@@ -38,63 +33,6 @@ const PATH_RGBA: [u8; 4] = [150, 150, 150, 255];
 const CONTOUR_RGBA: [u8; 4] = [230, 40, 40, 160];
 const ROAD_RGBA: [u8; 4] = [200, 200, 200, 255];
 
-/// A channel's topic: a fixed one, or `prefix/name` ([`child`]), looked up
-/// without building the string once the channel exists.
-#[derive(Clone, Copy)]
-enum Topic<'a> {
-    Fixed(&'static str),
-    Child(&'static str, &'a str),
-}
-
-/// Severity of an event on `/events` (`foxglove.Log` levels).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Level {
-    Debug,
-    Info,
-    Warning,
-    Error,
-    Fatal,
-}
-
-impl FromStr for Level {
-    type Err = String;
-    /// `debug`, `info`, `warning` (or `warn`), `error`, `fatal`, any case.
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "debug" => Ok(Level::Debug),
-            "info" => Ok(Level::Info),
-            "warning" | "warn" => Ok(Level::Warning),
-            "error" => Ok(Level::Error),
-            "fatal" => Ok(Level::Fatal),
-            _ => Err(format!(
-                "level {s:?} is not one of debug, info, warning, error, fatal"
-            )),
-        }
-    }
-}
-
-impl Level {
-    fn foxglove(self) -> foxglove::messages::log::Level {
-        use foxglove::messages::log::Level as L;
-        match self {
-            Level::Debug => L::Debug,
-            Level::Info => L::Info,
-            Level::Warning => L::Warning,
-            Level::Error => L::Error,
-            Level::Fatal => L::Fatal,
-        }
-    }
-}
-
-/// The schema of a channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-enum Kind {
-    PointCloud,
-    Log,
-    Scalars,
-    Json,
-}
-
 /// Writes one episode to one MCAP file (zstd chunks, standard schemas; see
 /// the [module docs](super) for the channels).
 ///
@@ -105,18 +43,13 @@ enum Kind {
 pub struct EpisodeWriter {
     path: PathBuf,
     mcap: Option<mcap::Writer<BufWriter<File>>>,
-    /// Schema id and message encoding of each kind of message written so far.
-    schemas: HashMap<Kind, (u16, String)>,
-    channels: HashMap<String, u16>,
-    /// Channel ids of `prefix/name` topics, by prefix and then name.
-    children: HashMap<&'static str, HashMap<String, u16>>,
+    channels: Channels,
     sequence: u32,
     delta: f64,
     /// Each obstacle's Δ_j, logged at every step when some differ from Δ.
     obstacle_delta: Vec<(String, f64)>,
     buf: Vec<u8>,
-    /// Uncompressed bytes written since the current chunk began.
-    pending: u64,
+    chunks: Chunks,
     /// The encoded layout of clouds without extra fields (footprints, contours …).
     plain_cloud: Layout,
 }
@@ -157,14 +90,12 @@ impl EpisodeWriter {
         let mut w = EpisodeWriter {
             path,
             mcap: Some(mcap),
-            schemas: HashMap::new(),
-            channels: HashMap::new(),
-            children: HashMap::new(),
+            channels: Channels::default(),
             sequence: 0,
             delta: meta.delta,
             obstacle_delta: meta.obstacle_deltas().unwrap_or_default().to_vec(),
             buf: Vec::with_capacity(4096),
-            pending: 0,
+            chunks: Chunks::default(),
             plain_cloud: Layout::of(&Cloud {
                 points: &[],
                 rgba: [0; 4],
@@ -327,7 +258,7 @@ impl EpisodeWriter {
         clearances: &[f64],
     ) -> Result<(), McapLogError> {
         const WHAT: &str = "log_step";
-        if self.pending >= CHUNK_SIZE {
+        if self.chunks.step_should_close() {
             self.end_chunk(WHAT)?;
         }
         if !ego.is_valid() {
@@ -465,6 +396,13 @@ impl EpisodeWriter {
         }
     }
 
+    fn finished(&self, what: &'static str) -> McapLogError {
+        McapLogError::Finished {
+            path: self.path.clone(),
+            what,
+        }
+    }
+
     /// Log time \[ns\] and message timestamp of simulation time `t`.
     fn stamp(&self, t: f64, what: &'static str) -> Result<(u64, Timestamp), McapLogError> {
         if !(t >= 0.0 && t < u32::MAX as f64) {
@@ -520,7 +458,10 @@ impl EpisodeWriter {
         data: &[u8],
         what: &'static str,
     ) -> Result<(), McapLogError> {
-        let channel_id = self.channel(topic, kind, what)?;
+        let Some(mcap) = self.mcap.as_mut() else {
+            return Err(self.finished(what));
+        };
+        let channel_id = self.channels.id(mcap, &self.path, topic, kind, what)?;
         self.sequence = self.sequence.wrapping_add(1);
         let header = MessageHeader {
             channel_id,
@@ -528,16 +469,13 @@ impl EpisodeWriter {
             log_time,
             publish_time: log_time,
         };
-        let (mcap, path) = self.parts(what)?;
         mcap.write_to_known_channel(&header, data)
             .map_err(|e| McapLogError::Mcap {
-                path: path.to_path_buf(),
+                path: self.path.clone(),
                 what,
                 source: e,
             })?;
-        self.pending += data.len() as u64 + RECORD_OVERHEAD;
-        if self.pending >= 4 * CHUNK_SIZE {
-            // A caller that logs no steps still gets bounded chunks.
+        if self.chunks.record(data.len()) {
             self.end_chunk(what)?;
         }
         Ok(())
@@ -545,92 +483,10 @@ impl EpisodeWriter {
 
     /// Closes the current chunk and flushes it to the file.
     fn end_chunk(&mut self, what: &'static str) -> Result<(), McapLogError> {
-        let (mcap, path) = self.parts(what)?;
-        mcap.flush().map_err(|e| McapLogError::Mcap {
-            path: path.to_path_buf(),
-            what,
-            source: e,
-        })?;
-        self.pending = 0;
-        Ok(())
-    }
-
-    /// The channel of `topic`, added on first use.
-    fn channel(
-        &mut self,
-        topic: Topic,
-        kind: Kind,
-        what: &'static str,
-    ) -> Result<u16, McapLogError> {
-        match topic {
-            Topic::Fixed(topic) => match self.channels.get(topic) {
-                Some(&id) => Ok(id),
-                None => self.add_channel(topic, kind, what),
-            },
-            Topic::Child(prefix, name) => {
-                if let Some(&id) = self.children.get(prefix).and_then(|m| m.get(name)) {
-                    return Ok(id);
-                }
-                let full = child(prefix, name);
-                let id = match self.channels.get(&full) {
-                    Some(&id) => id,
-                    None => self.add_channel(&full, kind, what)?,
-                };
-                self.children
-                    .entry(prefix)
-                    .or_default()
-                    .insert(name.to_string(), id);
-                Ok(id)
-            }
-        }
-    }
-
-    fn add_channel(
-        &mut self,
-        topic: &str,
-        kind: Kind,
-        what: &'static str,
-    ) -> Result<u16, McapLogError> {
-        let schema_of = |kind: Kind| -> (String, String, Vec<u8>, String) {
-            match kind {
-                Kind::PointCloud => foxglove_schema::<PointCloud>(),
-                Kind::Log => foxglove_schema::<Log>(),
-                Kind::Scalars => (
-                    cdr::SCHEMA_NAME.into(),
-                    cdr::SCHEMA_ENCODING.into(),
-                    cdr::SCHEMA_TEXT.as_bytes().to_vec(),
-                    cdr::MESSAGE_ENCODING.into(),
-                ),
-                Kind::Json => (
-                    "deltalane.EpisodeMeta".into(),
-                    "jsonschema".into(),
-                    META_JSON_SCHEMA.as_bytes().to_vec(),
-                    "json".into(),
-                ),
-            }
+        let Some(mcap) = self.mcap.as_mut() else {
+            return Err(self.finished(what));
         };
-        let known = self.schemas.get(&kind).cloned();
-        let (mcap, path) = self.parts(what)?;
-        let err = |e| McapLogError::Mcap {
-            path: path.to_path_buf(),
-            what,
-            source: e,
-        };
-        // Encoding a Foxglove schema (its file descriptor set) is not free: once per kind.
-        let (schema_id, message_encoding) = match known {
-            Some(known) => known,
-            None => {
-                let (name, encoding, schema, message_encoding) = schema_of(kind);
-                let id = mcap.add_schema(&name, &encoding, &schema).map_err(err)?;
-                (id, message_encoding)
-            }
-        };
-        let id = mcap
-            .add_channel(schema_id, topic, &message_encoding, &Default::default())
-            .map_err(err)?;
-        self.schemas.insert(kind, (schema_id, message_encoding));
-        self.channels.insert(topic.to_string(), id);
-        Ok(id)
+        self.chunks.close(mcap, &self.path, what)
     }
 }
 
@@ -638,17 +494,6 @@ impl Drop for EpisodeWriter {
     fn drop(&mut self) {
         let _ = self.finish();
     }
-}
-
-/// Name, encoding and data of a Foxglove schema, and its message encoding.
-fn foxglove_schema<T: Encode>() -> (String, String, Vec<u8>, String) {
-    let s = T::get_schema().expect("Foxglove's well-known types have schemas");
-    (
-        s.name,
-        s.encoding,
-        s.data.into_owned(),
-        T::get_message_encoding(),
-    )
 }
 
 fn all_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> bool {

@@ -1,0 +1,137 @@
+//! The channel registry: each topic's channel and each kind's schema, added
+//! to the file on first use.
+
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use foxglove::messages::{Log, PointCloud};
+use foxglove::Encode;
+
+use super::cdr;
+use super::meta::META_JSON_SCHEMA;
+use super::topics::child;
+use super::McapLogError;
+
+/// A channel's topic: a fixed one, or `prefix/name` ([`child`]), looked up
+/// without building the string once the channel exists.
+#[derive(Clone, Copy)]
+pub(super) enum Topic<'a> {
+    Fixed(&'static str),
+    Child(&'static str, &'a str),
+}
+
+/// The schema of a channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(super) enum Kind {
+    PointCloud,
+    Log,
+    Scalars,
+    Json,
+}
+
+/// The channels and schemas written so far.
+#[derive(Default)]
+pub(super) struct Channels {
+    /// Schema id and message encoding of each kind of message written so far.
+    schemas: HashMap<Kind, (u16, String)>,
+    channels: HashMap<String, u16>,
+    /// Channel ids of `prefix/name` topics, by prefix and then name.
+    children: HashMap<&'static str, HashMap<String, u16>>,
+}
+
+impl Channels {
+    /// The channel of `topic`, added on first use.
+    pub(super) fn id(
+        &mut self,
+        mcap: &mut mcap::Writer<BufWriter<File>>,
+        path: &Path,
+        topic: Topic,
+        kind: Kind,
+        what: &'static str,
+    ) -> Result<u16, McapLogError> {
+        match topic {
+            Topic::Fixed(topic) => match self.channels.get(topic) {
+                Some(&id) => Ok(id),
+                None => self.add(mcap, path, topic, kind, what),
+            },
+            Topic::Child(prefix, name) => {
+                if let Some(&id) = self.children.get(prefix).and_then(|m| m.get(name)) {
+                    return Ok(id);
+                }
+                let full = child(prefix, name);
+                let id = match self.channels.get(&full) {
+                    Some(&id) => id,
+                    None => self.add(mcap, path, &full, kind, what)?,
+                };
+                self.children
+                    .entry(prefix)
+                    .or_default()
+                    .insert(name.to_string(), id);
+                Ok(id)
+            }
+        }
+    }
+
+    fn add(
+        &mut self,
+        mcap: &mut mcap::Writer<BufWriter<File>>,
+        path: &Path,
+        topic: &str,
+        kind: Kind,
+        what: &'static str,
+    ) -> Result<u16, McapLogError> {
+        let err = |e| McapLogError::Mcap {
+            path: path.to_path_buf(),
+            what,
+            source: e,
+        };
+        // Encoding a Foxglove schema (its file descriptor set) is not free: once per kind.
+        let (schema_id, message_encoding) = match self.schemas.get(&kind).cloned() {
+            Some(known) => known,
+            None => {
+                let (name, encoding, schema, message_encoding) = schema_of(kind);
+                let id = mcap.add_schema(&name, &encoding, &schema).map_err(err)?;
+                (id, message_encoding)
+            }
+        };
+        let id = mcap
+            .add_channel(schema_id, topic, &message_encoding, &Default::default())
+            .map_err(err)?;
+        self.schemas.insert(kind, (schema_id, message_encoding));
+        self.channels.insert(topic.to_string(), id);
+        Ok(id)
+    }
+}
+
+/// Name, encoding and data of the schema of `kind`, and its message encoding.
+fn schema_of(kind: Kind) -> (String, String, Vec<u8>, String) {
+    match kind {
+        Kind::PointCloud => foxglove_schema::<PointCloud>(),
+        Kind::Log => foxglove_schema::<Log>(),
+        Kind::Scalars => (
+            cdr::SCHEMA_NAME.into(),
+            cdr::SCHEMA_ENCODING.into(),
+            cdr::SCHEMA_TEXT.as_bytes().to_vec(),
+            cdr::MESSAGE_ENCODING.into(),
+        ),
+        Kind::Json => (
+            "deltalane.EpisodeMeta".into(),
+            "jsonschema".into(),
+            META_JSON_SCHEMA.as_bytes().to_vec(),
+            "json".into(),
+        ),
+    }
+}
+
+/// Name, encoding and data of a Foxglove schema, and its message encoding.
+fn foxglove_schema<T: Encode>() -> (String, String, Vec<u8>, String) {
+    let s = T::get_schema().expect("Foxglove's well-known types have schemas");
+    (
+        s.name,
+        s.encoding,
+        s.data.into_owned(),
+        T::get_message_encoding(),
+    )
+}
