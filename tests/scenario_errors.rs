@@ -100,6 +100,37 @@ fn unknown_key_is_named() {
     );
 }
 
+/// `allocation` and a vehicle's `shape` are enums of the schema: a value
+/// outside them is refused while parsing, with its line, the key and the
+/// accepted values.
+#[test]
+fn unknown_allocation_lists_the_accepted_ones() {
+    let msg = err(
+        &GOOD.replace("segments = 2", "segments = 2\nallocation = \"shared\""),
+        &[
+            "line 12",
+            "allocation = \"shared\"",
+            "`per_obstacle`",
+            "`total`",
+        ],
+    );
+    assert!(msg.contains("unknown variant `shared`"), "{msg}");
+}
+
+#[test]
+fn unknown_vehicle_shape_lists_the_accepted_ones() {
+    err(
+        &format!("{HIGHWAY}shape = \"box\"\n"),
+        &[
+            "line 25",
+            "shape = \"box\"",
+            "unknown variant `box`",
+            "`ellipse`",
+            "`circle`",
+        ],
+    );
+}
+
 #[test]
 fn missing_field_is_named() {
     err(&GOOD.replace("tf = 1.0\n", ""), &["tf"]);

@@ -25,7 +25,8 @@ use super::Quantity;
 use crate::poly::{Poly, T, X1, X2};
 
 /// The obstacle's shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum VehicleShape {
     Circle,
     Ellipse,

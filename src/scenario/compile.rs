@@ -7,11 +7,11 @@ use std::path::Path;
 use super::check::{self, Expect};
 use super::load::{valid_ident, RESERVED};
 use super::{
-    allocate, Allocation, Delta, Ego, EgoFile, Goal, Limits, LimitsFile, Param, PlannerSettings,
-    Road, RoadFile, Scenario, ScenarioError, ScenarioFile, VehicleFile, MAX_LANES, MAX_LANE_WIDTH,
+    allocate, Delta, Ego, EgoFile, Goal, Limits, LimitsFile, Param, PlannerSettings, Road,
+    RoadFile, Scenario, ScenarioError, ScenarioFile, VehicleFile, MAX_LANES, MAX_LANE_WIDTH,
     MAX_OBSTACLES, MAX_PARAMETERS, MAX_SEGMENTS,
 };
-use crate::obstacle::{ego_extent, Obstacle, ObstacleSource, Quantity, VehicleModel, VehicleShape};
+use crate::obstacle::{ego_extent, Obstacle, ObstacleSource, Quantity, VehicleModel};
 use crate::poly::{parse_expr, FIRST_PARAM};
 use crate::uncertainty::Distribution;
 
@@ -317,16 +317,6 @@ fn compile_vehicles(
             None => problems.push(format!("{at}: vehicles need a [road] table (lanes)")),
             Some(r) => r.check_lane(&format!("{at}.lane"), v.lane, problems),
         }
-        let shape = match v.shape.as_str() {
-            "ellipse" => VehicleShape::Ellipse,
-            "circle" => VehicleShape::Circle,
-            other => {
-                problems.push(format!(
-                    "{at}.shape = \"{other}\": expected \"ellipse\" or \"circle\""
-                ));
-                VehicleShape::Ellipse
-            }
-        };
         let VehicleFile {
             offset,
             speed,
@@ -351,7 +341,7 @@ fn compile_vehicles(
             speed: *speed,
             length: *length,
             width: *width,
-            shape,
+            shape: v.shape,
             offset_var,
             speed_var,
             length_var,
@@ -462,16 +452,7 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
             f.planner.segments
         ));
     }
-    let allocation = match f.planner.allocation.as_str() {
-        "per_obstacle" => Allocation::PerObstacle,
-        "total" => Allocation::Total,
-        other => {
-            problems.push(format!(
-                "planner.allocation = \"{other}\": expected \"per_obstacle\" or \"total\""
-            ));
-            Allocation::PerObstacle
-        }
-    };
+    let allocation = f.planner.allocation;
     // The counts bound the work below (expressions, moments): check them first.
     let n_obstacles = f.obstacles.len() + f.vehicles.len();
     if n_obstacles > MAX_OBSTACLES {

@@ -4,7 +4,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::obstacle::Quantity;
+use super::Allocation;
+use crate::obstacle::{Quantity, VehicleShape};
 use crate::uncertainty::Distribution;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -80,12 +81,8 @@ pub struct PlannerFile {
     /// "per_obstacle" (each obstacle gets Δ, as in the seed) or "total"
     /// (the obstacles without their own `delta` share evenly what those
     /// with one leave of Δ, so the union bound gives Δ over all obstacles).
-    #[serde(default = "default_allocation")]
-    pub allocation: String,
-}
-
-fn default_allocation() -> String {
-    "per_obstacle".to_string()
+    #[serde(default)]
+    pub allocation: Allocation,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -157,12 +154,12 @@ pub struct VehicleFile {
     pub width: Quantity,
     /// "ellipse" (default) or "circle" (the seed's director circle).
     #[serde(default = "default_shape")]
-    pub shape: String,
+    pub shape: VehicleShape,
     /// Per-vehicle risk bound, as for `[[obstacle]]`.
     #[serde(default)]
     pub delta: Option<f64>,
 }
 
-fn default_shape() -> String {
-    "ellipse".to_string()
+fn default_shape() -> VehicleShape {
+    VehicleShape::Ellipse
 }

@@ -77,10 +77,13 @@ pub struct Ego {
     pub heading_max: Option<f64>,
 }
 
-/// How Δ is shared between obstacles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How Δ is shared between obstacles (`allocation` in a scenario's
+/// `[planner]` table: `"per_obstacle"`, the default, or `"total"`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Allocation {
     /// Each obstacle gets Δ (seed eq. (5b), (5c)).
+    #[default]
     PerObstacle,
     /// Δ / n each, so the union bound gives Δ for all obstacles at once.
     Total,
@@ -383,18 +386,29 @@ pub const MAX_LANES: i64 = 16;
 /// Largest lane width [m].
 pub const MAX_LANE_WIDTH: f64 = 100.0;
 
+/// Longest quote of the offending line in a syntax error \[chars\].
+const QUOTED_LINE_CHARS: usize = 80;
+
+/// `line L, column C: message (in `the line`)`: the quoted line names the
+/// key when the message does not (a bad enum value, a wrong type).
 fn describe_toml_error(e: &toml::de::Error, text: &str) -> String {
     let msg = e.message().trim().to_string();
     match e.span() {
         Some(span) => {
-            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            let col = span.start
-                - text[..span.start.min(text.len())]
-                    .rfind('\n')
-                    .map(|i| i + 1)
-                    .unwrap_or(0)
-                + 1;
-            format!("line {line}, column {col}: {msg}")
+            let start = span.start.min(text.len());
+            let line_start = text[..start].rfind('\n').map(|i| i + 1).unwrap_or(0);
+            let line = text[..start].matches('\n').count() + 1;
+            let col = start - line_start + 1;
+            let source = text[line_start..].lines().next().unwrap_or("").trim();
+            let mut quoted: String = source.chars().take(QUOTED_LINE_CHARS).collect();
+            if quoted.len() < source.len() {
+                quoted.push('…');
+            }
+            if quoted.is_empty() {
+                format!("line {line}, column {col}: {msg}")
+            } else {
+                format!("line {line}, column {col}: {msg} (in `{quoted}`)")
+            }
         }
         None => msg,
     }
