@@ -10,7 +10,7 @@ use deltalane::mcap_log::{
     EpisodeInfo, EpisodeMeta, EpisodeWriter, Footprint, Level, McapLogError, RoadGeometry,
     OUTLINE_SPACING,
 };
-use deltalane::scenario::Scenario;
+use deltalane::scenario::{DeltaError, Scenario};
 use deltalane::sim::{StepProbe, Trace};
 use foxglove::messages::{Log, PointCloud};
 use foxglove::Decode;
@@ -330,7 +330,9 @@ fn bad_input_is_an_error_naming_the_file() {
     let e = EpisodeWriter::create(tmp("bad_delta.mcap"), &m)
         .err()
         .unwrap();
-    assert!(e.to_string().contains("delta = 1.5"), "{e}");
+    // The writer refuses Δ by the scenario's one rule, with its message.
+    let rule = DeltaError(1.5).to_string();
+    assert!(e.to_string().ends_with(&format!("create: {rule}")), "{e}");
     let e = EpisodeWriter::create("/proc/deltalane/x.mcap", &meta())
         .err()
         .unwrap();

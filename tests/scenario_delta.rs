@@ -131,20 +131,20 @@ fn delta_is_checked_in_one_place() {
         let e = Delta::new(bad).unwrap_err();
         assert_eq!(
             e.to_string(),
-            format!("delta = {bad}: expected a risk bound in (0, 1)")
+            format!("delta = {bad:?}: expected a number in (0, 1)")
         );
     }
     assert_eq!(Delta::new(0.05).unwrap().get(), 0.05);
     let sc = load(&example_c_own_delta()).unwrap();
     let e = sc.with_delta(f64::NAN).unwrap_err().to_string();
     assert!(
-        e.contains("delta = NaN: expected a risk bound in (0, 1)"),
+        e.contains("delta = NaN: expected a number in (0, 1)"),
         "{e}"
     );
     let e = load(&example_c_own_delta().replace("delta = 0.01", "delta = 1.0")).unwrap_err();
     assert!(
         e.to_string()
-            .contains("obstacle[0] 'disk'.delta = 1: expected a risk bound in (0, 1)"),
+            .contains("obstacle[0] 'disk'.delta = 1.0: expected a number in (0, 1)"),
         "{e}"
     );
 }

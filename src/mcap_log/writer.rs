@@ -16,6 +16,7 @@ use super::chunks::Chunks;
 use super::pointcloud::{Cloud, Layout};
 use super::topics;
 use super::{EpisodeMeta, Footprint, Level, McapLogError, RoadGeometry};
+use crate::scenario::Delta;
 
 /// Largest spacing of the points along vehicle outlines \[m\]: a 5 m × 2 m
 /// car is drawn with 14 points. The outlines are most of a log's bytes, and
@@ -64,11 +65,11 @@ impl EpisodeWriter {
             what,
             source,
         };
-        if !(meta.delta > 0.0 && meta.delta < 1.0) {
+        if let Err(e) = Delta::new(meta.delta) {
             return Err(McapLogError::Invalid {
                 path,
                 what: "create",
-                problem: format!("delta = {} must be in (0, 1)", meta.delta),
+                problem: e.to_string(),
             });
         }
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::MonteCarloError;
+use crate::scenario::Delta;
 
 /// Largest accepted number of grid times for the pointwise risk curve.
 pub const MAX_GRID: usize = 1_000_000;
@@ -99,12 +100,8 @@ impl ValidationSettings {
             );
         }
         if let Some(d) = self.stop_below {
-            if !(d > 0.0 && d < 1.0) {
-                return bad(
-                    "stop_below",
-                    format!("{d:?}"),
-                    "a target risk strictly between 0 and 1",
-                );
+            if Delta::new(d).is_err() {
+                return bad("stop_below", format!("{d:?}"), Delta::EXPECTED);
             }
         }
         if let Some(e) = self.half_width {

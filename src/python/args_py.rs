@@ -15,6 +15,7 @@ use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
 
 use super::{argument_type_error, DeltalaneError};
+use crate::scenario::Delta;
 
 /// Longest rendering of a bad value in a message.
 const SHOWN: usize = 60;
@@ -140,7 +141,12 @@ pub(crate) fn arg_f64_where(
     }
 }
 
-/// A probability-like argument strictly between 0 and 1 (Δ, a confidence).
+/// A risk bound Δ (the rule of [`Delta::new`]).
+pub(crate) fn arg_delta(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    arg_f64_where(name, obj, |v| Delta::new(v).is_ok(), Delta::EXPECTED)
+}
+
+/// A confidence level strictly between 0 and 1.
 pub(crate) fn arg_unit(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
     arg_f64_where(
         name,

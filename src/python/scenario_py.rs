@@ -2,7 +2,7 @@ use numpy::{Ix1, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use super::args_py::{arg, arg_array, arg_f64, arg_f64_where, arg_int, arg_unit, finite, opt};
+use super::args_py::{arg, arg_array, arg_delta, arg_f64, arg_f64_where, arg_int, finite, opt};
 use super::{guard, scenario_err, DeltalaneError};
 use crate::contour::RiskContour;
 use crate::obstacle::ObstacleSource;
@@ -82,7 +82,7 @@ impl PyScenario {
         delta: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(&RiskContour, f64)> {
         let c = &self.inner.contours()[self.obstacle_arg(obstacle)?];
-        let delta = opt(delta, |d| arg_unit("delta", d))?;
+        let delta = opt(delta, |d| arg_delta("delta", d))?;
         Ok((c, delta.unwrap_or(c.delta)))
     }
 }

@@ -12,10 +12,13 @@ pub struct Delta(f64);
 
 /// A number that is not a risk bound.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("delta = {0}: expected a risk bound in (0, 1)")]
+#[error("delta = {0:?}: expected {expected}", expected = Delta::EXPECTED)]
 pub struct DeltaError(pub f64);
 
 impl Delta {
+    /// What a risk bound is, for error messages about a value that is not.
+    pub const EXPECTED: &'static str = "a number in (0, 1)";
+
     /// Checks that `value` is in (0, 1) (so not NaN).
     pub fn new(value: f64) -> Result<Self, DeltaError> {
         if value > 0.0 && value < 1.0 {
