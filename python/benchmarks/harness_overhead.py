@@ -12,8 +12,8 @@ each [s] (CPU time includes the worker processes):
   reference is kept from episode to episode as an environment keeps it) stepped
   with ``road.act(); road.step(dt)`` for the horizon — no planning, no
   measurements, no bookkeeping, no logging;
-* ``episodes``: :func:`deltalane.sim.episode.play` and
-  :func:`~deltalane.sim.episode.episode_summary` for the same episodes in one
+* ``episodes``: :func:`deltalane.sim.play.play` and
+  :func:`~deltalane.sim.play.episode_summary` for the same episodes in one
   reused environment, as a campaign worker plays them (the environment, its
   per-step measurements and the summary; no planning, no files);
 * ``deltalane run``: the whole command (planning, episodes, rows, summary),
@@ -44,7 +44,7 @@ from pathlib import Path
 import deltalane
 from deltalane.cli import main
 from deltalane.sim.env import LaneChangeEnv, lane_network
-from deltalane.sim.episode import episode_summary, play
+from deltalane.sim.play import episode_summary, play
 from deltalane.sim.tracking import PlannedEgo, PlanReference
 from deltalane.sim.vehicles import ScriptedVehicle, resize
 from highway_env.road.road import Road

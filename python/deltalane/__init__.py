@@ -2,7 +2,7 @@
 
 The Rust core (``deltalane._core``) holds the scenario compiler, the exact
 moments, the risk contours and the SOS planner; this package is the Python
-front: the CLI, the figures and the highway-env harness.
+front: the CLI, the figures, the validation, the highway-env loop and the campaigns.
 """
 
 from deltalane._core import (
@@ -18,8 +18,8 @@ from deltalane._core import (
     scenario_from_str,
 )
 from deltalane.planning import PlannerKind, plan, planner_kinds, planners
-from deltalane.validation import validate
-from deltalane.verification import VerifyReport, verify
+from deltalane.validation.montecarlo import validate
+from deltalane.validation.verify import VerifyReport, verify
 
 __all__ = [
     "ArgumentIndexError",

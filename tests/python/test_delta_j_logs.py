@@ -19,8 +19,8 @@ from pathlib import Path
 import deltalane
 import numpy as np
 import pytest
+from deltalane.campaign import read_jsonl
 from deltalane.cli import main
-from deltalane.harness import read_jsonl
 from deltalane.replay import read_episode, wire
 from mcap.reader import make_reader
 

@@ -18,13 +18,13 @@ from pathlib import Path
 import deltalane
 import numpy as np
 import pytest
+from deltalane.campaign import Campaign, read_jsonl, run_campaign, summarise
+from deltalane.campaign.output import new_run_dir
+from deltalane.campaign.spec import max_local_workers
 from deltalane.cli import main
-from deltalane.harness import Campaign, read_jsonl, run_campaign, summarise
-from deltalane.harness.baseline import MobilEgo, MobilLaneChangeEnv, run_mobil_episode
-from deltalane.harness.campaign import max_local_workers
-from deltalane.harness.output import new_run_dir
 from deltalane.replay import read_episode
 from deltalane.sim import run_episode
+from deltalane.sim.mobil import MobilEgo, MobilLaneChangeEnv, run_mobil_episode
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 EPISODES, SEED, DELTA = 150, 5, 0.05

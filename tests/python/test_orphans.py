@@ -16,8 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+from deltalane.campaign import read_jsonl
 from deltalane.cli import main
-from deltalane.harness import read_jsonl
 from processes import descendants, kill, wait_gone
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"

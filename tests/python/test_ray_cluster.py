@@ -25,8 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from deltalane.campaign import read_jsonl
 from deltalane.cli import main
-from deltalane.harness import read_jsonl
 from processes import descendants, kill, process, session, wait_gone
 
 pytest.importorskip("ray")

@@ -13,10 +13,10 @@ import time
 from pathlib import Path
 
 import pytest
+from deltalane.campaign import Campaign, read_jsonl, run_campaign
+from deltalane.campaign.ray_executor import batches, run_on_ray
+from deltalane.campaign.workers import RunSpec
 from deltalane.cli import main
-from deltalane.harness import Campaign, read_jsonl, run_campaign
-from deltalane.harness.ray_executor import batches, run_on_ray
-from deltalane.harness.workers import RunSpec
 from deltalane.planning import as_scenario
 from deltalane.planning import plan as make_plan
 from deltalane.replay import read_episode

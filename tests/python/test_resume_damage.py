@@ -15,8 +15,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from deltalane.campaign import read_jsonl
 from deltalane.cli import main
-from deltalane.harness import read_jsonl
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 EPISODES, SEED, PLANNERS = 6, 3, ["sos", "mean"]

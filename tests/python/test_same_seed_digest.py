@@ -26,8 +26,8 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from deltalane.campaign import read_jsonl
 from deltalane.cli import main
-from deltalane.harness import read_jsonl
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]

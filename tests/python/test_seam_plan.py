@@ -11,7 +11,7 @@ from pathlib import Path
 import deltalane
 import pytest
 from deltalane._core import Plan, plans_made
-from deltalane.harness import Campaign, run_campaign
+from deltalane.campaign import Campaign, run_campaign
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.toml"))

@@ -171,7 +171,7 @@ def test_planner_kinds_are_rust_s_list_with_their_properties():
 
 
 def test_the_campaign_s_planners_are_rust_s_and_mobil():
-    from deltalane.harness.campaign import PLANNERS
+    from deltalane.campaign.spec import PLANNERS
     from deltalane.sim.tracking import CERTIFYING_PLANNERS
 
     assert PLANNERS == (*deltalane.planners(), "mobil")

@@ -9,7 +9,7 @@ from pathlib import Path
 import deltalane
 import pytest
 from deltalane.sim import LaneChangeEnv, run_episode
-from deltalane.sim.episode import play, play_episode
+from deltalane.sim.play import play, play_episode
 
 HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_change.toml"
 

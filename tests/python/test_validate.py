@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 from deltalane._core import clopper_pearson_interval
 from deltalane.cli import main
-from deltalane.sweep import run_sweep
-from deltalane.validation import DEFAULT_TIME_LIMIT_S, ValidationReport
+from deltalane.validation.montecarlo import DEFAULT_TIME_LIMIT_S, ValidationReport
+from deltalane.validation.sweep import run_sweep
 from matplotlib.image import imread
 
 SAMPLES = 50_000

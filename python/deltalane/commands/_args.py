@@ -5,7 +5,7 @@ Every integer the core takes is a Rust ``u64``/``usize``: a value outside
 and a negative or zero count, as a usage error (exit code 2, the option named)
 before any work starts. The semantic limits (how many pieces a plan may have,
 how many episodes a campaign may play) stay where they are checked for the
-Python API too: in the core, or in :func:`deltalane.harness.campaign`'s checks.
+Python API too: in the core, or in :func:`deltalane.campaign.spec.check_campaign`.
 """
 
 from __future__ import annotations

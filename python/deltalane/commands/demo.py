@@ -26,7 +26,7 @@ def add(sub) -> None:
 
 
 def run(args) -> int:
-    from deltalane.harness import Campaign, format_table, run_campaign
+    from deltalane.campaign import Campaign, format_table, run_campaign
 
     sc = load_scenario(args.scenario)
     print(describe(sc))

@@ -1,7 +1,7 @@
 """``deltalane run SCENARIO``: the Monte Carlo campaign in highway-env, planners compared against Δ.
 
-The harness (and highway-env) is imported when the command runs, not when the CLI starts;
-the choices are checked by :func:`deltalane.harness.run_campaign`.
+The campaign runner (and highway-env) is imported when the command runs, not when the CLI starts;
+the choices are checked by :func:`deltalane.campaign.run_campaign`.
 """
 
 from __future__ import annotations
@@ -63,10 +63,10 @@ def add(sub) -> None:
 
 def run(args) -> int:
     from deltalane import DeltalaneError
-    from deltalane.harness import Campaign, format_table, run_campaign
+    from deltalane.campaign import Campaign, format_table, run_campaign
 
     if args.resume is not None:
-        from deltalane.harness.resume import resume_campaign
+        from deltalane.campaign.resume import resume_campaign
 
         if args.scenario is not None:
             raise DeltalaneError("--resume: give the run folder only, not a scenario (run.json has it)")

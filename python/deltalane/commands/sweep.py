@@ -9,8 +9,8 @@ from deltalane.atomic import write_text_atomic
 from deltalane.commands._args import positive_int, seconds, seed
 from deltalane.figures.calibration import calibration_figure
 from deltalane.planning import as_scenario, planners
-from deltalane.sweep import DEFAULT_DELTAS, Sweep, run_sweep
-from deltalane.validation import DEFAULT_TIME_LIMIT_S
+from deltalane.validation.montecarlo import DEFAULT_TIME_LIMIT_S
+from deltalane.validation.sweep import DEFAULT_DELTAS, Sweep, run_sweep
 
 
 def deltas_arg(text: str) -> list[float]:
@@ -130,7 +130,7 @@ def run(args) -> int:
 
 def run_sim(args, sc, names: list[str]) -> int:
     """``--sim``: one highway-env campaign per Δ; per-instant and per-episode rates against Δ."""
-    from deltalane.sim_sweep import run_sim_sweep
+    from deltalane.campaign.sweep import run_sim_sweep
 
     out = Path(args.out)
     sweep = run_sim_sweep(

@@ -14,8 +14,8 @@ from deltalane.commands.plan import summary
 from deltalane.commands.verify import describe
 from deltalane.figures.calibration import risk_over_time_figure
 from deltalane.planning import as_scenario, plan, planners
-from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
-from deltalane.verification import read_plan, verify
+from deltalane.validation.montecarlo import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
+from deltalane.validation.verify import read_plan, verify
 
 
 def add(sub) -> None:

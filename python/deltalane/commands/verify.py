@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from deltalane.commands._args import positive_int
 from deltalane.planning import as_scenario
-from deltalane.verification import VerifyReport, verify
+from deltalane.validation.verify import VerifyReport, verify
 
 
 def add(sub) -> None:

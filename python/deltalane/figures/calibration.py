@@ -75,7 +75,7 @@ def _series(ax, xs, est, colour, style, floor, label_upper):
 def calibration_figure(rows: Sequence, out: str | Path, title: str | None = None) -> Path:
     """Empirical risk against Δ on log–log axes, one colour per planner.
 
-    ``rows`` are :class:`deltalane.sweep.SweepRow`. Filled circles are the
+    ``rows`` are :class:`deltalane.validation.sweep.SweepRow`. Filled circles are the
     pointwise-risk maximum (what the planner bounds by Δ), open squares the
     trajectory-level risk, open triangles the Cantelli bound the plan is
     certified by; bars are Clopper–Pearson intervals, ▼ marks an upper

@@ -1,4 +1,4 @@
-"""The highway-env side of the harness: a gymnasium environment and a single-episode runner.
+"""The highway-env simulator loop: a gymnasium environment and a single-episode runner.
 
 Importing this package registers ``deltalane/LaneChange-v0`` with gymnasium
 (idempotent), so ``gymnasium.make("deltalane/LaneChange-v0", scenario=...,
@@ -8,8 +8,9 @@ deltalane.sim`` (or use the id ``"deltalane.sim:deltalane/LaneChange-v0"``).
 Modules: ``env`` (:class:`LaneChangeEnv`), ``observation`` (its default
 observation), ``vehicles`` (placing, resizing, scripted vehicles),
 ``tracking`` (references, ideal and controller tracking, the fallback rule),
-``footprint`` (rectangle overlap and clearance), ``episode``
-(:func:`run_episode`). The per-step measurements (footprint overlap and
+``footprint`` (rectangle overlap and clearance), ``mobil`` (the ``mobil``
+ego: highway-env's IDM/MOBIL driver), ``play`` (:func:`run_episode`,
+``play`` and ``episode_summary``). The per-step measurements (footprint overlap and
 clearance, model containment) are ``deltalane._core.EpisodeTrace``'s, which
 keeps an episode's steps in columns.
 """
@@ -19,7 +20,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 from deltalane.sim.env import LaneChangeEnv
-from deltalane.sim.episode import run_episode
+from deltalane.sim.play import run_episode
 
 __all__ = ["ENV_ID", "LaneChangeEnv", "register", "run_episode"]
 

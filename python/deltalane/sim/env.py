@@ -214,7 +214,7 @@ class LaneChangeEnv(AbstractEnv):
         """Starts sample ``sample`` of ``seed`` as ``reset(seed=seed, options={"sample": sample})``
         does — the same seeding, road, vehicles and first step of :attr:`trace` — without the
         observation, ``info`` and action sample that only gymnasium users read; for loops that read
-        the trace (:func:`deltalane.sim.episode.play`), like :meth:`advance` for ``step``."""
+        the trace (:func:`deltalane.sim.play.play`), like :meth:`advance` for ``step``."""
         self._choose_sample(seed, {"sample": sample})
         gym.Env.reset(self, seed=seed)  # the seeding of AbstractEnv.reset …
         self.update_metadata()
@@ -351,7 +351,7 @@ class LaneChangeEnv(AbstractEnv):
     def advance(self) -> None:
         """One step as ``step(None)`` takes it — the same simulation step, recorded in :attr:`trace`
         — without the gymnasium bookkeeping (observation, reward, ``info``), for loops that read
-        the trace (:func:`deltalane.sim.episode.play`)."""
+        the trace (:func:`deltalane.sim.play.play`)."""
         if self.road is None or self.vehicle is None:
             raise DeltalaneError("advance() before reset()")
         self.time += self.dt  # 1 / policy_frequency, which equals simulation_frequency
@@ -365,7 +365,7 @@ class LaneChangeEnv(AbstractEnv):
     # --- gymnasium hooks ------------------------------------------------------------------------------
 
     def episode_labels(self) -> dict[str, Any]:
-        """What drives the ego, for the episode summary (:func:`deltalane.sim.episode.episode_summary`):
+        """What drives the ego, for the episode summary (:func:`deltalane.sim.play.episode_summary`):
         ``tracking``, ``planner``, ``plan_status``, ``plan_length`` [m], ``planning_time`` [s]."""
         plan = self.plan
         return {

@@ -1,6 +1,6 @@
 """Rectangle footprints: corners, overlap (separating axes) and clearance.
 
-Independent of highway-env's collision code so that the harness can check the
+Independent of highway-env's collision code so that the simulator loop can check the
 simulator against it; the geometry is the crate's ``sim::contact``
 (``deltalane._core.footprint_contact``). A :class:`Rect` is the footprint of a
 vehicle of length ``length`` [m] (along its heading) and width ``width`` [m]

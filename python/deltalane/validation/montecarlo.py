@@ -56,7 +56,7 @@ def load_plan(path: str | PathLike[str], planner: str | None = None) -> dict[str
     """Reads a plan file written by ``deltalane plan --json``.
 
     A file holding several plans (``--planner all``) needs ``planner`` to
-    pick one; :func:`deltalane.verification.read_plan` makes it a
+    pick one; :func:`deltalane.validation.verify.read_plan` makes it a
     :class:`deltalane.Plan`.
     """
     path = Path(path)
@@ -132,8 +132,8 @@ def validate(
     exact); ``report.ok`` and each ``ObstacleRisk.verdict`` compare the
     pointwise interval with Δ.
     """
-    # Imported here: deltalane.verification reads plan files with load_plan.
-    from deltalane.verification import read_plan
+    # Imported here: deltalane.validation.verify reads plan files with load_plan.
+    from deltalane.validation.verify import read_plan
 
     source = None
     trajectory: Any = plan_or_waypoints

@@ -45,7 +45,7 @@ class EpisodeLogger:
         plan: Plan | None,
         delta: float,
     ) -> Path:
-        """Writes the log of ``episode`` (its summary, :func:`deltalane.sim.episode.episode_summary`)
+        """Writes the log of ``episode`` (its summary, :func:`deltalane.sim.play.episode_summary`)
         and its ``trace`` to ``path``; the file is complete when this returns."""
         path = Path(path)
         log = self._logs.get(float(delta))

@@ -1,6 +1,6 @@
 """A campaign's run folder: creating it without overwriting, atomic JSON writes, jsonl appends.
 
-Layout of a run folder (see :mod:`deltalane.harness`): ``run.json`` (the
+Layout of a run folder (see :mod:`deltalane.campaign`): ``run.json`` (the
 configuration and the plans, written at the start), ``episodes.jsonl`` (one
 row per finished episode, appended and flushed as it finishes, rewritten in
 (planner, k) order at the end), ``summary.json`` (written atomically: a

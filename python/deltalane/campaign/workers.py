@@ -1,6 +1,6 @@
 """Running episodes: one :class:`EpisodeRunner` per process, and the worker-process entry points.
 
-A campaign plans once per planner, in the parent (:mod:`deltalane.harness.campaign`);
+A campaign plans once per planner, in the parent (:mod:`deltalane.campaign.run`);
 the plans reach the workers inside the :class:`RunSpec` (a :class:`~deltalane.Plan`
 pickles exactly, certificate included), so a worker plans nothing. An episode's
 row then depends only on (scenario, plan, seed, k, vehicles, tracking),
@@ -25,10 +25,10 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario, plans_made
-from deltalane.harness.baseline import MOBIL, MobilLaneChangeEnv
-from deltalane.harness.episode_log import EpisodeLogger
+from deltalane.campaign.episode_log import EpisodeLogger
 from deltalane.sim import LaneChangeEnv
-from deltalane.sim.episode import episode_summary, play
+from deltalane.sim.mobil import MOBIL, MobilLaneChangeEnv
+from deltalane.sim.play import episode_summary, play
 
 __all__ = [
     "EpisodeRunner",

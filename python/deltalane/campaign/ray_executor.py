@@ -1,9 +1,9 @@
 """The Ray executor of ``deltalane run --executor ray``: episodes as Ray tasks, in batches.
 
-Each task gets the :class:`~deltalane.harness.workers.RunSpec`, with the
+Each task gets the :class:`~deltalane.campaign.workers.RunSpec`, with the
 parent's plans, and a batch of (planner, k) pairs; it builds its worker state
 once (loads the scenario by path, as
-:func:`~deltalane.harness.workers.init_worker` does, and plans nothing; a Ray
+:func:`~deltalane.campaign.workers.init_worker` does, and plans nothing; a Ray
 worker process keeps it for the next batch of the same run) and returns the
 batch's rows. The MCAP logs are written by the workers into the run folder (on a
 cluster it must be a path shared by every node). The driver waits on the tasks
@@ -26,7 +26,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from deltalane._core import DeltalaneError
-from deltalane.harness.workers import EpisodeRunner, RunSpec
+from deltalane.campaign.workers import EpisodeRunner, RunSpec
 
 __all__ = ["MAX_RETRIES", "batches", "join", "run_batch", "run_on_ray"]
 

@@ -8,7 +8,7 @@ from typing import Any
 
 from deltalane._core import Plan, Scenario, VerifyReport, verify_plan
 from deltalane.planning import as_scenario
-from deltalane.validation import load_plan
+from deltalane.validation.montecarlo import load_plan
 
 __all__ = ["verify", "read_plan", "VerifyReport"]
 

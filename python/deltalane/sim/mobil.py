@@ -20,7 +20,7 @@ they want to stop, and MOBIL would never find a lane change safe).
 :class:`MobilLaneChangeEnv` is :class:`~deltalane.sim.env.LaneChangeEnv` with
 that ego; :func:`run_mobil_episode` plays one episode and returns the same dict
 as :func:`deltalane.sim.run_episode`, through the same
-:func:`~deltalane.sim.episode.play_episode`.
+:func:`~deltalane.sim.play.play_episode`.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from highway_env.vehicle.behavior import IDMVehicle
 from deltalane._core import Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
-from deltalane.sim.episode import play_episode
+from deltalane.sim.play import play_episode
 from deltalane.sim.vehicles import ContactRecorder, resize
 
 __all__ = [

@@ -20,20 +20,12 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError
+from deltalane.campaign.output import numbered_rows, type_problem, write_json_atomic, write_jsonl_atomic
+from deltalane.campaign.recorder import Progress, Recorder
+from deltalane.campaign.run import CampaignResult, execute, plan_all, run_spec, summary_maker
+from deltalane.campaign.spec import Campaign, check_campaign
+from deltalane.campaign.summary import row_problem
 from deltalane.commands._args import in_range
-from deltalane.harness.campaign import (
-    Campaign,
-    CampaignResult,
-    _check,
-    _plan_all,
-    _Progress,
-    _Recorder,
-    execute,
-    run_spec,
-    summary_maker,
-)
-from deltalane.harness.output import numbered_rows, type_problem, write_json_atomic, write_jsonl_atomic
-from deltalane.harness.summary import row_problem
 from deltalane.planning import as_scenario
 
 __all__ = ["RUN_KEYS", "finished_rows", "read_run_doc", "resume_campaign"]
@@ -53,7 +45,7 @@ RUN_KEYS: dict[str, tuple[type, ...]] = {
     "confidence": (int, float),
     "plans": (dict,),
 }
-"""The keys of ``run.json`` a resume reads (as :func:`~deltalane.harness.campaign.run_campaign`
+"""The keys of ``run.json`` a resume reads (as :func:`~deltalane.campaign.run.run_campaign`
 writes them), and their JSON types."""
 
 
@@ -158,7 +150,7 @@ def resume_campaign(
     if c.address is None and c.executor == "ray":
         c.address = doc.get("address")  # the run's cluster, unless told otherwise
     try:
-        names = _check(c)
+        names = check_campaign(c)
     except DeltalaneError as e:
         raise DeltalaneError(f"{run_dir / 'run.json'}: {e}") from None
     episodes = run_dir / "episodes.jsonl"
@@ -170,7 +162,7 @@ def resume_campaign(
             f"(hash {scenario.hash}, expected {doc['scenario_hash']})"
         )
     delta = float(c.delta)
-    plans = _plan_all(scenario, names, delta)
+    plans = plan_all(scenario, names, delta)
     for name, p in plans.items():
         want = doc["plans"].get(name, {})
         mine = {"status": p.status, "waypoints": [[float(a), float(b)] for a, b in p.waypoints]}
@@ -190,8 +182,8 @@ def resume_campaign(
     spec = run_spec(c, scenario, delta, plans, run_dir)
     # wall_time_s counts this session only.
     summary_of = summary_maker(c, scenario, names, delta, workers, len(all_tasks), resumed=True)
-    bar = _Progress(len(all_tasks), names, scenario.name, c.confidence, c.progress)
-    record = _Recorder(run_dir, summary_of, bar)
+    bar = Progress(len(all_tasks), names, scenario.name, c.confidence, c.progress)
+    record = Recorder(run_dir, summary_of, bar)
     for row in prior:
         record.rows.append(row)
         bar.update(row)

@@ -1,6 +1,6 @@
 """The Δ calibration sweep through the simulator (``deltalane sweep --sim``).
 
-For each Δ a highway-env campaign (:func:`deltalane.harness.run_campaign`) runs
+For each Δ a highway-env campaign (:func:`deltalane.campaign.run_campaign`) runs
 the planners on the same sampled episodes. Each row of the result reuses the
 columns of the model-level sweep with simulator meanings:
 
@@ -22,7 +22,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from deltalane.planning import as_scenario, plan
-from deltalane.sweep import Sweep, SweepRow
+from deltalane.validation.sweep import Sweep, SweepRow
 
 
 def run_sim_sweep(
@@ -41,7 +41,7 @@ def run_sim_sweep(
 ) -> Sweep:
     """Runs one campaign per Δ into ``out/runs/delta-<Δ>/`` (without per-episode logs), on the
     ``local`` worker pool or on Ray (``executor="ray"``, ``address`` of a cluster or None)."""
-    from deltalane.harness import Campaign, run_campaign
+    from deltalane.campaign import Campaign, run_campaign
 
     sc = as_scenario(scenario)
     deltas = list(deltas)

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from deltalane._core import DeltalaneError, clopper_pearson_interval
-from deltalane.harness.output import type_problem
+from deltalane.campaign.output import type_problem
 
 __all__ = [
     "PERCENTILES",

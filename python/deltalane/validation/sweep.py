@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from deltalane._core import DeltalaneError, Scenario
 from deltalane.planning import as_scenario, plan, planners
-from deltalane.validation import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
+from deltalane.validation.montecarlo import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
 
 __all__ = ["COLUMNS", "DEFAULT_DELTAS", "Sweep", "SweepRow", "run_sweep"]
 

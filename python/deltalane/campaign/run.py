@@ -1,0 +1,198 @@
+"""A Monte Carlo campaign: plan once per planner, then play N sampled episodes each, in K processes.
+
+Planning happens once per planner at t0, from the scenario's distributions
+only (``deltalane.plan`` never sees the sampled truth); episode k plays
+sample k of the seed (``run_episode(…, seed, k)``) for every planner, so
+the planners are compared on identical traffic. See
+:mod:`deltalane.campaign.output` for the files written and
+:mod:`deltalane.campaign.summary` for the statistics.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from deltalane._core import DeltalaneError, Plan, __version__
+from deltalane.campaign.local import run_in_pool, run_in_process
+from deltalane.campaign.output import new_run_dir, write_json_atomic
+from deltalane.campaign.recorder import Progress, Recorder
+from deltalane.campaign.spec import Campaign, check_campaign, default_workers, log_mode
+from deltalane.campaign.summary import summarise
+from deltalane.campaign.workers import RunSpec
+from deltalane.planning import as_scenario
+from deltalane.planning import plan as make_plan
+from deltalane.sim.mobil import MOBIL, MOBIL_STATUS
+
+__all__ = ["CampaignResult", "execute", "plan_all", "run_campaign", "run_doc", "run_spec", "summary_maker"]
+
+
+@dataclass
+class CampaignResult:
+    """A finished (or interrupted) campaign: its folder, summary document and rows in (planner, k) order."""
+
+    run_dir: Path
+    summary: dict[str, Any]
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    interrupted: bool = False
+    plans: dict[str, Plan] = field(default_factory=dict)
+    """The run's plans by planner (those its episodes played)."""
+    worker_plans: dict[int, int] = field(default_factory=dict)
+    """Plans made by each local worker process (by pid) as it last reported: none, since the
+    plans travel with the :class:`~deltalane.campaign.workers.RunSpec`; empty without worker processes."""
+
+    @property
+    def done(self) -> int:
+        """Episodes finished, all planners together."""
+        return len(self.rows)
+
+
+def plan_all(scenario: Any, names: list[str], delta: float) -> dict[str, Plan]:
+    """The plans of the planners ``names`` at ``delta``, by planner (``mobil`` plans while driving)."""
+    return {p: make_plan(scenario, delta=delta, planner=p) for p in names if p != MOBIL}
+
+
+def run_doc(
+    c: Campaign, scenario: Any, names: list[str], delta: float, plans: dict[str, Plan], workers: int
+) -> dict:
+    """The ``run.json`` document: the run's settings and its plans (without certificates)."""
+    return {
+        "deltalane_version": __version__,
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "command": sys.argv,
+        "scenario": scenario.name,
+        "scenario_path": str(scenario.path),
+        "scenario_hash": scenario.hash,
+        "episodes": c.episodes,
+        "delta": delta,
+        "planners": names,
+        "vehicles": c.vehicles,
+        "tracking": c.tracking,
+        "seed": c.seed,
+        "workers": workers,
+        "executor": c.executor,
+        "address": c.address,
+        "logs": log_mode(c.logs),
+        "confidence": c.confidence,
+        "plans": {p: json.loads(plan.to_json(certificate=False)) for p, plan in plans.items()},
+    }
+
+
+def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignResult:
+    """Plans, runs every episode, writes the run folder; returns the result (also when interrupted).
+
+    ``echo`` receives the progress messages (the plans, the run folder). Ctrl-C
+    stops handing out episodes: the finished ones are in ``episodes.jsonl`` and
+    ``summary.json``, and ``result.interrupted`` is True. Other errors propagate
+    after the same files are written.
+    """
+    names = check_campaign(c)
+    scenario = as_scenario(c.scenario)
+    if scenario.road() is None:
+        raise DeltalaneError(
+            f"scenario {scenario.name!r}: `deltalane run` needs a [road] (the highway-env loop)"
+        )
+    tasks = [(p, k) for k in range(c.episodes) for p in names]  # by k: an interrupted run stays balanced
+    workers = min(c.workers or default_workers(len(tasks)), len(tasks))
+    if (workers > 1 or c.executor == "ray") and not scenario.path:
+        raise DeltalaneError(
+            "--workers > 1 and --executor ray need a scenario loaded from a file (workers load it by path)"
+        )
+    delta = float(c.delta if c.delta is not None else scenario.delta)
+    plans = plan_all(scenario, names, delta)
+    for name, p in plans.items():
+        ms = p.solve_time_s * 1e3
+        echo(f"plan {name:7} {p.status:13} length {p.length:8.2f} m  {ms:7.1f} ms  {p.message}")
+    if MOBIL in names:
+        echo(f"plan {MOBIL:7} {MOBIL_STATUS:13} highway-env's IDM/MOBIL ego, deciding while driving")
+
+    run_dir = new_run_dir(c.out, scenario.name)
+    echo(f"run folder {run_dir}")
+    write_json_atomic(run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers))
+    spec = run_spec(c, scenario, delta, plans, run_dir)
+    summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks))
+    record = Recorder(
+        run_dir, summary_of, Progress(len(tasks), names, scenario.name, c.confidence, c.progress)
+    )
+    return execute(c, spec, workers, tasks, record, names, run_dir)
+
+
+def run_spec(c: Campaign, scenario: Any, delta: float, plans: dict[str, Plan], run_dir: Path) -> RunSpec:
+    """What every worker needs to play episodes of this run."""
+    return RunSpec(
+        scenario_path=str(scenario.path),
+        scenario_hash=scenario.hash,
+        delta=delta,
+        seed=c.seed,
+        vehicles=c.vehicles,
+        tracking=c.tracking,
+        plans=tuple(plans.values()),
+        run_dir=str(run_dir) if log_mode(c.logs) != "none" else None,
+        logs=log_mode(c.logs),
+    )
+
+
+def summary_maker(
+    c: Campaign, scenario: Any, names: list[str], delta: float, workers: int, total: int, **extra: Any
+) -> Callable[[list[dict[str, Any]], bool], dict[str, Any]]:
+    """The ``summary.json`` document of the rows so far (``extra`` keys are added as they are);
+    ``wall_time_s`` counts from this call."""
+    started = time.perf_counter()
+
+    def summary_of(rows: list[dict[str, Any]], interrupted: bool) -> dict[str, Any]:
+        return {
+            "scenario": scenario.name,
+            "scenario_path": str(scenario.path),
+            "scenario_hash": scenario.hash,
+            "delta": delta,
+            "confidence": c.confidence,
+            "seed": c.seed,
+            "vehicles": c.vehicles,
+            "tracking": c.tracking,
+            "workers": workers,
+            "episodes_requested": c.episodes,
+            "episodes_done": len(rows),
+            "complete": len(rows) == total,
+            "interrupted": interrupted,
+            "wall_time_s": time.perf_counter() - started,
+            **extra,
+            "planners": summarise(rows, names, delta, c.confidence),
+        }
+
+    return summary_of
+
+
+def execute(
+    c: Campaign,
+    spec: RunSpec,
+    workers: int,
+    tasks: list[tuple[str, int]],
+    record: Recorder,
+    names: list[str],
+    run_dir: Path,
+) -> CampaignResult:
+    """Runs ``tasks`` on the chosen executor, recording every row; Ctrl-C ends it cleanly."""
+    interrupted = False
+    worker_plans: dict[int, int] = {}
+    try:
+        if not tasks:
+            pass
+        elif c.executor == "ray":
+            from deltalane.campaign.ray_executor import run_on_ray  # imports Ray: only when asked
+
+            run_on_ray(spec, workers, tasks, record, address=c.address)
+        elif workers == 1:
+            run_in_process(spec, tasks, record)
+        else:
+            run_in_pool(spec, workers, tasks, record, worker_plans)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        rows, summary = record.finish({p: i for i, p in enumerate(names)}, interrupted)
+    plans = {p.planner: p for p in spec.plans}
+    return CampaignResult(run_dir, summary, rows, interrupted, plans, worker_plans)
