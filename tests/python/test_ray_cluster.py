@@ -4,8 +4,8 @@ The module starts its own one-node cluster (``ray start --head --block`` in a se
 own) with token authentication and a token made for it, in a HOME of its own, and stops exactly
 that cluster at the end, by process id: it needs no ``~/.ray/auth_token`` and leaves none, and
 no other Ray process of the machine is touched. (It used to rely on a token left in ``~/.ray``
-by an earlier run, so it failed on a fresh machine, and ended with ``ray stop --force``, which
-ends every Ray process of the machine.) Each run is a subprocess with a HOME of its own too:
+by an earlier run, so it failed on a fresh machine, and stopped the cluster with Ray's own stop
+command, which ends every Ray process of the machine.) Each run is a subprocess with a HOME of its own too:
 what a user has in theirs does not count.
 """
 
