@@ -93,6 +93,7 @@ class Scenario:
 
 def load_scenario(path: str | PathLike[str]) -> Scenario: ...
 def scenario_from_str(text: str, name: str = "<string>") -> Scenario: ...
+def check_delta(name: str, value: float) -> float: ...  # Δ by the one rule, or DeltalaneError naming `name`
 
 class Plan:
     planner: str

@@ -56,6 +56,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario_py::PyVehicleMotion>()?;
     m.add_function(wrap_pyfunction!(scenario_py::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_py::scenario_from_str, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_py::check_delta, m)?)?;
     m.add_class::<plan_py::PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan_py::plan_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(plan_py::planners, m)?)?;

@@ -115,6 +115,14 @@ pub fn scenario_from_str(
     })
 }
 
+/// `value` as a risk bound Δ, checked by the one rule (`Delta::new`) and
+/// named `name` in the error: for the front ends that take a Δ themselves
+/// (`--delta`, a sweep's list of Δ).
+#[pyfunction]
+pub fn check_delta(name: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
+    guard("check_delta", || arg_delta(name, value))
+}
+
 /// A contiguous array of finite values.
 fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
     let s = a.as_slice().map_err(|_| {

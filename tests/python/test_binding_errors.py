@@ -119,6 +119,12 @@ CASES = {
     "load_scenario path int": (lambda b: core.load_scenario(3), TYPE, "path = 3: expected a path"),
     "scenario_from_str text": (lambda b: core.scenario_from_str(b"x"), TYPE, "text = b'x'"),
     "scenario_from_str name": (lambda b: core.scenario_from_str("x", name=1), TYPE, "name = 1"),
+    "check_delta value": (
+        lambda b: core.check_delta("--delta", 1.5),
+        VALUE,
+        "--delta = 1.5: expected a number in (0, 1)",
+    ),
+    "check_delta type": (lambda b: core.check_delta("--delta", "0.1"), TYPE, "--delta = '0.1'"),
     "plan_scenario scenario": (
         lambda b: core.plan_scenario("example_c.toml"),
         TYPE,

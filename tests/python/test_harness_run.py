@@ -215,7 +215,7 @@ def test_an_existing_run_folder_is_never_overwritten(tmp_path: Path, monkeypatch
 
 def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for extra, named in (
-        (["--delta", "1.5"], "--delta=1.5"),
+        (["--delta", "1.5"], "--delta = 1.5: expected a number in (0, 1)"),
         (["--planner", "astar"], "--planner='astar'"),
         (["--episodes", "0"], "argument --episodes: '0': expected an integer ≥ 1"),
         (["--episodes", "100001"], "--episodes = 100001: expected an integer from 1 to 100000"),

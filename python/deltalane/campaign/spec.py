@@ -10,7 +10,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from deltalane._core import DeltalaneError
+from deltalane._core import DeltalaneError, check_delta
 from deltalane.commands._args import U64_MAX, check_integer
 from deltalane.planning import planners as core_planners
 from deltalane.sim.mobil import MOBIL
@@ -104,8 +104,8 @@ def check_campaign(c: Campaign) -> list[str]:
     check_integer("--seed", c.seed, 0)
     if c.workers is not None:
         check_integer("--workers", c.workers, 1, max_local_workers() if c.executor == "local" else U64_MAX)
-    if c.delta is not None and not (isinstance(c.delta, (int, float)) and 0.0 < c.delta < 1.0):
-        raise DeltalaneError(f"--delta={c.delta!r}: expected a risk bound in (0, 1)")
+    if c.delta is not None:
+        check_delta("--delta", c.delta)
     if not 0.0 < c.confidence < 1.0:
         raise DeltalaneError(f"confidence={c.confidence!r}: expected a level in (0, 1)")
     for name, value, allowed in (

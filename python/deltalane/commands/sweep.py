@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from deltalane._core import DeltalaneError, check_delta
 from deltalane.atomic import write_text_atomic
 from deltalane.commands._args import positive_int, seconds, seed
 from deltalane.figures.calibration import calibration_figure
@@ -21,9 +22,12 @@ def deltas_arg(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(
             f"{text!r}: expected comma-separated numbers, e.g. 0.01,0.1"
         ) from None
-    if not out or any(not 0 < d < 1 for d in out):
-        raise argparse.ArgumentTypeError(f"{text!r}: every Δ must be strictly between 0 and 1")
-    return out
+    if not out:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected at least one risk bound Δ")
+    try:
+        return [check_delta("Δ", d) for d in out]
+    except DeltalaneError as e:
+        raise argparse.ArgumentTypeError(f"{text!r}: {e}") from None
 
 
 def add(sub) -> None:

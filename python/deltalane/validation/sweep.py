@@ -10,7 +10,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from os import PathLike
@@ -18,7 +17,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from deltalane._core import DeltalaneError, Scenario
+from deltalane._core import DeltalaneError, Scenario, check_delta
 from deltalane.planning import as_scenario, plan, planners
 from deltalane.validation.montecarlo import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
 
@@ -190,14 +189,9 @@ class Sweep:
 
 
 def _check_deltas(deltas: Iterable[float]) -> list[float]:
-    out = [float(d) for d in deltas]
+    out = [check_delta(f"deltas[{i}]", d) for i, d in enumerate(deltas)]
     if not out:
         raise DeltalaneError("deltas: expected at least one risk bound Δ")
-    bad = [d for d in out if not (math.isfinite(d) and 0 < d < 1)]
-    if bad:
-        raise DeltalaneError(
-            f"deltas: {bad} not in (0, 1); every risk bound Δ must be strictly between 0 and 1"
-        )
     return out
 
 
