@@ -12,12 +12,13 @@ from deltalane._core import (
     Plan,
     Scenario,
     ScenarioError,
+    Trajectory,
     ValidationReport,
     __version__,
     load_scenario,
     scenario_from_str,
 )
-from deltalane.planning import PlannerKind, plan, planner_kinds, planners
+from deltalane.planning import PlannerKind, certify, plan, planner_kinds, planners
 from deltalane.validation.montecarlo import validate
 from deltalane.validation.verify import VerifyReport, verify
 
@@ -26,6 +27,8 @@ __all__ = [
     "ArgumentTypeError",
     "Plan",
     "plan",
+    "certify",
+    "Trajectory",
     "planners",
     "planner_kinds",
     "PlannerKind",

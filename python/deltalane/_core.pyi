@@ -1,5 +1,6 @@
 """Type stubs of the native module (see src/python/)."""
 
+from collections.abc import Sequence
 from os import PathLike
 from typing import Any
 
@@ -119,6 +120,26 @@ class Plan:
     def to_json(self, certificate: bool = False) -> str: ...
     @staticmethod
     def from_json(text: str, source: str = "<string>") -> Plan: ...
+    trajectory: Trajectory  # its knot times and waypoints
+
+class Trajectory:
+    """Knot times t_0 < … < t_s [s] and one waypoint [x1, x2] [m] per time, linear between."""
+
+    def __init__(self, times: Sequence[float], waypoints: Sequence[Sequence[float]]) -> None: ...
+    times: list[float]
+    knot_times: list[float]
+    waypoints: list[tuple[float, float]]
+    length: float
+    def position(self, t: float) -> tuple[float, float]: ...
+    def velocity(self, t: float) -> tuple[float, float]: ...
+    def piece(self, t: float) -> int: ...
+    def __len__(self) -> int: ...
+
+def certify(
+    scenario: Scenario, trajectory: Trajectory | Plan, delta: float | None = None, planner: str | None = None
+) -> Plan: ...  # Certified or NotCertified, by the planners' own certificate path
+
+DEFAULT_SCENARIO_TOML: str  # scenarios/highway_lane_change.toml, built in
 
 def plan_scenario(
     scenario: Scenario,

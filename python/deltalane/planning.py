@@ -1,12 +1,43 @@
-"""``deltalane.plan``: risk-bounded planning from Python (the Rust planners)."""
+"""``deltalane.plan`` and ``deltalane.certify``: risk-bounded planning from Python (the Rust
+planners), and the planners' certificate for any trajectory."""
 
 from __future__ import annotations
 
 from os import PathLike
 
-from deltalane._core import Plan, PlannerKind, Scenario, load_scenario, plan_scenario, planner_kinds, planners
+from deltalane._core import (
+    DEFAULT_SCENARIO_TOML,
+    Plan,
+    PlannerKind,
+    Scenario,
+    Trajectory,
+    load_scenario,
+    plan_scenario,
+    planner_kinds,
+    planners,
+    scenario_from_str,
+)
+from deltalane._core import certify as certify_trajectory
 
-__all__ = ["plan", "planners", "planner_kinds", "PlannerKind", "as_scenario"]
+__all__ = [
+    "DEFAULT_SCENARIO",
+    "Trajectory",
+    "as_scenario",
+    "certify",
+    "default_scenario",
+    "plan",
+    "planner_kinds",
+    "planners",
+    "PlannerKind",
+]
+
+DEFAULT_SCENARIO = "highway_lane_change.toml"
+"""The default scenario (``scenarios/highway_lane_change.toml``, built into the package)."""
+
+
+def default_scenario() -> Scenario:
+    """The default scenario: the two-lane highway lane change, as built into the package."""
+    return scenario_from_str(DEFAULT_SCENARIO_TOML, name=DEFAULT_SCENARIO)
 
 
 def as_scenario(scenario: Scenario | str | PathLike[str]) -> Scenario:
@@ -33,3 +64,22 @@ def plan(
     return plan_scenario(
         as_scenario(scenario), delta=delta, planner=planner, segments=segments, time_limit=time_limit
     )
+
+
+def certify(
+    scenario: Scenario | str | PathLike[str],
+    trajectory: Trajectory | Plan,
+    delta: float | None = None,
+    planner: str | None = None,
+) -> Plan:
+    """Certifies any trajectory as the planners certify theirs; ``delta`` overrides the scenario's Δ.
+
+    ``trajectory`` is a :class:`Trajectory` (knot times from the scenario's
+    t0 to its tf, one waypoint ``[x1, x2]`` per time) or a :class:`Plan`'s.
+    The result is a :class:`Plan` named ``planner`` (default ``"external"``)
+    whose status is ``Certified`` when the SOS certificate of every piece ×
+    obstacle × constraint passes both independent checks and every limit of
+    the scenario holds, else ``NotCertified``; its certificate, verification
+    and risk figures are those ``plan`` gives a trajectory of its own.
+    """
+    return certify_trajectory(as_scenario(scenario), trajectory, delta=delta, planner=planner)

@@ -14,6 +14,7 @@
 //! scenario ([`limits::check`]). [`verify::verify`] re-checks a saved plan.
 
 pub mod certificate;
+mod certify;
 pub mod conic;
 pub mod constraint;
 pub mod limits;
@@ -27,6 +28,7 @@ pub mod verify;
 use std::time::{Duration, Instant};
 
 pub use certificate::{certify, verify, Certificate, Verification};
+pub use certify::{certify_trajectory, EXTERNAL};
 pub use constraint::{
     contour_constraints, mean_obstacle_constraints, ConstraintKind, Contours, PathConstraint,
 };

@@ -30,6 +30,7 @@ mod montecarlo_py;
 mod plan_py;
 mod scenario_py;
 mod sim_py;
+mod trajectory_py;
 mod verify_py;
 
 use pyo3::prelude::*;
@@ -59,6 +60,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_py::check_delta, m)?)?;
     m.add_class::<plan_py::PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan_py::plan_scenario, m)?)?;
+    m.add_class::<trajectory_py::PyTrajectory>()?;
+    m.add_function(wrap_pyfunction!(plan_py::certify, m)?)?;
+    m.add(
+        "DEFAULT_SCENARIO_TOML",
+        include_str!("../../scenarios/highway_lane_change.toml"),
+    )?;
     m.add_function(wrap_pyfunction!(plan_py::planners, m)?)?;
     m.add_function(wrap_pyfunction!(plan_py::plans_made, m)?)?;
     m.add_class::<plan_py::PyPlannerKind>()?;

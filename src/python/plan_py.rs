@@ -5,8 +5,9 @@ use pyo3::types::{PyBool, PyBytes};
 
 use super::args_py::{arg, arg_f64, arg_f64_where, arg_int, opt};
 use super::scenario_py::PyScenario;
+use super::trajectory_py::PyTrajectory;
 use super::{guard, scenario_err, DeltalaneError};
-use crate::planner::{plan, Plan, PlanOptions, PlannerKind};
+use crate::planner::{certify_trajectory, plan, Plan, PlanOptions, PlannerKind, EXTERNAL};
 use crate::scenario::{Scenario, MAX_SEGMENTS};
 
 /// A planned trajectory (see `deltalane.plan`).
@@ -105,6 +106,13 @@ impl PyPlan {
             .map(|o| (o.name.clone(), o.max_risk_bound))
             .collect()
     }
+    /// The plan's trajectory (its knot times and waypoints).
+    #[getter]
+    fn trajectory(&self) -> PyTrajectory {
+        PyTrajectory {
+            inner: self.inner.trajectory(),
+        }
+    }
     /// Position at time `t`.
     fn position(&self, t: &Bound<'_, PyAny>) -> PyResult<[f64; 2]> {
         Ok(self.inner.trajectory().position(arg_f64("t", t)?))
@@ -190,6 +198,40 @@ pub fn plan_scenario(
         }
         let p = py.detach(|| plan(&sc, kind, &opts));
         Ok(PyPlan { inner: p })
+    })
+}
+
+/// Certifies any trajectory (a `Trajectory`, or a `Plan`'s) on a scenario
+/// (with `delta` overriding its Δ): a `Plan` named `planner` (default
+/// "external") with the certificate, verification, risk figures and status
+/// (`Certified` or `NotCertified`) the planners give their own trajectories.
+#[pyfunction]
+#[pyo3(signature = (scenario, trajectory, delta = None, planner = None))]
+pub fn certify(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    trajectory: &Bound<'_, PyAny>,
+    delta: Option<&Bound<'_, PyAny>>,
+    planner: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyPlan> {
+    guard("certify", || {
+        let sc = scenario_with(scenario, delta, None)?;
+        let traj = PyTrajectory::arg("trajectory", trajectory)?;
+        let planner: Option<String> = opt(planner, |p| arg("planner", p, "a str"))?;
+        if planner.as_deref().is_some_and(|p| p.trim().is_empty()) {
+            return Err(DeltalaneError::new_err(
+                "planner = '': expected a planner name",
+            ));
+        }
+        let plan = py
+            .detach(|| certify_trajectory(&sc, traj))
+            .map_err(|e| DeltalaneError::new_err(format!("trajectory: {e}")))?;
+        Ok(PyPlan {
+            inner: Plan {
+                planner: planner.unwrap_or_else(|| EXTERNAL.to_string()),
+                ..plan
+            },
+        })
     })
 }
 

@@ -130,6 +130,48 @@ CASES = {
         TYPE,
         "scenario = 'example_c.toml'",
     ),
+    "Trajectory times str": (lambda b: core.Trajectory("0 1", WAYPOINTS), TYPE, "times = '0 1'"),
+    "Trajectory waypoints count": (
+        lambda b: core.Trajectory([0.0, 1.0, 2.0], [(0.0, 0.0), (1.0, 0.0)]),
+        VALUE,
+        "times: 3 values for 2 waypoints",
+    ),
+    "Trajectory times decreasing": (
+        lambda b: core.Trajectory([1.0, 0.0], [(0.0, 0.0), (1.0, 0.0)]),
+        VALUE,
+        "expected strictly increasing times",
+    ),
+    "Trajectory.position t": (
+        lambda b: core.Trajectory([0.0, 1.0], [(0.0, 0.0), (1.0, 0.0)]).position(math.nan),
+        VALUE,
+        "t = NaN",
+    ),
+    "Trajectory.velocity t": (
+        lambda b: core.Trajectory([0.0, 1.0], [(0.0, 0.0), (1.0, 0.0)]).velocity("1"),
+        TYPE,
+        "t = '1'",
+    ),
+    "Trajectory.piece t": (
+        lambda b: core.Trajectory([0.0, 1.0], [(0.0, 0.0), (1.0, 0.0)]).piece(math.inf),
+        VALUE,
+        "t = inf",
+    ),
+    "certify trajectory list": (
+        lambda b: core.certify(b.sc, WAYPOINTS),
+        TYPE,
+        "trajectory = ",
+    ),
+    "certify trajectory horizon": (
+        lambda b: core.certify(b.sc, core.Trajectory([0.0, 0.5], [(0.0, 0.0), (1.0, 0.0)])),
+        VALUE,
+        "trajectory: times: times run from 0 to 0.5: expected the scenario's horizon",
+    ),
+    "certify delta": (
+        lambda b: core.certify(b.sc, b.plan, delta=2.0),
+        VALUE,
+        "delta = 2",
+    ),
+    "certify planner": (lambda b: core.certify(b.sc, b.plan, planner=5), TYPE, "planner = 5"),
     "moments_at obstacle": (lambda b: b.sc.moments_at(1, X, X, 0.0), VALUE, "obstacle = 1 is out of range"),
     "moments_at t": (lambda b: b.sc.moments_at(0, X, X, math.inf), VALUE, "t = inf"),
     "moments_at x1 dtype": (
@@ -367,6 +409,7 @@ def test_every_binding_is_in_the_table():
     classes = {
         "Scenario": core.Scenario,
         "Plan": core.Plan,
+        "Trajectory": core.Trajectory,
         "EpisodeTrace": core.EpisodeTrace,
         "EpisodeWriter": core.EpisodeWriter,
         "EpisodeLog": core.EpisodeLog,

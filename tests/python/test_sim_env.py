@@ -49,11 +49,21 @@ def test_registered_id_passes_the_gymnasium_checker(scenario: deltalane.Scenario
         obs, info = env.reset(seed=3, options={"sample": 2})
         assert obs.shape == (1 + 3, 7) and obs in env.observation_space
         assert info["eta"] == scenario.sample(3, 2)["eta"]
+        assert env.unwrapped.config["tracking"] == "controller"  # no plan: actions drive the ego
         steps, done = 0, False
         while not done:  # through gymnasium's wrappers (passive checker), with random actions
             obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
             steps += 1
             done = terminated or truncated
+        # random steering may leave the road, which ends the episode
+        assert (truncated and not info["off_road"]) or (terminated and info["off_road"])
+        env.reset(seed=3, options={"sample": 2})
+        steps, done = 0, False
+        while not done:  # straight ahead: the whole horizon
+            obs, reward, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+            steps += 1
+            done = terminated or truncated
+        assert truncated and not terminated and not info["off_road"]
         assert steps == round((scenario.tf - scenario.t0) * 15) == 60
         assert info["t"] == pytest.approx(scenario.tf)
     finally:
@@ -281,7 +291,11 @@ def test_ideal_tracking_puts_the_ego_on_the_plan(
     reference = PlanReference(sos_plan)
     env = LaneChangeEnv(scenario, plan=sos_plan, tracking="ideal")
     try:
-        infos = play(env, seed=0, k=0, action=np.array([1.0, 1.0], dtype=np.float32))  # actions ignored
+        infos = play(env, seed=0, k=0)
+        with pytest.raises(
+            deltalane.DeltalaneError, match="under tracking='ideal' the ego is set on its plan"
+        ):
+            env.step(np.array([1.0, 1.0], dtype=np.float32))  # an action is refused, not ignored
     finally:
         env.close()
     assert not infos[0]["fallback"]

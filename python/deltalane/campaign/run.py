@@ -26,7 +26,7 @@ from deltalane.campaign.spec import Campaign, check_campaign, default_workers, l
 from deltalane.campaign.summary import summarise
 from deltalane.campaign.workers import RunSpec
 from deltalane.planning import as_scenario
-from deltalane.planning import plan as make_plan
+from deltalane.plugins import plan_all as plugin_plans
 from deltalane.sim.mobil import MOBIL, MOBIL_STATUS
 
 __all__ = ["CampaignResult", "execute", "plan_all", "run_campaign", "run_doc", "run_spec", "summary_maker"]
@@ -53,8 +53,9 @@ class CampaignResult:
 
 
 def plan_all(scenario: Any, names: list[str], delta: float) -> dict[str, Plan]:
-    """The plans of the planners ``names`` at ``delta``, by planner (``mobil`` plans while driving)."""
-    return {p: make_plan(scenario, delta=delta, planner=p) for p in names if p != MOBIL}
+    """The plans of the open-loop planners among ``names`` at ``delta``, by planner, each with its
+    certificate status (``mobil`` and policies decide while driving): :func:`deltalane.plugins.plan_all`."""
+    return plugin_plans(scenario, names, delta)
 
 
 def run_doc(

@@ -12,8 +12,7 @@ from dataclasses import dataclass
 
 from deltalane._core import DeltalaneError, check_delta
 from deltalane.commands._args import U64_MAX, check_integer
-from deltalane.planning import planners as core_planners
-from deltalane.sim.mobil import MOBIL
+from deltalane.plugins import plugin, registered
 from deltalane.sim.tracking import TRACKINGS
 from deltalane.sim.vehicles import BEHAVIOURS
 
@@ -29,8 +28,9 @@ __all__ = [
     "max_local_workers",
 ]
 
-PLANNERS = (*core_planners(), MOBIL)
-"""Planners the runner knows: the Rust planners (``deltalane.planners()``) and ``mobil``."""
+PLANNERS = tuple(registered())
+"""Planners registered by name (the entry points of ``deltalane.planners``: the Rust planners,
+``mobil`` and any installed plugin); ``--planner module:Name`` selects any other plugin."""
 
 EPISODES_PER_WORKER = 200
 """Default number of workers: one per this many episodes (all planners), at most the CPU count.
@@ -46,7 +46,7 @@ campaign is several runs with different seeds."""
 
 
 def available_planners() -> list[str]:
-    """The planners this build can run: the Rust planners and ``mobil``."""
+    """The planners registered by name (:data:`PLANNERS`); any ``module:Name`` plugin runs too."""
     return list(PLANNERS)
 
 
@@ -57,7 +57,8 @@ class Campaign:
     :param scenario: the scenario TOML file (it needs a ``[road]``).
     :param episodes: episodes per planner (samples k = 0 … episodes − 1).
     :param delta: the risk bound Δ to plan with and compare to; None: the scenario's.
-    :param planners: planners to compare on the same samples (see :func:`available_planners`).
+    :param planners: planners to compare on the same samples: registered names (see
+        :func:`available_planners`) or ``module:Name`` plugins (:mod:`deltalane.plugins`).
     :param vehicles: ``scripted`` | ``idm`` surrounding vehicles.
     :param tracking: ``ideal`` | ``controller`` tracking of the plan (``mobil`` drives itself).
     :param seed: the sampler seed (a non-negative integer).
@@ -126,8 +127,7 @@ def check_campaign(c: Campaign) -> list[str]:
     if not c.planners:
         raise DeltalaneError("--planner: expected at least one planner")
     for p in c.planners:
-        if p not in PLANNERS:
-            raise DeltalaneError(f"--planner={p!r}: expected some of {', '.join(PLANNERS)}")
+        plugin(p)  # resolves it (imports a module:Name plugin): a DeltalaneError naming it
     return list(dict.fromkeys(c.planners))
 
 

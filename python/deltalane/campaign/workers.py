@@ -26,9 +26,10 @@ from typing import Any
 
 from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario, plans_made
 from deltalane.campaign.episode_log import EpisodeLogger
+from deltalane.plugins import plugin
 from deltalane.sim import LaneChangeEnv
-from deltalane.sim.mobil import MOBIL, MobilLaneChangeEnv
 from deltalane.sim.play import episode_summary, play
+from deltalane.sim.policy import PolicyLaneChangeEnv, play_policy
 
 __all__ = [
     "EpisodeRunner",
@@ -46,8 +47,10 @@ class RunSpec:
     """Everything a worker needs (picklable).
 
     ``scenario_path`` is loaded and checked against ``scenario_hash``;
-    ``delta`` the Δ planned with; ``plans`` the parent's plans, one per Rust
-    planner (each row reports its ``solve_time_s`` as ``planning_time``);
+    ``delta`` the Δ planned with; ``plans`` the parent's plans, one per open-loop
+    planner, built-in or plugin (each row reports its ``solve_time_s`` as ``planning_time``);
+    the other planners (``mobil``, policies) are plugins each worker resolves by name
+    (:func:`deltalane.plugins.plugin`);
     ``run_dir`` the run folder whose ``episodes/`` receives the MCAP logs
     (None: no logs).
     """
@@ -144,14 +147,19 @@ class EpisodeRunner:
         env = self._envs.get(planner)
         if env is None:
             spec = self.spec
-            if planner == MOBIL:
-                env = MobilLaneChangeEnv(self.scenario, vehicles=spec.vehicles)
-            elif planner in self.plans:
+            if planner in self.plans:
                 env = LaneChangeEnv(
                     self.scenario, plan=self.plans[planner], vehicles=spec.vehicles, tracking=spec.tracking
                 )
             else:
-                raise DeltalaneError(f"planner {planner!r} was not planned for this run")
+                p = plugin(planner)
+                if p.kind == "self-driving":
+                    env = p.obj.make_env(self.scenario, spec.vehicles)
+                elif p.kind == "policy":
+                    config = getattr(p.obj, "config", None)
+                    env = PolicyLaneChangeEnv(self.scenario, planner, vehicles=spec.vehicles, config=config)
+                else:
+                    raise DeltalaneError(f"planner {planner!r} was not planned for this run")
             self._envs[planner] = env
         return env
 
@@ -164,7 +172,10 @@ class EpisodeRunner:
         spec = self.spec
         start = time.perf_counter()
         env = self.env(planner)
-        trace, info = play(env, spec.seed, k)
+        if isinstance(env, PolicyLaneChangeEnv):
+            trace, info = play_policy(env, plugin(planner).obj, spec.seed, k)
+        else:
+            trace, info = play(env, spec.seed, k)
         episode = episode_summary(env, trace, info, spec.seed, k)
         plan = self.plans.get(planner)
         planning_time = plan.solve_time_s if plan is not None else None

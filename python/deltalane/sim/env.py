@@ -9,10 +9,29 @@ options={"sample": k})`` places the surrounding vehicles of sample k of seed s
 environment never plans — with ``ideal`` or ``controller`` tracking, or keeps
 its lane at constant speed when the plan must not be followed.
 
-The ``action`` of ``step`` is highway-env's ``ContinuousAction`` (throttle,
-steering ∈ [−1, 1]). It is ignored under ``ideal`` tracking; under
-``controller`` tracking ``None`` lets the built-in plan controller drive, any
-other action drives the ego directly.
+Without a ``scenario`` the environment plays the default one
+(``scenarios/highway_lane_change.toml``, built into the package), so
+``gymnasium.make("deltalane/LaneChange-v0")`` works as highway-env's
+environments do. ``tracking`` defaults to ``ideal`` with a plan and to
+``controller`` without one.
+
+Actions: under ``ideal`` tracking the ego is set on its plan and ``step``
+takes no action (``step(None)``; any other action is a ``DeltalaneError``,
+never silently ignored). Under ``controller`` tracking the ego is made with
+the vehicle class of the configured action type, as highway-env's own
+environments make it: a kinematic bicycle (``Vehicle``) for
+``ContinuousAction`` (throttle, steering ∈ [−1, 1], the default) and
+``DiscreteAction``, an ``MDPVehicle`` for ``DiscreteMetaAction`` (its
+``LANE_LEFT``, ``IDLE``, ``FASTER``, … meta-actions). ``step(None)`` then lets
+the built-in plan controller drive, which needs ``ContinuousAction``; any
+other action drives the ego directly. Every ego has ``target_speeds`` and
+``speed_index``, so highway-env's ``TimeToCollision`` observation works for
+all of them (a plan-driven ego offers its own speed and 5 m/s either side).
+
+An ego whose centre leaves the road (outside the outer lanes' edges, or
+beyond the road's ends) is *off road*: ``info["off_road"]`` is True from that
+step on, ``info["off_road_time"]`` [s] is its first time, and the episode
+terminates (``terminate_off_road``, default True).
 
 ``info`` holds, at every step: ``t`` [s], ``step``, ``seed``, ``sample``,
 ``eta``, ``fallback`` (and its reason), ``crashed`` (highway-env's flag for
@@ -20,6 +39,7 @@ the ego), ``collision_time`` [s], ``collision_vehicle`` and ``collision_kind``
 (``intersecting`` or ``predicted`` by highway-env's swept test) of its first crash,
 ``ego`` (state, reference position, tracking error [m]), ``vehicles`` (state,
 size, footprint overlap, clearance [m], model containment, per vehicle),
+``off_road`` and ``off_road_time``,
 ``inside`` (obstacles whose model set contains the ego's centre) and
 ``violations`` (vehicles overlapped while the model says outside): the
 current step of :attr:`LaneChangeEnv.trace`, the episode's
@@ -37,13 +57,13 @@ import gymnasium as gym
 import numpy as np
 from highway_env import utils
 from highway_env.envs.common.abstract import AbstractEnv
-from highway_env.envs.common.action import action_factory
+from highway_env.envs.common.action import ContinuousAction, action_factory
 from highway_env.road.lane import LineType, StraightLane
 from highway_env.road.road import Road, RoadNetwork
 
 from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario
 from deltalane._core import Road as ScenarioRoad
-from deltalane.planning import as_scenario
+from deltalane.planning import as_scenario, default_scenario
 from deltalane.sim.observation import SceneObservation
 from deltalane.sim.tracking import (
     TRACKINGS,
@@ -53,7 +73,7 @@ from deltalane.sim.tracking import (
     PlanReference,
     fallback_reason,
 )
-from deltalane.sim.vehicles import BEHAVIOURS, EgoVehicle, make_vehicle, resize
+from deltalane.sim.vehicles import BEHAVIOURS, ego_class, make_vehicle, resize
 
 __all__ = ["LaneChangeEnv", "lane_network"]
 
@@ -94,24 +114,26 @@ def _index(name: str, value: Any) -> int:
 class LaneChangeEnv(AbstractEnv):
     """A highway-env ``AbstractEnv`` playing one sampled episode of a deltalane scenario.
 
-    :param scenario: a loaded :class:`deltalane.Scenario` or the path of its TOML file (needs ``[road]``).
+    :param scenario: a loaded :class:`deltalane.Scenario` or the path of its TOML file (needs
+        ``[road]``); None: the default scenario (``deltalane.planning.default_scenario``).
     :param plan: the ego's plan (``deltalane.plan``), or None: the ego keeps its lane.
     :param vehicles: ``"scripted"`` or ``"idm"`` (see ``default_config``); None keeps the config's.
-    :param tracking: ``"ideal"`` or ``"controller"``; None keeps the config's.
+    :param tracking: ``"ideal"`` or ``"controller"``; None keeps the config's, and when that is None
+        too: ``ideal`` with a plan, ``controller`` without one.
     :param config: highway-env configuration overrides.
     :param render_mode: ``None``, ``"human"`` or ``"rgb_array"``.
     """
 
     def __init__(
         self,
-        scenario: Scenario | str | PathLike[str],
+        scenario: Scenario | str | PathLike[str] | None = None,
         plan: Plan | None = None,
         vehicles: str | None = None,
         tracking: str | None = None,
         config: dict | None = None,
         render_mode: str | None = None,
     ) -> None:
-        self.scenario = as_scenario(scenario)
+        self.scenario = default_scenario() if scenario is None else as_scenario(scenario)
         road = self.scenario.road()
         if road is None:
             raise DeltalaneError(f"scenario {self.scenario.name!r}: the highway-env loop needs a [road]")
@@ -139,6 +161,8 @@ class LaneChangeEnv(AbstractEnv):
             merged["vehicles"] = vehicles
         if tracking is not None:
             merged["tracking"] = tracking
+        if merged.get("tracking") is None:
+            merged["tracking"] = "ideal" if plan is not None else "controller"
         super().__init__(merged, render_mode)  # resets once (seed 0, sample 0) …
         self._sample = None  # … so that a first reset() without a seed is sample 0 again
 
@@ -159,7 +183,7 @@ class LaneChangeEnv(AbstractEnv):
                 "policy_frequency": 15,  # [Hz] must equal simulation_frequency: one simulation step per step
                 "duration": None,  # [s] episode length; None: the scenario horizon tf − t0
                 "vehicles": "scripted",  # surrounding vehicles: "scripted" (the scenario model) or "idm"
-                "tracking": "ideal",  # ego: "ideal" (state set from the plan) or "controller" (feedback)
+                "tracking": None,  # ego: "ideal" (set on the plan), "controller" (actions); None: __init__
                 "other_vehicles_type": "highway_env.vehicle.behavior.IDMVehicle",  # class for "idm"
                 "road_start": -100.0,  # [m] x1 where the lanes begin (they are the road's length long)
                 "controller": {
@@ -170,6 +194,7 @@ class LaneChangeEnv(AbstractEnv):
                 },
                 "baselines_need_certificate": False,  # [bool] also fall back for uncertified mean/grid plans
                 "terminate_on_crash": False,  # [bool] end at the ego's first crash (default: whole horizon)
+                "terminate_off_road": True,  # [bool] end when the ego's centre leaves the road
                 "collision_reward": -1.0,  # [-] reward of a step where the ego is crashed (0 otherwise)
                 "screen_width": 1200,  # [px]
                 "screen_height": 200,  # [px]
@@ -267,9 +292,18 @@ class LaneChangeEnv(AbstractEnv):
         self._controller_tracking = cfg["tracking"] == "controller"
         self._manual_control = bool(cfg["manual_control"])
         self._terminate_on_crash = bool(cfg["terminate_on_crash"])
+        self._terminate_off_road = bool(cfg["terminate_off_road"])
         draw = sc.sample(self._seed, self._sample)
         self.eta = {name: float(v) for name, v in draw["eta"].items()}
         road = self._road_spec
+        start, half = float(cfg["road_start"]), road.lane_width / 2.0
+        self._road_box = (
+            start,
+            start + road.length,
+            road.lane_centre(0) - half,
+            road.lane_centre(road.lanes - 1) + half,
+        )
+        self.off_road_time: float | None = None
         self.road = Road(
             network=lane_network(road, cfg["road_start"]),
             np_random=self.np_random,
@@ -287,7 +321,9 @@ class LaneChangeEnv(AbstractEnv):
         if cfg["tracking"] == "ideal":
             vehicle = PlannedEgo(self.road, self.reference, sc.t0)
         else:
-            vehicle = EgoVehicle(self.road, list(sc.start), heading=0.0, speed=ego["speed"])
+            vehicle = ego_class(self.action_type.vehicle_class)(
+                self.road, list(sc.start), heading=0.0, speed=ego["speed"]
+            )
         resize(vehicle, ego["length"], ego["width"])
         self.road.vehicles.append(vehicle)  # first: its contacts are recorded (ContactRecorder)
         self.vehicle = vehicle
@@ -334,6 +370,11 @@ class LaneChangeEnv(AbstractEnv):
         """One simulation step: the tracker's (or the given) action, highway-env's act and step."""
         ego = self._ego
         if action is None and self._controller_tracking:
+            if not isinstance(self.action_type, ContinuousAction):
+                raise DeltalaneError(
+                    f"step(None): the plan controller drives with ContinuousAction, not "
+                    f"{type(self.action_type).__name__}: give an action of the action space"
+                )
             cfg = self.config["action"]
             action = self.controller.action(ego, self.t, cfg["acceleration_range"], cfg["steering_range"])
         if action is not None and not self._manual_control:
@@ -346,6 +387,11 @@ class LaneChangeEnv(AbstractEnv):
             contact = ego.contact
             self.collision_vehicle = getattr(contact, "name", type(contact).__name__) if contact else None
             self.collision_kind = ego.contact_kind
+        if self.off_road_time is None:
+            x, y = ego.position
+            x_lo, x_hi, y_lo, y_hi = self._road_box
+            if not (y_lo <= y <= y_hi and x_lo <= x <= x_hi):
+                self.off_road_time = self.t
         self._record()
 
     def advance(self) -> None:
@@ -356,6 +402,16 @@ class LaneChangeEnv(AbstractEnv):
             raise DeltalaneError("advance() before reset()")
         self.time += self.dt  # 1 / policy_frequency, which equals simulation_frequency
         self._simulate(None)
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
+        """highway-env's step; an action under ``ideal`` tracking is an error (the ego is set on
+        its plan and could not follow it)."""
+        if action is not None and not self._controller_tracking:
+            raise DeltalaneError(
+                f"step({action!r}): under tracking='ideal' the ego is set on its plan and takes no "
+                "action; step(None), or make the environment with tracking='controller' to drive it"
+            )
+        return super().step(action)
 
     @property
     def episode_over(self) -> bool:
@@ -380,7 +436,10 @@ class LaneChangeEnv(AbstractEnv):
         return float(self.config["collision_reward"]) * float(self.vehicle.crashed)
 
     def _is_terminated(self) -> bool:
-        return bool(self._terminate_on_crash and self._ego.crashed)
+        return bool(
+            (self._terminate_on_crash and self._ego.crashed)
+            or (self._terminate_off_road and self.off_road_time is not None)
+        )
 
     def _is_truncated(self) -> bool:
         return self.steps >= self.n_steps
@@ -398,5 +457,7 @@ class LaneChangeEnv(AbstractEnv):
             "collision_time": self.collision_time,
             "collision_vehicle": self.collision_vehicle,
             "collision_kind": self.collision_kind,
+            "off_road": self.off_road_time is not None,
+            "off_road_time": self.off_road_time,
             **self.trace.row(-1),  # ego, vehicles, inside, violations (and t again)
         }

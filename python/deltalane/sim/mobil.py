@@ -35,10 +35,12 @@ from deltalane._core import Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
 from deltalane.sim.play import play_episode
+from deltalane.sim.tracking import ONLINE, SelfDriven
 from deltalane.sim.vehicles import ContactRecorder, resize
 
 __all__ = [
     "MOBIL",
+    "Mobil",
     "MOBIL_STATUS",
     "MobilEgo",
     "MobilLaneChangeEnv",
@@ -48,7 +50,7 @@ __all__ = [
 MOBIL = "mobil"
 """The baseline's planner name."""
 
-MOBIL_STATUS = "Online"
+MOBIL_STATUS = ONLINE
 """Its ``plan_status``: no plan is made at t0, MOBIL decides while driving."""
 
 
@@ -69,20 +71,6 @@ class MobilEgo(ContactRecorder, IDMVehicle):
             gap = self.desired_gap(self, front_vehicle) / utils.not_zero(self.lane_distance_to(front_vehicle))
             a -= self.COMFORT_ACC_MAX * gap**2
         return float(a)
-
-
-class _Driven:
-    """The reference of a self-driving ego: where it is (its tracking error is 0 by definition)."""
-
-    def __init__(self, vehicle: Any) -> None:
-        self.vehicle = vehicle
-
-    def position(self, t: float) -> tuple[float, float]:
-        return float(self.vehicle.position[0]), float(self.vehicle.position[1])
-
-    def velocity(self, t: float) -> tuple[float, float]:
-        v = self.vehicle.velocity
-        return float(v[0]), float(v[1])
 
 
 class MobilLaneChangeEnv(LaneChangeEnv):
@@ -130,8 +118,17 @@ class MobilLaneChangeEnv(LaneChangeEnv):
             if getattr(other, "target_speed", None) is None:
                 other.target_speed = float(other.speed)  # … and a scripted vehicle keeps its speed
         self.fallback_reason = None
-        self.reference = _Driven(ego)
+        self.reference = SelfDriven(ego)
         self.start_trace()
+
+
+class Mobil:
+    """The ``mobil`` baseline as a plugin (:mod:`deltalane.plugins`): an ego that drives itself."""
+
+    name = MOBIL
+
+    def make_env(self, scenario: Scenario, vehicles: str) -> MobilLaneChangeEnv:
+        return MobilLaneChangeEnv(scenario, vehicles=vehicles)
 
 
 def run_mobil_episode(

@@ -30,6 +30,8 @@ __all__ = [
     "Reference",
     "PlanReference",
     "LaneKeeping",
+    "ONLINE",
+    "SelfDriven",
     "fallback_reason",
     "PlannedEgo",
     "PlanController",
@@ -95,6 +97,24 @@ class PlanReference:
             return float(p[0]), float(p[1])
         (x1, x2), (v1, v2) = self.end, self.velocity(self.tf)
         return x1 + v1 * (t - self.tf), x2 + v2 * (t - self.tf)
+
+
+ONLINE = "Online"
+"""The ``plan_status`` of an ego that decides while driving (``mobil``, a policy): no plan at t0."""
+
+
+class SelfDriven:
+    """The reference of an ego that drives itself: where it is (its tracking error is 0)."""
+
+    def __init__(self, vehicle: Any) -> None:
+        self.vehicle = vehicle
+
+    def position(self, t: float) -> tuple[float, float]:
+        return float(self.vehicle.position[0]), float(self.vehicle.position[1])
+
+    def velocity(self, t: float) -> tuple[float, float]:
+        v = self.vehicle.velocity
+        return float(v[0]), float(v[1])
 
 
 class LaneKeeping:

@@ -11,6 +11,7 @@ it can overlap another one unnoticed. :func:`resize` sets all three.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -25,7 +26,9 @@ __all__ = [
     "ContactRecorder",
     "EgoVehicle",
     "PlainSnapshots",
+    "OwnSpeed",
     "ScriptedVehicle",
+    "ego_class",
     "make_vehicle",
     "resize",
 ]
@@ -89,10 +92,48 @@ class ContactRecorder:
                 self.contact, self.contact_kind = other, "predicted"
 
 
-class EgoVehicle(ContactRecorder, Vehicle):
-    """The ego under ``controller`` tracking: highway-env's kinematic bicycle, contacts recorded."""
+class OwnSpeed:
+    """Mixin giving a vehicle without target speeds the attributes highway-env's
+    ``TimeToCollision`` observation reads from the observer (``target_speeds``, ``speed_index``,
+    ``index_to_speed`` and ``route``, as an ``MDPVehicle`` has them): three speeds
+    :data:`SPEED_STEP` apart around its current one, which is the middle one, and no route."""
+
+    speed_index = 1
+    route = None
+
+    @property
+    def target_speeds(self) -> np.ndarray:
+        return float(self.speed) + SPEED_STEP * np.array([-1.0, 0.0, 1.0])
+
+    def index_to_speed(self, index: int) -> float:
+        return float(self.target_speeds[index])
+
+
+SPEED_STEP = 5.0
+"""[m/s] Between the speeds :class:`OwnSpeed` offers (``MDPVehicle``'s default step)."""
+
+
+class EgoVehicle(OwnSpeed, ContactRecorder, Vehicle):
+    """The ego under ``controller`` tracking with ``ContinuousAction``: highway-env's kinematic
+    bicycle, contacts recorded."""
 
     name = "ego"
+
+
+@functools.cache
+def _ego_subclass(base: type[Vehicle]) -> type[Vehicle]:
+    return type(f"Ego{base.__name__}", (ContactRecorder, base), {"name": "ego"})
+
+
+def ego_class(vehicle_class: Any) -> Any:
+    """The ego's class for an action type's ``vehicle_class`` (a class, or a ``functools.partial``
+    of one, as ``DiscreteMetaAction`` gives ``MDPVehicle`` with its target speeds): the same
+    class with contacts recorded; :class:`EgoVehicle` for highway-env's plain ``Vehicle``."""
+    if isinstance(vehicle_class, functools.partial):
+        return functools.partial(ego_class(vehicle_class.func), *vehicle_class.args, **vehicle_class.keywords)
+    if vehicle_class is Vehicle:
+        return EgoVehicle
+    return _ego_subclass(vehicle_class)
 
 
 class ScriptedVehicle(PlainSnapshots, Vehicle):

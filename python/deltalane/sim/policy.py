@@ -1,0 +1,81 @@
+"""A closed-loop policy as the ego: ``act(observation, info) -> action`` at every step.
+
+:class:`PolicyLaneChangeEnv` is :class:`~deltalane.sim.env.LaneChangeEnv` under ``controller``
+tracking with no plan: the ego is made with the vehicle class of the configured action type
+(``ContinuousAction``: a kinematic bicycle; ``DiscreteMetaAction``: an ``MDPVehicle``) and only
+the policy's actions drive it; the episode is recorded as any other (``planner`` is the policy's
+name, ``plan_status`` ``"Online"``, ``tracking`` ``"policy"``). :func:`play_policy` plays one
+episode through gymnasium's ``reset`` and ``step``, so the policy sees highway-env's
+observations and the environment's ``info``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from deltalane._core import EpisodeTrace, Scenario
+from deltalane.sim.env import LaneChangeEnv
+from deltalane.sim.tracking import ONLINE, SelfDriven
+
+__all__ = ["POLICY_TRACKING", "PolicyLaneChangeEnv", "play_policy"]
+
+POLICY_TRACKING = "policy"
+"""The ``tracking`` label of a policy-driven episode."""
+
+
+class PolicyLaneChangeEnv(LaneChangeEnv):
+    """:class:`LaneChangeEnv` whose ego only a policy's actions drive (named ``name``).
+
+    :param scenario: a loaded scenario (None: the default one).
+    :param name: the policy's name in the rows (``planner``).
+    :param vehicles: ``"scripted"`` or ``"idm"`` surrounding vehicles.
+    :param config: further :class:`LaneChangeEnv` configuration (the policy's ``config``:
+        observation and action types).
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario | None,
+        name: str,
+        vehicles: str | None = None,
+        config: dict | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        self.policy_name = name
+        super().__init__(
+            scenario,
+            plan=None,
+            vehicles=vehicles,
+            tracking="controller",
+            config=config,
+            render_mode=render_mode,
+        )
+
+    def episode_labels(self) -> dict[str, Any]:
+        return {
+            "tracking": POLICY_TRACKING,
+            "planner": self.policy_name,
+            "plan_status": ONLINE,
+            "plan_length": None,
+            "planning_time": None,
+        }
+
+    def _reset(self) -> None:
+        super()._reset()  # the road, the sampled vehicles and the action type's ego …
+        self.fallback_reason = None  # … which no plan drives: nothing falls back
+        self.reference = SelfDriven(self.vehicle)
+        self.start_trace()
+
+
+def play_policy(env: PolicyLaneChangeEnv, policy: Any, seed: int, k: int) -> tuple[EpisodeTrace, dict]:
+    """Plays sample ``k`` of ``seed`` with ``policy`` driving (its ``reset()`` first, when it has
+    one): (the episode's trace, t0 included; the last ``info``)."""
+    obs, info = env.reset(seed=seed, options={"sample": k})
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset()
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+        done = terminated or truncated
+    return env.trace, info
