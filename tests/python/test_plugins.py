@@ -153,3 +153,30 @@ def test_run_with_a_bad_plugin_is_exit_code_2(tmp_path: Path) -> None:
     )
     assert r.returncode == 2 and "--planner='tests.plugins:Nope'" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_the_readme_policy_runs_from_its_own_folder(tmp_path: Path) -> None:
+    """The README's example policy, as a user saves it, beside sos and mobil."""
+    text = (ROOT / "README.md").read_text()
+    code = text.split("```python\n# my_policy.py", 1)[1].split("```", 1)[0]
+    assert len(code.splitlines()) <= 20
+    (tmp_path / "my_policy.py").write_text("# my_policy.py" + code)
+    out = tmp_path / "run"
+    r = _run(
+        "run", str(HIGHWAY), "--planner", "my_policy:GapPolicy", "sos", "mobil",
+        "--episodes", "3", "--out", str(out), "--no-progress", "--logs", "none",
+        cwd=tmp_path,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert list(summary["planners"]) == ["my_policy:GapPolicy", "sos", "mobil"]
+    rows = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert all(row["goal_reached"] for row in rows if row["planner"] == "my_policy:GapPolicy")
+
+
+def test_plan_prints_an_open_loop_plugins_certificate() -> None:
+    r = _run("plan", str(HIGHWAY), "--planner", "tests.plugins:Straight")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("tests.plugins:Straight NotCertified  length   100.0000")
+    bad = _run("plan", str(HIGHWAY), "--planner", "tests.plugins:GapPolicy")
+    assert bad.returncode == 2 and "a policy plugin makes no plan at t0" in bad.stderr

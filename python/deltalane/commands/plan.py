@@ -17,7 +17,8 @@ def add(sub) -> None:
     p.add_argument(
         "--planner",
         default="sos",
-        help=f"one of {', '.join(planners())}, or 'all' to compare them (default sos)",
+        help=f"one of {', '.join(planners())}, 'all' to compare them, or an open-loop planner plugin "
+        "(module:Name or a registered name; see deltalane.plugins) (default sos)",
     )
     p.add_argument("--segments", type=positive_int, help="number of linear pieces (default: the scenario's)")
     p.add_argument(
@@ -36,13 +37,28 @@ def summary(p) -> str:
     )
 
 
+def _plan(sc, name: str, args):
+    """A built-in planner's plan, or an open-loop plugin's trajectory with its certificate."""
+    if name in planners():
+        return plan(sc, delta=args.delta, planner=name, segments=args.segments, time_limit=args.time_limit)
+    from deltalane import DeltalaneError
+    from deltalane._core import check_delta
+    from deltalane.plugins import plan_with, plugin
+
+    p = plugin(name)
+    if p.kind != "planner":
+        raise DeltalaneError(f"--planner={name!r}: a {p.kind} plugin makes no plan at t0")
+    if args.segments is not None or args.time_limit is not None:
+        raise DeltalaneError(
+            f"--planner={name!r}: --segments and --time-limit apply to the built-in planners"
+        )
+    return plan_with(p, sc, check_delta("--delta", args.delta) if args.delta is not None else sc.delta)
+
+
 def run(args) -> int:
     sc = as_scenario(args.scenario)
     names = planners() if args.planner == "all" else [args.planner]
-    plans = [
-        plan(sc, delta=args.delta, planner=n, segments=args.segments, time_limit=args.time_limit)
-        for n in names
-    ]
+    plans = [_plan(sc, n, args) for n in names]
     for p in plans:
         print(summary(p))
     if args.json:

@@ -27,7 +27,9 @@ def add(sub) -> None:
         nargs="+",
         default=["sos"],
         metavar="P",
-        help="one or more of sos, rrt-sos, mean, grid, mobil (default sos); all run on the same samples",
+        help="one or more of sos, rrt-sos, mean, grid, mobil, a registered plugin or module:Name (an "
+        "open-loop planner or a closed-loop policy, see deltalane.plugins); default sos; all run on the same "
+        "samples",
     )
     p.add_argument("--vehicles", default="scripted", help="surrounding vehicles: scripted (default) or idm")
     p.add_argument("--tracking", default="ideal", help="plan tracking: ideal (default) or controller")
