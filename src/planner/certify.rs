@@ -42,3 +42,67 @@ pub fn certify_trajectory(sc: &Scenario, traj: Trajectory) -> Result<Plan, Traje
     }
     Ok(finish_plan(sc, &Contours::of(sc), EXTERNAL, traj, true, 0))
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::planner::{plan, PlanOptions, PlanStatus, PlannerKind};
+
+    fn highway() -> Scenario {
+        let text = include_str!("../../scenarios/highway_lane_change.toml");
+        Scenario::from_toml_str(text, Path::new("highway_lane_change.toml")).unwrap()
+    }
+
+    #[test]
+    fn a_planned_trajectory_gets_the_planners_certificate() {
+        let sc = highway();
+        for kind in [PlannerKind::Sos, PlannerKind::Mean] {
+            let p = plan(&sc, kind, &PlanOptions::default());
+            let c = certify_trajectory(&sc, p.trajectory()).unwrap();
+            assert_eq!(c.planner, EXTERNAL);
+            // Everything but what only the planner knows is the same, bit for bit.
+            let c = Plan {
+                planner: p.planner.clone(),
+                iterations: p.iterations,
+                solve_time_s: p.solve_time_s,
+                accepted_by_planner: p.accepted_by_planner,
+                ..c
+            };
+            assert!(c == p, "{} differs", kind.as_str());
+        }
+    }
+
+    #[test]
+    fn a_trajectory_through_the_leader_is_not_certified() {
+        let sc = highway();
+        let traj = Trajectory {
+            times: vec![sc.t0, sc.tf],
+            waypoints: vec![sc.ego.start, [35.0 + 18.0 * sc.tf, 0.0]],
+        };
+        let c = certify_trajectory(&sc, traj).unwrap();
+        assert_eq!(c.status, PlanStatus::NotCertified);
+        assert!(c.obstacles.iter().any(|o| o.max_risk_bound > o.delta));
+    }
+
+    #[test]
+    fn a_trajectory_off_the_horizon_or_broken_is_refused() {
+        let sc = highway();
+        let short = Trajectory {
+            times: vec![sc.t0, sc.tf / 2.0],
+            waypoints: vec![sc.ego.start, [50.0, 0.0]],
+        };
+        let e = certify_trajectory(&sc, short).unwrap_err();
+        assert_eq!(e.field, "times");
+        assert!(e.problem.contains("horizon"), "{e}");
+        let broken = Trajectory {
+            times: vec![sc.t0, sc.tf],
+            waypoints: vec![sc.ego.start],
+        };
+        assert_eq!(
+            certify_trajectory(&sc, broken).unwrap_err().field,
+            "waypoints"
+        );
+    }
+}
