@@ -3,6 +3,9 @@ highway-env: the default scenario, meta-actions, every observation type, off-roa
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import deltalane
 import gymnasium as gym
 import numpy as np
@@ -12,6 +15,7 @@ from deltalane.sim.tracking import PlannedEgo
 from highway_env.vehicle.controller import MDPVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
+ROOT = Path(__file__).resolve().parents[2]
 OBSERVATIONS = ("Scene", "Kinematics", "OccupancyGrid", "TimeToCollision")
 
 
@@ -131,3 +135,22 @@ def test_driving_off_the_road_ends_the_episode_and_says_so(scenario: deltalane.S
         assert truncated and not terminated and info["off_road"]  # flagged, not ended
     finally:
         env.close()
+
+
+def test_a_policy_episode_is_summarised_as_any_other(scenario: deltalane.Scenario) -> None:
+    from deltalane.sim.policy import run_policy_episode
+
+    sys.path.insert(0, str(ROOT))
+    try:
+        from tests.plugins import GapPolicy
+    finally:
+        sys.path.remove(str(ROOT))
+    episode = run_policy_episode(scenario, GapPolicy(), seed=0, k=2)
+    assert (episode["planner"], episode["plan_status"], episode["tracking"]) == (
+        "GapPolicy",
+        "Online",
+        "policy",
+    )
+    assert not episode["fallback"] and episode["steps"] == 60 and len(episode["trace"]) == 61
+    assert scenario.lane_of(episode["trace"][-1]["ego"]["y"]) == scenario.goal_lane()
+    assert all(row["ego"]["tracking_error"] == 0.0 for row in episode["trace"])  # no reference to track

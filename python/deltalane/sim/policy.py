@@ -11,13 +11,16 @@ observations and the environment's ``info``.
 
 from __future__ import annotations
 
+from os import PathLike
 from typing import Any
 
 from deltalane._core import EpisodeTrace, Scenario
+from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
+from deltalane.sim.play import episode_summary
 from deltalane.sim.tracking import ONLINE, SelfDriven
 
-__all__ = ["POLICY_TRACKING", "PolicyLaneChangeEnv", "play_policy"]
+__all__ = ["POLICY_TRACKING", "PolicyLaneChangeEnv", "play_policy", "run_policy_episode"]
 
 POLICY_TRACKING = "policy"
 """The ``tracking`` label of a policy-driven episode."""
@@ -79,3 +82,24 @@ def play_policy(env: PolicyLaneChangeEnv, policy: Any, seed: int, k: int) -> tup
         obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
         done = terminated or truncated
     return env.trace, info
+
+
+def run_policy_episode(
+    scenario: Scenario | str | PathLike[str] | None,
+    policy: Any,
+    seed: int,
+    k: int,
+    vehicles: str = "scripted",
+    name: str | None = None,
+) -> dict[str, Any]:
+    """Sample ``k`` of ``seed`` with ``policy`` driving (its ``config`` applied); the dict of
+    :func:`deltalane.sim.run_episode`, with ``planner`` = ``name`` (default: the policy's class
+    name), ``plan_status`` ``"Online"`` and ``tracking`` ``"policy"``."""
+    sc = None if scenario is None else as_scenario(scenario)
+    label = name if name is not None else type(policy).__name__
+    env = PolicyLaneChangeEnv(sc, label, vehicles=vehicles, config=getattr(policy, "config", None))
+    try:
+        trace, info = play_policy(env, policy, seed, k)
+        return {**episode_summary(env, trace, info, seed, k), "trace": trace.rows()}
+    finally:
+        env.close()
