@@ -138,6 +138,18 @@ def test_run_with_plugins_rows_summary_logs_and_replay(tmp_path: Path) -> None:
     replay = _run("replay", str(out), "--episode", "1", "--save", str(tmp_path / "r.rrd"))
     assert replay.returncode == 0, replay.stderr
     assert any(p.name.startswith("r-tests.plugins:GapPolicy") for p in tmp_path.iterdir())
+    # the same rows in this process as in two workers (but for the times measured)
+    one = tmp_path / "one"
+    r = _run(
+        "run", str(HIGHWAY), "--planner", straight, policy, "sos",
+        "--episodes", "4", "--workers", "1", "--out", str(one), "--no-progress", "--logs", "none",
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    same = [json.loads(line) for line in (one / "episodes.jsonl").read_text().splitlines()]
+    strip = [{k: v for k, v in row.items() if k not in ("wall_time", "log", "planning_time")} for row in rows]
+    assert [
+        {k: v for k, v in row.items() if k not in ("wall_time", "log", "planning_time")} for row in same
+    ] == strip
 
 
 def test_run_with_a_bad_plugin_is_exit_code_2(tmp_path: Path) -> None:
