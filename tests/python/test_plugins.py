@@ -4,6 +4,7 @@ and ``deltalane run --planner module:Name`` with the real planners, highway-env 
 from __future__ import annotations
 
 import json
+import os
 import pickle
 import subprocess
 import sys
@@ -192,3 +193,35 @@ def test_plan_prints_an_open_loop_plugins_certificate() -> None:
     assert r.stdout.startswith("tests.plugins:Straight NotCertified  length   100.0000")
     bad = _run("plan", str(HIGHWAY), "--planner", "tests.plugins:GapPolicy")
     assert bad.returncode == 2 and "a policy plugin makes no plan at t0" in bad.stderr
+
+
+def test_an_installed_plugin_is_selected_by_its_entry_point_name(tmp_path: Path) -> None:
+    """A distribution that declares an entry point of ``deltalane.planners`` (as ``pip install``
+    writes it) makes its planner a name of ``--planner`` and of the registry."""
+    dist = tmp_path / "site" / "straight_plugin-0.1.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: straight-plugin\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[deltalane.planners]\nstraight = tests.plugins:Straight\n")
+    env = {**os.environ, "PYTHONPATH": f"{tmp_path / 'site'}:{ROOT}"}
+    out = tmp_path / "run"
+    exe = Path(sys.executable).with_name("deltalane")
+    args = [
+        "run",
+        str(HIGHWAY),
+        "--planner",
+        "straight",
+        "--episodes",
+        "2",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
+    r = subprocess.run([str(exe), *args], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert [(row["planner"], row["plan_status"]) for row in rows] == [("straight", "NotCertified")] * 2
+    listed = subprocess.run(
+        [sys.executable, "-c", "from deltalane.plugins import registered; print(list(registered()))"],
+        env=env, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert listed.stdout.strip() == "['sos', 'rrt-sos', 'mean', 'grid', 'mobil', 'straight']"

@@ -154,3 +154,21 @@ def test_a_policy_episode_is_summarised_as_any_other(scenario: deltalane.Scenari
     assert not episode["fallback"] and episode["steps"] == 60 and len(episode["trace"]) == 61
     assert scenario.lane_of(episode["trace"][-1]["ego"]["y"]) == scenario.goal_lane()
     assert all(row["ego"]["tracking_error"] == 0.0 for row in episode["trace"])  # no reference to track
+
+
+@pytest.mark.parametrize("observation", OBSERVATIONS)
+def test_every_observation_type_observes_the_mobil_ego(
+    scenario: deltalane.Scenario, observation: str
+) -> None:
+    from deltalane.sim.mobil import MobilLaneChangeEnv
+
+    env = MobilLaneChangeEnv(scenario, config={"observation": {"type": observation}})
+    try:
+        obs, _ = env.reset(seed=0)
+        for _ in range(5):
+            obs, *_ = env.step(None)
+            assert obs in env.observation_space
+        with pytest.raises(deltalane.DeltalaneError, match="the mobil ego drives itself"):
+            env.step(1)
+    finally:
+        env.close()

@@ -407,11 +407,14 @@ class LaneChangeEnv(AbstractEnv):
         """highway-env's step; an action under ``ideal`` tracking is an error (the ego is set on
         its plan and could not follow it)."""
         if action is not None and not self._controller_tracking:
-            raise DeltalaneError(
-                f"step({action!r}): under tracking='ideal' the ego is set on its plan and takes no "
-                "action; step(None), or make the environment with tracking='controller' to drive it"
-            )
+            raise DeltalaneError(f"step({action!r}): {self.NO_ACTION}")
         return super().step(action)
+
+    NO_ACTION = (
+        "under tracking='ideal' the ego is set on its plan and takes no action; step(None), or make "
+        "the environment with tracking='controller' to drive it"
+    )
+    """Why ``step`` refuses an action when the ego is not driven by actions."""
 
     @property
     def episode_over(self) -> bool:

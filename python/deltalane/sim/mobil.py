@@ -36,7 +36,7 @@ from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
 from deltalane.sim.play import play_episode
 from deltalane.sim.tracking import ONLINE, SelfDriven
-from deltalane.sim.vehicles import ContactRecorder, resize
+from deltalane.sim.vehicles import ContactRecorder, OwnSpeed, resize
 
 __all__ = [
     "MOBIL",
@@ -54,8 +54,9 @@ MOBIL_STATUS = ONLINE
 """Its ``plan_status``: no plan is made at t0, MOBIL decides while driving."""
 
 
-class MobilEgo(ContactRecorder, IDMVehicle):
-    """highway-env's IDM/MOBIL vehicle as the ego (contacts recorded, no lane speed limit for itself)."""
+class MobilEgo(OwnSpeed, ContactRecorder, IDMVehicle):
+    """highway-env's IDM/MOBIL vehicle as the ego (contacts recorded, no lane speed limit for itself,
+    the attributes of the TimeToCollision observation)."""
 
     name = "ego"
 
@@ -91,6 +92,8 @@ class MobilLaneChangeEnv(LaneChangeEnv):
         super().__init__(
             scenario, plan=None, vehicles=vehicles, tracking="ideal", config=config, render_mode=render_mode
         )
+
+    NO_ACTION = "the mobil ego drives itself and takes no action; step(None)"
 
     def episode_labels(self) -> dict[str, Any]:
         return {
