@@ -56,3 +56,12 @@ class Steer:
 
 class Nothing:
     """Neither a planner nor a policy."""
+
+
+class BadAction:
+    """``DiscreteMetaAction`` with an index it does not have."""
+
+    config = {"action": {"type": "DiscreteMetaAction"}}
+
+    def act(self, observation, info) -> int:
+        return 7

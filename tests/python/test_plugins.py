@@ -225,3 +225,27 @@ def test_an_installed_plugin_is_selected_by_its_entry_point_name(tmp_path: Path)
         env=env, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert listed.stdout.strip() == "['sos', 'rrt-sos', 'mean', 'grid', 'mobil', 'straight']"
+
+
+def test_a_policy_action_outside_the_action_space_is_exit_code_2(tmp_path: Path) -> None:
+    r = _run(
+        "run", str(HIGHWAY), "--planner", "tests.plugins:BadAction", "--episodes", "1",
+        "--out", str(tmp_path / "x"), "--no-progress", "--logs", "none",
+    )  # fmt: skip
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert (
+        "policy 'tests.plugins:BadAction': action 7 at t = 0 s is not in the action space Discrete(5)"
+        in r.stderr
+    )
+
+
+def test_a_continuous_policy_that_leaves_the_road_ends_its_episodes(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    r = _run(
+        "run", str(HIGHWAY), "--planner", "tests.plugins:Steer", "--episodes", "2",
+        "--out", str(out), "--no-progress", "--logs", "none",
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert [row["tracking"] for row in rows] == ["policy"] * 2
+    assert all(row["steps"] < 60 and not row["goal_reached"] for row in rows)  # ended off road

@@ -14,7 +14,10 @@ from __future__ import annotations
 from os import PathLike
 from typing import Any
 
-from deltalane._core import EpisodeTrace, Scenario
+import numpy as np
+from gymnasium import spaces
+
+from deltalane._core import DeltalaneError, EpisodeTrace, Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
 from deltalane.sim.play import episode_summary
@@ -70,16 +73,43 @@ class PolicyLaneChangeEnv(LaneChangeEnv):
         self.start_trace()
 
 
+def _in_space(space: spaces.Space, action: Any) -> bool:
+    """Whether ``action`` is one of ``space``'s; for a ``Box``, any finite values of its shape
+    (highway-env clips continuous actions to their range)."""
+    if isinstance(space, spaces.Box):
+        try:
+            values = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            return False
+        return values.shape == space.shape and bool(np.all(np.isfinite(values)))
+    return bool(space.contains(action))
+
+
 def play_policy(env: PolicyLaneChangeEnv, policy: Any, seed: int, k: int) -> tuple[EpisodeTrace, dict]:
     """Plays sample ``k`` of ``seed`` with ``policy`` driving (its ``reset()`` first, when it has
-    one): (the episode's trace, t0 included; the last ``info``)."""
+    one): (the episode's trace, t0 included; the last ``info``). An ``act`` that raises, or an
+    action outside the environment's action space (for ``ContinuousAction``: not finite, or of
+    another shape; values beyond [−1, 1] are clipped by highway-env), is a ``DeltalaneError``
+    naming the policy and the time."""
     obs, info = env.reset(seed=seed, options={"sample": k})
     reset = getattr(policy, "reset", None)
     if callable(reset):
         reset()
     done = False
     while not done:
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+        try:
+            action = policy.act(obs, info)
+        except Exception as e:
+            raise DeltalaneError(
+                f"policy {env.policy_name!r}: act(observation, info) failed at t = {env.t:g} s: "
+                f"{type(e).__name__}: {e}"
+            ) from e
+        if not _in_space(env.action_space, action):
+            raise DeltalaneError(
+                f"policy {env.policy_name!r}: action {action!r} at t = {env.t:g} s is not in the action "
+                f"space {env.action_space} of {type(env.action_type).__name__}"
+            )
+        obs, _, terminated, truncated, info = env.step(action)
         done = terminated or truncated
     return env.trace, info
 
