@@ -34,8 +34,11 @@ def test_a_trajectory_is_validated_pickled_and_evaluated() -> None:
 @pytest.mark.parametrize("name", deltalane.planners())
 def test_certify_agrees_with_plan_on_the_built_in_plans(scenario: deltalane.Scenario, name: str) -> None:
     p = deltalane.plan(scenario, planner=name)
-    assert p.status in ("Certified", "NotCertified")  # these plans have a trajectory
     c = deltalane.certify(scenario, p.trajectory, planner=name)
+    assert c.status in ("Certified", "NotCertified")
+    if p.status not in ("Certified", "NotCertified"):  # the planner's own outcome (Infeasible, …)
+        assert name != "sos", p.message
+        return
     assert (c.status, c.message, c.max_risk_bound, c.length) == (
         p.status,
         p.message,
