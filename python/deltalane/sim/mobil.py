@@ -35,10 +35,12 @@ from deltalane._core import Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
 from deltalane.sim.play import play_episode
-from deltalane.sim.vehicles import ContactRecorder, resize
+from deltalane.sim.tracking import ONLINE, SelfDriven
+from deltalane.sim.vehicles import ContactRecorder, OwnSpeed, resize
 
 __all__ = [
     "MOBIL",
+    "Mobil",
     "MOBIL_STATUS",
     "MobilEgo",
     "MobilLaneChangeEnv",
@@ -48,12 +50,13 @@ __all__ = [
 MOBIL = "mobil"
 """The baseline's planner name."""
 
-MOBIL_STATUS = "Online"
+MOBIL_STATUS = ONLINE
 """Its ``plan_status``: no plan is made at t0, MOBIL decides while driving."""
 
 
-class MobilEgo(ContactRecorder, IDMVehicle):
-    """highway-env's IDM/MOBIL vehicle as the ego (contacts recorded, no lane speed limit for itself)."""
+class MobilEgo(OwnSpeed, ContactRecorder, IDMVehicle):
+    """highway-env's IDM/MOBIL vehicle as the ego (contacts recorded, no lane speed limit for itself,
+    the attributes of the TimeToCollision observation)."""
 
     name = "ego"
 
@@ -69,20 +72,6 @@ class MobilEgo(ContactRecorder, IDMVehicle):
             gap = self.desired_gap(self, front_vehicle) / utils.not_zero(self.lane_distance_to(front_vehicle))
             a -= self.COMFORT_ACC_MAX * gap**2
         return float(a)
-
-
-class _Driven:
-    """The reference of a self-driving ego: where it is (its tracking error is 0 by definition)."""
-
-    def __init__(self, vehicle: Any) -> None:
-        self.vehicle = vehicle
-
-    def position(self, t: float) -> tuple[float, float]:
-        return float(self.vehicle.position[0]), float(self.vehicle.position[1])
-
-    def velocity(self, t: float) -> tuple[float, float]:
-        v = self.vehicle.velocity
-        return float(v[0]), float(v[1])
 
 
 class MobilLaneChangeEnv(LaneChangeEnv):
@@ -103,6 +92,8 @@ class MobilLaneChangeEnv(LaneChangeEnv):
         super().__init__(
             scenario, plan=None, vehicles=vehicles, tracking="ideal", config=config, render_mode=render_mode
         )
+
+    NO_ACTION = "the mobil ego drives itself and takes no action; step(None)"
 
     def episode_labels(self) -> dict[str, Any]:
         return {
@@ -130,8 +121,17 @@ class MobilLaneChangeEnv(LaneChangeEnv):
             if getattr(other, "target_speed", None) is None:
                 other.target_speed = float(other.speed)  # … and a scripted vehicle keeps its speed
         self.fallback_reason = None
-        self.reference = _Driven(ego)
+        self.reference = SelfDriven(ego)
         self.start_trace()
+
+
+class Mobil:
+    """The ``mobil`` baseline as a plugin (:mod:`deltalane.plugins`): an ego that drives itself."""
+
+    name = MOBIL
+
+    def make_env(self, scenario: Scenario, vehicles: str) -> MobilLaneChangeEnv:
+        return MobilLaneChangeEnv(scenario, vehicles=vehicles)
 
 
 def run_mobil_episode(
