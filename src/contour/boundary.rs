@@ -8,8 +8,7 @@
 //! shifted polynomial, computed once for all rays). The first contained radius
 //! is then read off the real roots of the two univariate polynomials.
 
-use super::expected_centre;
-use crate::obstacle::MomentPolys;
+use super::{FactorBound, FactorContour};
 use crate::poly::UPoly;
 
 /// Relative step towards the contained side of a computed boundary radius:
@@ -19,22 +18,43 @@ use crate::poly::UPoly;
 /// point tests as contained.
 const INSIDE_MARGIN: f64 = 1e-7;
 
-/// Points on the boundary of the inner Δ-contour `{−E[P] ≥ 0,
-/// E[P]² − (1−Δ) E[P²] ≥ 0}` (seed eq. (8) / (10)) at time `t`, one per ray
-/// from the expected centre (`rays` equally spaced directions, the first
+/// Points on the boundary of an obstacle's inner Δ-contour at time `t`: for
+/// each of its polynomials `{−E[P] ≥ 0, E[P]² − (1−Δ) E[P²] ≥ 0}` (Cantelli,
+/// seed eq. (8) / (10)) or `{−E[P] ≥ r(t)}` (moments), and a point is in the
+/// obstacle's contour when it is in one polynomial's. One point per ray
+/// from `centre` (`rays` equally spaced directions, the first
 /// along +x1): along each ray the first radius `r ≥ 0` where the point is in
 /// the contour (risk ≤ Δ), also where the contained part of the ray is not
 /// one interval, from the real roots of the two constraints restricted to the
 /// ray, reported `INSIDE_MARGIN` (relative) on the contained side. Uncertain parameters that survive in the moments are taken as 0, as in
 /// `RiskContour::contains`. A ray that never reaches the contour gives no
 /// point. For drawing and logging; the planner never uses it.
-pub fn boundary_points(moments: &MomentPolys, delta: f64, t: f64, rays: usize) -> Vec<[f64; 2]> {
-    let c = expected_centre(&moments.mean, t);
-    let mean = Biv::at_time(&moments.mean, t).shifted(c);
-    let second = Biv::at_time(&moments.second, t).shifted(c);
-    let g1 = mean.scale(-1.0);
-    let g2 = mean.mul(&mean).sub_scaled(&second, 1.0 - delta);
-    let deg = g1.deg.max(g2.deg);
+pub fn boundary_points(
+    factors: &[FactorContour],
+    centre: [f64; 2],
+    t: f64,
+    rays: usize,
+) -> Vec<[f64; 2]> {
+    let c = centre;
+    // Per polynomial, the constraints of its contour at time t, shifted to c.
+    let cons: Vec<(Biv, Biv)> = factors
+        .iter()
+        .map(|f| {
+            let mean = Biv::at_time(&f.moments.mean, t).shifted(c);
+            match &f.bound {
+                FactorBound::Cantelli => {
+                    let second = Biv::at_time(&f.moments.second, t).shifted(c);
+                    let g2 = mean.mul(&mean).sub_scaled(&second, 1.0 - f.delta);
+                    (mean.scale(-1.0), g2)
+                }
+                FactorBound::Moments(b) => {
+                    let r = b.radius(t, t);
+                    (mean.scale(-1.0).plus_constant(-r), Biv::constant(1.0))
+                }
+            }
+        })
+        .collect();
+    let deg = cons.iter().map(|(a, b)| a.deg.max(b.deg)).max().unwrap_or(0);
     let (mut cs, mut sn) = (vec![1.0; deg + 1], vec![1.0; deg + 1]);
     (0..rays)
         .filter_map(|k| {
@@ -44,7 +64,10 @@ pub fn boundary_points(moments: &MomentPolys, delta: f64, t: f64, rays: usize) -
                 cs[i] = cs[i - 1] * d[0];
                 sn[i] = sn[i - 1] * d[1];
             }
-            let r = first_contained(&g1.along(&cs, &sn), &g2.along(&cs, &sn))?;
+            let r = cons
+                .iter()
+                .filter_map(|(g1, g2)| first_contained(&g1.along(&cs, &sn), &g2.along(&cs, &sn)))
+                .min_by(f64::total_cmp)?;
             Some([c[0] + r * d[0], c[1] + r * d[1]])
         })
         .collect()
@@ -183,6 +206,17 @@ impl Biv {
             }
         }
         out
+    }
+
+    fn constant(c: f64) -> Self {
+        let mut out = Self::zero(0);
+        out.a[0] = c;
+        out
+    }
+
+    fn plus_constant(mut self, c: f64) -> Self {
+        self.a[0] += c;
+        self
     }
 
     fn scale(&self, s: f64) -> Self {

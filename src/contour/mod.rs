@@ -4,7 +4,9 @@
 //! `Prob(P ≥ 0) ≤ Var[P] / (Var[P] + E[P]²)` when `E[P] < 0`.
 
 mod boundary;
+mod moment_bound;
 mod risk_contour;
 
 pub use boundary::*;
+pub use moment_bound::*;
 pub use risk_contour::*;

@@ -1,72 +1,139 @@
 use rayon::prelude::*;
 
-use super::boundary_points;
+use super::{boundary_points, MomentBound};
 use crate::obstacle::MomentPolys;
-use crate::poly::Poly;
+use crate::poly::{Poly, UPoly};
 
-/// The two contour constraints of one obstacle at one Δ, as polynomials in
-/// `(x1, x2, t)` that must both be non-negative (seed eq. (8) / (10)):
-/// `g1 = −E[P]` and `g2 = E[P]² − (1−Δ) E[P²]`.
+/// Which bound one polynomial of an obstacle is planned with.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RiskContour {
+pub enum FactorBound {
+    /// Cantelli's bound on `E[P]`, `E[P²]` (seed eq. (10)).
+    Cantelli,
+    /// The shifted higher-order moment bound ([`MomentBound`]).
+    Moments(MomentBound),
+}
+
+/// The Δ-contour of one of an obstacle's polynomials `P`: where its bound
+/// on `Prob(P ≥ 0)` is at most Δ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FactorContour {
     pub moments: MomentPolys,
+    pub bound: FactorBound,
     pub delta: f64,
+    /// `g1 = −E[P]` and `g2 = E[P]² − (1−Δ) E[P²]` (seed eq. (8) / (10)):
+    /// under Cantelli the contour is `{g1 ≥ 0, g2 ≥ 0}`.
     pub g1: Poly,
     pub g2: Poly,
 }
 
-impl RiskContour {
-    pub fn new(moments: MomentPolys, delta: f64) -> Self {
+impl FactorContour {
+    /// `central`: the polynomial's central moments in time, when they do
+    /// not depend on the position (then the moment bound is used if it is
+    /// asked for); `horizon`: the times the order and shift are chosen over.
+    pub fn new(
+        moments: MomentPolys,
+        delta: f64,
+        central: Option<&[UPoly]>,
+        horizon: (f64, f64),
+    ) -> Self {
         let g1 = moments.mean.scale(-1.0);
         let g2 = moments
             .mean
             .mul(&moments.mean)
             .sub(&moments.second.scale(1.0 - delta));
+        let bound = central
+            .and_then(|mu| MomentBound::choose(mu, delta, horizon.0, horizon.1))
+            .map_or(FactorBound::Cantelli, FactorBound::Moments);
         Self {
             moments,
+            bound,
             delta,
             g1,
             g2,
         }
     }
 
-    /// The same moments at another Δ.
-    pub fn at_delta(&self, delta: f64) -> Self {
-        Self::new(self.moments.clone(), delta)
+    /// The bound's name and moment order: `("cantelli", 2)` or `("moments", 2k)`.
+    pub fn describe(&self) -> (&'static str, usize) {
+        match &self.bound {
+            FactorBound::Cantelli => ("cantelli", 2),
+            FactorBound::Moments(b) => ("moments", b.order),
+        }
     }
 
-    /// The two constraints, `[g1, g2]`.
-    pub fn constraints(&self) -> [&Poly; 2] {
-        [&self.g1, &self.g2]
+    /// The bound on `Prob(P ≥ 0)` at `x`, `t` (the smaller of Cantelli's and
+    /// the moment bound's, both valid).
+    pub fn bound_at(&self, x: [f64; 2], t: f64) -> f64 {
+        let v = pad(self.g1.nvars(), x, t);
+        let mean = self.moments.mean.eval(&v);
+        let c = cantelli(mean, self.moments.second.eval(&v));
+        match &self.bound {
+            FactorBound::Cantelli => c,
+            FactorBound::Moments(b) => c.min(b.bound(mean, t)),
+        }
+    }
+
+    /// Whether `x` at `t` is in this polynomial's contour.
+    pub fn contains(&self, x: [f64; 2], t: f64) -> bool {
+        let v = pad(self.g1.nvars(), x, t);
+        match &self.bound {
+            FactorBound::Cantelli => self.g1.eval(&v) >= 0.0 && self.g2.eval(&v) >= 0.0,
+            FactorBound::Moments(b) => self.g1.eval(&v) >= b.radius(t, t),
+        }
+    }
+}
+
+/// The Δ-contour of one obstacle `{x : P_i ≥ 0 for every i}`: the
+/// collision probability is at most the smallest of the polynomials'
+/// bounds, so a point is in the contour (risk ≤ Δ) when it is in one
+/// polynomial's contour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RiskContour {
+    pub delta: f64,
+    pub factors: Vec<FactorContour>,
+}
+
+impl RiskContour {
+    pub fn new(factors: Vec<FactorContour>, delta: f64) -> Self {
+        Self { delta, factors }
     }
 
     /// Whether `x` at time `t` is in the inner approximation of the Δ-contour.
     pub fn contains(&self, x: [f64; 2], t: f64) -> bool {
-        let v = pad(self.g1.nvars(), x, t);
-        self.g1.eval(&v) >= 0.0 && self.g2.eval(&v) >= 0.0
+        self.factors.iter().any(|f| f.contains(x, t))
     }
 
-    /// The Cantelli bound `Var/(Var + E²)` on `Prob(x ∈ obstacle at t)`, or 1
-    /// where `E[P] ≥ 0`.
-    pub fn cantelli_bound(&self, x: [f64; 2], t: f64) -> f64 {
-        let v = pad(self.g1.nvars(), x, t);
-        cantelli(self.moments.mean.eval(&v), self.moments.second.eval(&v))
+    /// The bound on `Prob(x ∈ obstacle at t)`: the smallest over the
+    /// polynomials (1 where every `E[P_i] ≥ 0`).
+    pub fn bound_at(&self, x: [f64; 2], t: f64) -> f64 {
+        self.factors
+            .iter()
+            .map(|f| f.bound_at(x, t))
+            .fold(1.0, f64::min)
     }
 
-    /// Cantelli bounds at many points and times in parallel
+    /// [`RiskContour::bound_at`] at many points and times in parallel
     /// (`xs`, `ys`, `ts` of equal length).
-    pub fn cantelli_grid(&self, xs: &[f64], ys: &[f64], ts: &[f64]) -> Vec<f64> {
+    pub fn bound_grid(&self, xs: &[f64], ys: &[f64], ts: &[f64]) -> Vec<f64> {
         // The moments no longer involve the parameters: evaluate them over (x1, x2, t) only.
-        let n = self.moments.mean.nvars();
-        let zeros = vec![0.0; n.saturating_sub(3)];
-        let (mean, second) = (
-            self.moments.mean.fix_tail(&zeros),
-            self.moments.second.fix_tail(&zeros),
-        );
+        let fixed: Vec<FactorContour> = self
+            .factors
+            .iter()
+            .map(|f| {
+                let n = f.moments.mean.nvars();
+                let zeros = vec![0.0; n.saturating_sub(3)];
+                let mut f = f.clone();
+                f.moments.mean = f.moments.mean.fix_tail(&zeros);
+                f.moments.second = f.moments.second.fix_tail(&zeros);
+                f.g1 = f.moments.mean.scale(-1.0);
+                f
+            })
+            .collect();
         let at = |i: usize| {
-            let v = [xs[i], ys[i], ts[i]];
-            let v = &v[..n.min(3)];
-            cantelli(mean.eval(v), second.eval(v))
+            fixed
+                .iter()
+                .map(|f| f.bound_at([xs[i], ys[i]], ts[i]))
+                .fold(1.0, f64::min)
         };
         if xs.len() < PARALLEL_FROM {
             return (0..xs.len()).map(at).collect();
@@ -135,12 +202,19 @@ pub fn expected_centre(mean: &Poly, t: f64) -> [f64; 2] {
 
 impl RiskContour {
     /// Points on the boundary of the inner Δ-contour at time `t` (seed
-    /// eq. (8) / (10)), one per ray from the expected centre (`rays` equally
+    /// eq. (8) / (10)), one per ray from `centre` (`rays` equally
     /// spaced directions): along each ray the first radius where the point is
     /// back in the contour (risk ≤ Δ), from the real roots of the constraints
     /// restricted to the ray ([`boundary_points`]). For drawing and logging;
     /// the planner never uses it.
-    pub fn boundary(&self, t: f64, rays: usize) -> Vec<[f64; 2]> {
-        boundary_points(&self.moments, self.delta, t, rays)
+    pub fn boundary(&self, centre: [f64; 2], t: f64, rays: usize) -> Vec<[f64; 2]> {
+        boundary_points(&self.factors, centre, t, rays)
+    }
+
+    /// The centre rays are drawn from: the maximiser of the first
+    /// polynomial's `E[P]` when it has one (every director circle or
+    /// ellipse), else the given fallback (a vehicle's expected centre).
+    pub fn centre(&self, t: f64) -> [f64; 2] {
+        expected_centre(&self.factors[0].moments.mean, t)
     }
 }

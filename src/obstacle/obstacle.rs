@@ -1,30 +1,68 @@
 use super::VehicleModel;
 use crate::poly::{Poly, T};
 
+/// Which inequality bounds an obstacle's collision probability from the
+/// exact moments of its polynomials (see `crate::contour`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundKind {
+    /// Cantelli's inequality on `E[P]`, `E[P²]` (seed eq. (10)).
+    Cantelli,
+    /// Markov's inequality on a shifted even central moment of order up
+    /// to [`crate::contour::MAX_ORDER`], the order and shift chosen per
+    /// polynomial to make the bound smallest; Cantelli where the central
+    /// moments depend on the position.
+    Moments,
+}
+
+impl BoundKind {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            BoundKind::Cantelli => "cantelli",
+            BoundKind::Moments => "moments",
+        }
+    }
+
+    /// The default for an obstacle without a `bound` (in its table or in
+    /// `[planner]`): `moments` for a `[[vehicle]]`, `cantelli` (the seed's
+    /// bound) for an `[[obstacle]]`.
+    pub fn default_for(source: &ObstacleSource) -> Self {
+        match source {
+            ObstacleSource::Vehicle(_) => BoundKind::Moments,
+            ObstacleSource::Expr(_) => BoundKind::Cantelli,
+        }
+    }
+}
+
 /// Where an obstacle came from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ObstacleSource {
-    /// A `[[obstacle]]` with an expression.
-    Expr(String),
+    /// A `[[obstacle]]` with its expressions.
+    Expr(Vec<String>),
     /// A `[[vehicle]]`.
     Vehicle(VehicleModel),
 }
 
-/// One uncertain obstacle `{x : P(x, t, η) ≥ 0}`.
+/// One uncertain obstacle `{x : P_i(x, t, η) ≥ 0 for every i}`: one
+/// polynomial for most expressions (seed eq. (2)), several for a
+/// semi-algebraic set such as a vehicle's box (the intersection of four
+/// half-planes, one per side).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Obstacle {
     pub name: String,
-    /// `P` over the scenario's variables (x1, x2, t, parameters).
-    pub poly: Poly,
+    /// The `P_i` over the scenario's variables (x1, x2, t, parameters); never empty.
+    pub polys: Vec<Poly>,
     /// The risk bound Δ_j this obstacle is planned with.
     pub delta: f64,
+    /// The inequality that bounds its collision probability.
+    pub bound: BoundKind,
     pub source: ObstacleSource,
 }
 
 impl Obstacle {
     /// Static when `t` does not occur in `P`.
     pub fn is_static(&self) -> bool {
-        !self.poly.uses(T)
+        !self.polys.iter().any(|p| p.uses(T))
     }
 
     /// The vehicle model, for `[[vehicle]]` obstacles.
@@ -37,8 +75,8 @@ impl Obstacle {
 
     /// Indices of the parameters that occur in `P`.
     pub fn params_used(&self) -> Vec<usize> {
-        (crate::poly::FIRST_PARAM..self.poly.nvars())
-            .filter(|&v| self.poly.uses(v))
+        (crate::poly::FIRST_PARAM..self.nvars())
+            .filter(|&v| self.polys.iter().any(|p| p.uses(v)))
             .collect()
     }
 
@@ -48,6 +86,11 @@ impl Obstacle {
         let mut vars = Vec::with_capacity(3 + eta.len());
         vars.extend_from_slice(&[x[0], x[1], t]);
         vars.extend_from_slice(eta);
-        self.poly.eval(&vars) >= 0.0
+        self.polys.iter().all(|p| p.eval(&vars) >= 0.0)
+    }
+
+    /// The number of variables of its polynomials.
+    pub fn nvars(&self) -> usize {
+        self.polys[0].nvars()
     }
 }

@@ -10,8 +10,14 @@
 //! `E1 = L_e cos θ_max + W_e sin θ_max` and `E2 = L_e sin θ_max + W_e cos θ_max`
 //! (valid for `θ_max ≤ atan(W_e / L_e)`, where both extents grow with θ).
 //! The footprints overlap only if `|x1 − c1| < a` and `|x2 − c2| < b` with
-//! `a = (L + E1)/2`, `b = (W + E2)/2` (Minkowski sum of the boxes). Two
+//! `a = (L + E1)/2`, `b = (W + E2)/2` (Minkowski sum of the boxes). Three
 //! shapes contain that box:
+//! - `box` (the default): the box itself, as the intersection of its four
+//!   half-planes `x1 − c1 + a ≥ 0`, `c1 + a − x1 ≥ 0`, `x2 − c2 + b ≥ 0`,
+//!   `c2 + b − x2 ≥ 0` (each linear in the uncertain quantities); the ego is
+//!   clear of the vehicle when it is clear of one of them (behind, ahead,
+//!   below or above in x2), so the collision probability is at most the
+//!   smallest of the four half-planes' probabilities;
 //! - `circle`: the seed's director circle of the box (§3, Figure 1),
 //!   `P = a² + b² − (x1 − c1)² − (x2 − c2)²`;
 //! - `ellipse`: the ellipse with semi-axes `√2 a, √2 b` through the box
@@ -28,6 +34,7 @@ use crate::poly::{Poly, T, X1, X2};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VehicleShape {
+    Box,
     Circle,
     Ellipse,
 }
@@ -66,9 +73,42 @@ fn quantity_poly(nvars: usize, q: &Quantity, var: Option<usize>) -> Poly {
     }
 }
 
+/// The names of a box's half-planes, in the order of
+/// [`VehicleModel::polynomials`]: the side of the vehicle the ego is on when
+/// it is clear of that half-plane.
+pub const BOX_SIDES: [&str; 4] = ["behind", "ahead", "below", "above"];
+
 impl VehicleModel {
-    /// The obstacle polynomial `P(x1, x2, t, η)` over `nvars` variables.
-    pub fn polynomial(&self, nvars: usize) -> Poly {
+    /// The obstacle's polynomials `P_i(x1, x2, t, η)` over `nvars` variables
+    /// (the obstacle is where all are ≥ 0): the four half-planes of a `box`
+    /// ([`BOX_SIDES`]), one polynomial for a `circle` or an `ellipse`.
+    pub fn polynomials(&self, nvars: usize) -> Vec<Poly> {
+        if self.shape != VehicleShape::Box {
+            return vec![self.polynomial(nvars)];
+        }
+        let k = |c: f64| Poly::constant(nvars, c);
+        let offset = quantity_poly(nvars, &self.offset, self.offset_var);
+        let speed = quantity_poly(nvars, &self.speed, self.speed_var);
+        let length = quantity_poly(nvars, &self.length, self.length_var);
+        let width = quantity_poly(nvars, &self.width, self.width_var);
+        let c1 = k(self.x1)
+            .add(&offset)
+            .add(&speed.mul(&Poly::var(nvars, T)));
+        let c2 = k(self.lane_width * self.lane as f64);
+        let a = length.add(&k(self.ego_extent.0)).scale(0.5);
+        let b = width.add(&k(self.ego_extent.1)).scale(0.5);
+        let (x1, x2) = (Poly::var(nvars, X1), Poly::var(nvars, X2));
+        vec![
+            x1.sub(&c1).add(&a),
+            c1.add(&a).sub(&x1),
+            x2.sub(&c2).add(&b),
+            c2.add(&b).sub(&x2),
+        ]
+    }
+
+    /// The single obstacle polynomial of a `circle` or an `ellipse` over
+    /// `nvars` variables.
+    fn polynomial(&self, nvars: usize) -> Poly {
         let k = |c: f64| Poly::constant(nvars, c);
         let offset = quantity_poly(nvars, &self.offset, self.offset_var);
         let speed = quantity_poly(nvars, &self.speed, self.speed_var);
@@ -86,7 +126,7 @@ impl VehicleModel {
         let b2 = b.pow(2);
         match self.shape {
             VehicleShape::Circle => a2.add(&b2).sub(&d1).sub(&d2),
-            VehicleShape::Ellipse => a2.mul(&b2).scale(2.0).sub(&b2.mul(&d1)).sub(&a2.mul(&d2)),
+            VehicleShape::Ellipse | VehicleShape::Box => a2.mul(&b2).scale(2.0).sub(&b2.mul(&d1)).sub(&a2.mul(&d2)),
         }
     }
 

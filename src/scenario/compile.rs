@@ -9,9 +9,10 @@ use super::load::{valid_ident, RESERVED};
 use super::{
     allocate, Delta, Ego, EgoFile, Goal, Limits, LimitsFile, Param, PlannerSettings, Road,
     RoadFile, Scenario, ScenarioError, ScenarioFile, VehicleFile, MAX_LANES, MAX_LANE_WIDTH,
-    MAX_OBSTACLES, MAX_PARAMETERS, MAX_SEGMENTS,
+    MAX_OBSTACLES, MAX_OBSTACLE_POLYS, MAX_PARAMETERS, MAX_SEGMENTS,
 };
-use crate::obstacle::{ego_extent, Obstacle, ObstacleSource, Quantity, VehicleModel};
+use super::file::Exprs;
+use crate::obstacle::{ego_extent, BoundKind, Obstacle, ObstacleSource, Quantity, VehicleModel};
 use crate::poly::{parse_expr, FIRST_PARAM};
 use crate::uncertainty::Distribution;
 
@@ -369,7 +370,19 @@ fn check_moments(
     dists: &[Distribution],
     problems: &mut Vec<String>,
 ) {
-    let p = &obstacle.poly;
+    for p in &obstacle.polys {
+        check_poly_moments(at, obstacle, p, params, dists, problems);
+    }
+}
+
+fn check_poly_moments(
+    at: &str,
+    obstacle: &Obstacle,
+    p: &crate::poly::Poly,
+    params: &[Param],
+    dists: &[Distribution],
+    problems: &mut Vec<String>,
+) {
     if !p.terms().all(|(_, c)| c.is_finite()) {
         problems.push(format!(
             "{at}: P has a coefficient that is not a finite number; expected positions and sizes small enough to square"
@@ -542,35 +555,61 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
     let lookup = |s: &str| var_refs.iter().position(|v| *v == s);
     let mut obstacles = Vec::new();
     let mut places = Vec::new();
+    let bound_of = |own: Option<BoundKind>, source: &ObstacleSource| {
+        own.or(f.planner.bound)
+            .unwrap_or_else(|| BoundKind::default_for(source))
+    };
     for (i, o) in f.obstacles.iter().enumerate() {
         let at = format!("obstacle[{i}] '{}'", o.name);
-        match parse_expr(&o.expr, nvars, &lookup, &var_refs) {
-            Ok(poly) => {
-                if poly.degree_in(crate::poly::X1) == 0 && poly.degree_in(crate::poly::X2) == 0 {
-                    problems.push(format!("{at}.expr: depends on neither x1 nor x2, so it is not a region of the plane"));
+        let exprs = o.expr.list();
+        if exprs.is_empty() || exprs.len() > MAX_OBSTACLE_POLYS {
+            problems.push(format!(
+                "{at}.expr: a list of {} expressions; expected 1 to {MAX_OBSTACLE_POLYS}",
+                exprs.len()
+            ));
+            continue;
+        }
+        let mut polys = Vec::with_capacity(exprs.len());
+        for (k, e) in exprs.iter().enumerate() {
+            let here = match &o.expr {
+                Exprs::One(_) => format!("{at}.expr"),
+                Exprs::All(_) => format!("{at}.expr[{k}]"),
+            };
+            match parse_expr(e, nvars, &lookup, &var_refs) {
+                Ok(poly) => {
+                    if poly.degree_in(crate::poly::X1) == 0 && poly.degree_in(crate::poly::X2) == 0
+                    {
+                        problems.push(format!("{here}: depends on neither x1 nor x2, so it is not a region of the plane"));
+                    }
+                    polys.push(poly);
                 }
-                obstacles.push(Obstacle {
-                    name: o.name.clone(),
-                    poly,
-                    delta: f.planner.delta,
-                    source: ObstacleSource::Expr(o.expr.clone()),
-                });
-                places.push(at);
+                Err(err) => problems.push(format!(
+                    "{here}, {err}\n      {e}\n      {}^",
+                    " ".repeat(err.column.saturating_sub(1))
+                )),
             }
-            Err(err) => problems.push(format!(
-                "{at}.expr, {err}\n      {}\n      {}^",
-                o.expr,
-                " ".repeat(err.column.saturating_sub(1))
-            )),
+        }
+        if polys.len() == exprs.len() {
+            let source = ObstacleSource::Expr(exprs.iter().map(|e| e.to_string()).collect());
+            obstacles.push(Obstacle {
+                name: o.name.clone(),
+                polys,
+                delta: f.planner.delta,
+                bound: bound_of(o.bound, &source),
+                source,
+            });
+            places.push(at);
         }
     }
     for (i, (name, model, _)) in vehicle_models.into_iter().enumerate() {
         places.push(format!("vehicle[{i}] '{name}'"));
+        let source = ObstacleSource::Vehicle(model.clone());
         obstacles.push(Obstacle {
             name,
-            poly: model.polynomial(nvars),
+            polys: model.polynomials(nvars),
             delta: f.planner.delta,
-            source: ObstacleSource::Vehicle(model),
+            bound: bound_of(f.vehicles[i].bound, &source),
+            source,
         });
     }
 

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::Allocation;
-use crate::obstacle::{Quantity, VehicleShape};
+use crate::obstacle::{BoundKind, Quantity, VehicleShape};
 use crate::uncertainty::Distribution;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -83,6 +83,11 @@ pub struct PlannerFile {
     /// with one leave of Δ, so the union bound gives Δ over all obstacles).
     #[serde(default)]
     pub allocation: Allocation,
+    /// The risk bound of every obstacle without its own `bound`:
+    /// "cantelli" (seed eq. (10)) or "moments" (higher-order moments; the
+    /// default for `[[vehicle]]` obstacles, Cantelli for `[[obstacle]]`).
+    #[serde(default)]
+    pub bound: Option<BoundKind>,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -127,8 +132,12 @@ fn default_road_length() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleFile {
     pub name: String,
-    /// `P(x1, x2, t, η)`: the obstacle is `{x : P ≥ 0}` (seed eq. (2), (3)).
-    pub expr: String,
+    /// `P(x1, x2, t, η)`: the obstacle is `{x : P ≥ 0}` (seed eq. (2), (3));
+    /// or a list of them, the obstacle then being where all are ≥ 0.
+    pub expr: Exprs,
+    /// This obstacle's risk bound (see `planner.bound`).
+    #[serde(default)]
+    pub bound: Option<BoundKind>,
     /// Per-obstacle risk bound: kept whatever `planner.delta` or a run's
     /// `--delta` is.
     #[serde(default)]
@@ -152,14 +161,35 @@ pub struct VehicleFile {
     pub length: Quantity,
     /// Width [m].
     pub width: Quantity,
-    /// "ellipse" (default) or "circle" (the seed's director circle).
+    /// "box" (default: the footprints' overlap box, four half-planes),
+    /// "ellipse" or "circle" (the seed's director circle).
     #[serde(default = "default_shape")]
     pub shape: VehicleShape,
     /// Per-vehicle risk bound, as for `[[obstacle]]`.
     #[serde(default)]
     pub delta: Option<f64>,
+    /// This vehicle's risk bound (see `planner.bound`).
+    #[serde(default)]
+    pub bound: Option<BoundKind>,
+}
+
+/// One expression, or a list of them (a semi-algebraic obstacle).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Exprs {
+    One(String),
+    All(Vec<String>),
+}
+
+impl Exprs {
+    pub fn list(&self) -> Vec<&str> {
+        match self {
+            Exprs::One(s) => vec![s.as_str()],
+            Exprs::All(v) => v.iter().map(|s| s.as_str()).collect(),
+        }
+    }
 }
 
 fn default_shape() -> VehicleShape {
-    VehicleShape::Ellipse
+    VehicleShape::Box
 }

@@ -5,8 +5,8 @@ use std::sync::{Arc, OnceLock};
 
 use super::compile::compile;
 use super::{allocate, Delta, ScenarioError, ScenarioFile};
-use crate::contour::RiskContour;
-use crate::obstacle::{MomentPolys, Obstacle};
+use crate::contour::{FactorContour, RiskContour};
+use crate::obstacle::{BoundKind, FactorMoments, Obstacle};
 use crate::poly::FIRST_PARAM;
 use crate::uncertainty::Distribution;
 
@@ -164,7 +164,7 @@ pub struct Scenario {
     pub hash: u64,
     /// `E[P]`, `E[P²]` of each obstacle ([`Scenario::moments`]): they do
     /// not depend on Δ, so every scenario derived from this one shares them.
-    pub(super) moments: Derived<Vec<MomentPolys>>,
+    pub(super) moments: Derived<Vec<Vec<FactorMoments>>>,
     /// The Δ_j-contour of each obstacle ([`Scenario::contours`]): shared
     /// while the obstacles' Δ_j stay the same.
     pub(super) contours: Derived<Vec<RiskContour>>,
@@ -274,29 +274,50 @@ impl Scenario {
         self.params.iter().map(|p| p.dist).collect()
     }
 
-    /// The moment polynomials `E[P]`, `E[P²]` of each obstacle, in the
-    /// order of `obstacles` (seed §4.1), computed once for this scenario
-    /// and every scenario made from it by [`Scenario::with_delta`] or
+    /// The moments of each obstacle's polynomials, in the order of
+    /// `obstacles`: `E[P]`, `E[P²]` (seed §4.1), and the central moments the
+    /// moment bound needs; computed once for this scenario and every
+    /// scenario made from it by [`Scenario::with_delta`] or
     /// [`Scenario::with_segments`].
-    pub fn moments(&self) -> &[MomentPolys] {
+    pub fn moments(&self) -> &[Vec<FactorMoments>] {
         self.moments.get_or_init(|| {
             let dists = self.dists();
             self.obstacles
                 .iter()
-                .map(|o| MomentPolys::of(o, &dists))
+                .map(|o| {
+                    let central = o.bound == BoundKind::Moments;
+                    o.polys
+                        .iter()
+                        .map(|p| FactorMoments::of(p, &dists, central, crate::contour::MAX_ORDER))
+                        .collect()
+                })
                 .collect()
         })
     }
 
     /// The risk contour of each obstacle at its own Δ_j (seed eq. (8) /
-    /// (10)), in the order of `obstacles`, built once from [`Scenario::moments`]:
-    /// what the planner, the validator and the bindings all use.
+    /// (10), or the moment bound), in the order of `obstacles`, built once
+    /// from [`Scenario::moments`]: what the planner, the validator and the
+    /// bindings all use.
     pub fn contours(&self) -> &[RiskContour] {
         self.contours.get_or_init(|| {
             self.moments()
                 .iter()
                 .zip(&self.obstacles)
-                .map(|(m, o)| RiskContour::new(m.clone(), o.delta))
+                .map(|(m, o)| {
+                    let factors = m
+                        .iter()
+                        .map(|f| {
+                            FactorContour::new(
+                                f.polys.clone(),
+                                o.delta,
+                                f.central.as_deref(),
+                                (self.t0, self.tf),
+                            )
+                        })
+                        .collect();
+                    RiskContour::new(factors, o.delta)
+                })
                 .collect()
         })
     }
@@ -381,6 +402,8 @@ pub const MAX_FILE_BYTES: usize = 1 << 20;
 pub const MAX_PARAMETERS: usize = 64;
 /// Largest number of obstacles, `[[obstacle]]` and `[[vehicle]]` together.
 pub const MAX_OBSTACLES: usize = 32;
+/// Largest number of expressions in one `[[obstacle]]`'s `expr` list.
+pub const MAX_OBSTACLE_POLYS: usize = 8;
 /// Largest number of road lanes (highway-env draws every lane).
 pub const MAX_LANES: i64 = 16;
 /// Largest lane width [m].

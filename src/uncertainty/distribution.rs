@@ -104,6 +104,50 @@ impl Distribution {
         m
     }
 
+    /// Central moments `E[(η − E[η])^k]` for `k = 0..=order`: closed forms
+    /// for the uniform (`h^k/(k+1)` for even `k`, `h` the half-width) and the
+    /// normal (`σ^k (k−1)!!`), where the binomial sum over raw moments would
+    /// cancel catastrophically; that sum for beta and gamma.
+    pub fn central_moments(&self, order: usize) -> Vec<f64> {
+        let even = |k: usize, v: f64| if k % 2 == 0 { v } else { 0.0 };
+        match *self {
+            Distribution::Constant { .. } => (0..=order).map(|k| even(k, f64::from(k == 0))).collect(),
+            Distribution::Uniform { low, high } => {
+                let h = 0.5 * (high - low);
+                (0..=order)
+                    .map(|k| even(k, h.powi(k as i32) / (k as f64 + 1.0)))
+                    .collect()
+            }
+            Distribution::Normal { std, .. } => {
+                let mut m = vec![1.0; order + 1];
+                for k in 1..=order {
+                    let prev2 = if k >= 2 { m[k - 2] } else { 0.0 };
+                    m[k] = (k as f64 - 1.0) * std * std * prev2;
+                }
+                m
+            }
+            Distribution::Beta { .. } | Distribution::Gamma { .. } => {
+                let raw = self.raw_moments(order);
+                let mu = raw[1];
+                (0..=order)
+                    .map(|k| {
+                        let mut binom = 1.0;
+                        let mut s = 0.0;
+                        for j in 0..=k {
+                            s += binom * raw[j] * (-mu).powi((k - j) as i32);
+                            binom = binom * (k - j) as f64 / (j + 1) as f64;
+                        }
+                        if k == 1 {
+                            0.0
+                        } else {
+                            s
+                        }
+                    })
+                    .collect()
+            }
+        }
+    }
+
     /// Mean `E[η]`.
     pub fn mean(&self) -> f64 {
         self.raw_moments(1)[1]
