@@ -429,7 +429,7 @@ fn a_run_log_draws_each_contour_at_its_obstacles_delta_j() {
             let points = xy(&PointCloud::decode(row.3.as_slice()).unwrap());
             assert!(!points.is_empty(), "{name} at t = {t}");
             for p in points {
-                let risk = contour.cantelli_bound(p, t);
+                let risk = contour.bound_at(p, t);
                 assert!(
                     (risk - dj).abs() < 1e-5,
                     "{name} at t = {t}: {p:?} has risk {risk}, Δ_j = {dj}"

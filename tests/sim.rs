@@ -38,8 +38,8 @@ fn rect(x: f64, y: f64) -> Footprint {
 fn fixing_the_parameters_keeps_the_value_of_p() {
     let sc = scenario("highway_lane_change.toml");
     let eta = CounterSampler::new(3).sample(0, &sc.dists());
-    for o in &sc.obstacles {
-        let fixed: Poly = o.poly.fix_tail(&eta);
+    for p in sc.obstacles.iter().flat_map(|o| &o.polys) {
+        let fixed: Poly = p.fix_tail(&eta);
         assert_eq!(fixed.nvars(), 3);
         for k in 0..50 {
             let x = [
@@ -49,7 +49,7 @@ fn fixing_the_parameters_keeps_the_value_of_p() {
             let t = sc.t0 + (sc.tf - sc.t0) * uniform(3 * k + 2);
             let mut vars = vec![x[0], x[1], t];
             vars.extend_from_slice(&eta);
-            let (full, restricted) = (o.poly.eval(&vars), fixed.eval(&vars[..3]));
+            let (full, restricted) = (p.eval(&vars), fixed.eval(&vars[..3]));
             assert!(
                 (full - restricted).abs() <= 1e-9 * (1.0 + full.abs()),
                 "{full} vs {restricted}"

@@ -54,7 +54,11 @@ pub fn boundary_points(
             }
         })
         .collect();
-    let deg = cons.iter().map(|(a, b)| a.deg.max(b.deg)).max().unwrap_or(0);
+    let deg = cons
+        .iter()
+        .map(|(a, b)| a.deg.max(b.deg))
+        .max()
+        .unwrap_or(0);
     let (mut cs, mut sn) = (vec![1.0; deg + 1], vec![1.0; deg + 1]);
     (0..rays)
         .filter_map(|k| {

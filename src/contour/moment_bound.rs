@@ -79,7 +79,11 @@ impl MomentBound {
             }
             let s = if fc < fd { c } else { d };
             let r = radius_at(s).min(radius_at(0.0));
-            let s = if radius_at(0.0) <= radius_at(s) { 0.0 } else { s };
+            let s = if radius_at(0.0) <= radius_at(s) {
+                0.0
+            } else {
+                s
+            };
             if r.is_finite() && best.as_ref().is_none_or(|(rb, _)| r < *rb) {
                 best = Some((
                     r,

@@ -24,6 +24,9 @@ pub struct FactorContour {
     /// under Cantelli the contour is `{g1 ≥ 0, g2 ≥ 0}`.
     pub g1: Poly,
     pub g2: Poly,
+    /// What the contour was built from, to rebuild it at another Δ.
+    central: Option<Vec<UPoly>>,
+    horizon: (f64, f64),
 }
 
 impl FactorContour {
@@ -50,7 +53,19 @@ impl FactorContour {
             delta,
             g1,
             g2,
+            central: central.map(|c| c.to_vec()),
+            horizon,
         }
+    }
+
+    /// The same polynomial's contour at another Δ.
+    pub fn at_delta(&self, delta: f64) -> Self {
+        Self::new(
+            self.moments.clone(),
+            delta,
+            self.central.as_deref(),
+            self.horizon,
+        )
     }
 
     /// The bound's name and moment order: `("cantelli", 2)` or `("moments", 2k)`.
@@ -61,15 +76,14 @@ impl FactorContour {
         }
     }
 
-    /// The bound on `Prob(P ≥ 0)` at `x`, `t` (the smaller of Cantelli's and
-    /// the moment bound's, both valid).
+    /// The bound on `Prob(P ≥ 0)` at `x`, `t` that the contour is drawn
+    /// from: Cantelli's, or the moment bound.
     pub fn bound_at(&self, x: [f64; 2], t: f64) -> f64 {
         let v = pad(self.g1.nvars(), x, t);
         let mean = self.moments.mean.eval(&v);
-        let c = cantelli(mean, self.moments.second.eval(&v));
         match &self.bound {
-            FactorBound::Cantelli => c,
-            FactorBound::Moments(b) => c.min(b.bound(mean, t)),
+            FactorBound::Cantelli => cantelli(mean, self.moments.second.eval(&v)),
+            FactorBound::Moments(b) => b.bound(mean, t),
         }
     }
 
@@ -96,6 +110,14 @@ pub struct RiskContour {
 impl RiskContour {
     pub fn new(factors: Vec<FactorContour>, delta: f64) -> Self {
         Self { delta, factors }
+    }
+
+    /// The same obstacle's contour at another Δ.
+    pub fn at_delta(&self, delta: f64) -> Self {
+        Self::new(
+            self.factors.iter().map(|f| f.at_delta(delta)).collect(),
+            delta,
+        )
     }
 
     /// Whether `x` at time `t` is in the inner approximation of the Δ-contour.

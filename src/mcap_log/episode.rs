@@ -15,7 +15,8 @@
 use std::path::Path;
 
 use super::{EpisodeMeta, EpisodeWriter, Level, McapLogError, RoadGeometry};
-use crate::contour::{boundary_points, expected_centre, RiskContour};
+use crate::contour::RiskContour;
+use crate::obstacle::VehicleModel;
 use crate::planner::Plan;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::Trace;
@@ -30,6 +31,7 @@ struct Drawn {
     /// The Δ_j the planner enforced for it.
     delta: f64,
     contour: RiskContour,
+    model: VehicleModel,
 }
 
 /// The expected centre paths and Δ_j-contours at `times`.
@@ -91,11 +93,13 @@ impl RunLog {
             .obstacles
             .iter()
             .zip(at_delta.contours())
-            .filter(|(o, _)| o.vehicle().is_some())
-            .map(|(o, c)| Drawn {
-                name: o.name.clone(),
-                delta: o.delta,
-                contour: c.clone(),
+            .filter_map(|(o, c)| {
+                Some(Drawn {
+                    name: o.name.clone(),
+                    delta: o.delta,
+                    contour: c.clone(),
+                    model: o.vehicle()?.clone(),
+                })
             })
             .collect();
         let road = scenario.road.as_ref().map(|r| RoadGeometry {
@@ -246,7 +250,7 @@ fn risk_bounds(vehicles: &[Drawn], trace: &Trace) -> Vec<f64> {
         .unzip();
     let per_vehicle: Vec<Vec<f64>> = vehicles
         .iter()
-        .map(|v| v.contour.cantelli_grid(&xs, &ys, trace.times()))
+        .map(|v| v.contour.bound_grid(&xs, &ys, trace.times()))
         .collect();
     (0..n)
         .flat_map(|k| per_vehicle.iter().map(move |r| r[k]))
@@ -266,10 +270,7 @@ fn of_distribution<'a>(
             times: times.to_vec(),
             paths: vehicles
                 .iter()
-                .map(|v| {
-                    let mean = &v.contour.moments.mean;
-                    times.iter().map(|&t| expected_centre(mean, t)).collect()
-                })
+                .map(|v| times.iter().map(|&t| v.model.expected_centre(t)).collect())
                 .collect(),
             contours: times
                 .iter()
@@ -277,8 +278,8 @@ fn of_distribution<'a>(
                     vehicles
                         .iter()
                         .map(|v| {
-                            let mut points =
-                                boundary_points(&v.contour.moments, v.delta, t, CONTOUR_RAYS);
+                            let centre = v.model.expected_centre(t);
+                            let mut points = v.contour.boundary(centre, t, CONTOUR_RAYS);
                             points.retain(|p| !(p[0].is_nan() || p[1].is_nan()));
                             points
                         })

@@ -16,7 +16,6 @@ use serde::{Deserialize, Serialize};
 use super::basis::{BasisBuilder, MonomialBasis};
 use super::contact::{first_nonneg_unit, meets_unit, quadratic_meets};
 use super::MonteCarloError;
-use crate::obstacle::Obstacle;
 use crate::poly::{Poly, UPoly, FIRST_PARAM, T, X1, X2};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
@@ -55,6 +54,9 @@ pub struct Workspace {
     pub(crate) coeffs: Vec<f64>,
     gather: Vec<f64>,
     upoly: UPoly,
+    /// The coefficients of every polynomial of a multi-polynomial obstacle.
+    multi: Vec<f64>,
+    cands: Vec<f64>,
 }
 
 /// A trajectory compiled against every obstacle of a scenario.
@@ -63,7 +65,11 @@ pub struct CompiledTrajectory {
     times: Vec<f64>,
     dists: Vec<Distribution>,
     basis: MonomialBasis,
-    obstacles: Vec<CompiledObstacle>,
+    /// One entry per obstacle polynomial.
+    factors: Vec<CompiledObstacle>,
+    /// The polynomials of obstacle `j`: `factors[groups[j].clone()]` (the
+    /// obstacle is where all are ≥ 0).
+    groups: Vec<std::ops::Range<usize>>,
 }
 
 impl CompiledTrajectory {
@@ -77,15 +83,21 @@ impl CompiledTrajectory {
         let n_params = scenario.params.len();
         let s = traj.pieces();
         let mut builder = BasisBuilder::new(n_params);
-        let mut obstacles = Vec::with_capacity(scenario.obstacles.len());
+        let mut factors = Vec::with_capacity(scenario.obstacles.len());
+        let mut groups = Vec::with_capacity(scenario.obstacles.len());
         for o in &scenario.obstacles {
-            obstacles.push(compile_obstacle(o, traj, n_params, s, &mut builder));
+            let first = factors.len();
+            for p in &o.polys {
+                factors.push(compile_obstacle(p, traj, n_params, s, &mut builder));
+            }
+            groups.push(first..factors.len());
         }
         Ok(Self {
             times: traj.times.clone(),
             dists: scenario.dists(),
             basis: builder.build(),
-            obstacles,
+            factors,
+            groups,
         })
     }
 
@@ -96,7 +108,14 @@ impl CompiledTrajectory {
 
     /// Number of obstacles.
     pub fn obstacles(&self) -> usize {
-        self.obstacles.len()
+        self.groups.len()
+    }
+
+    /// The single compiled polynomial of obstacle `j`, if it has only one.
+    #[inline]
+    pub(crate) fn single(&self, j: usize) -> Option<usize> {
+        let g = &self.groups[j];
+        (g.len() == 1).then_some(g.start)
     }
 
     /// Number of parameters η (the length of every `eta`).
@@ -116,19 +135,31 @@ impl CompiledTrajectory {
 
     /// Highest power of τ of obstacle `j` on any piece.
     pub fn degree(&self, j: usize) -> Option<usize> {
-        self.obstacles.get(j).map(|o| o.degree)
+        let g = self.groups.get(j)?;
+        self.factors[g.clone()].iter().map(|o| o.degree).max()
     }
 
     /// Scratch space sized for this trajectory (one per thread).
     pub fn workspace(&self) -> Workspace {
         let s = self.pieces();
         let max_coeffs = self
-            .obstacles
+            .factors
             .iter()
             .map(|o| (o.degree + 1) * s)
             .max()
             .unwrap_or(0);
-        let max_degree = self.obstacles.iter().map(|o| o.degree).max().unwrap_or(0);
+        let max_degree = self.factors.iter().map(|o| o.degree).max().unwrap_or(0);
+        let max_multi = self
+            .groups
+            .iter()
+            .map(|g| {
+                self.factors[g.clone()]
+                    .iter()
+                    .map(|o| (o.degree + 1) * s)
+                    .sum::<usize>()
+            })
+            .max()
+            .unwrap_or(0);
         Workspace {
             eta: vec![0.0; self.params()],
             powers: vec![0.0; self.basis.n_powers()],
@@ -138,6 +169,8 @@ impl CompiledTrajectory {
             upoly: UPoly {
                 c: Vec::with_capacity(max_degree + 1),
             },
+            multi: vec![0.0; max_multi],
+            cands: Vec::new(),
         }
     }
 
@@ -161,10 +194,10 @@ impl CompiledTrajectory {
         eta: &[f64],
         ws: &mut Workspace,
     ) -> Result<Option<Collision>, MonteCarloError> {
-        if obstacle >= self.obstacles.len() {
+        if obstacle >= self.obstacles() {
             return Err(MonteCarloError::ObstacleIndex {
                 index: obstacle,
-                count: self.obstacles.len(),
+                count: self.obstacles(),
             });
         }
         self.load_eta(eta, ws)?;
@@ -174,7 +207,7 @@ impl CompiledTrajectory {
     /// For every obstacle, its first collision for `eta`, or `None`.
     pub fn first_collisions(&self, eta: &[f64]) -> Result<Vec<Option<Collision>>, MonteCarloError> {
         let mut ws = self.workspace();
-        let mut out = vec![None; self.obstacles.len()];
+        let mut out = vec![None; self.obstacles()];
         self.first_collisions_with(eta, &mut ws, &mut out)?;
         Ok(out)
     }
@@ -187,10 +220,10 @@ impl CompiledTrajectory {
         ws: &mut Workspace,
         out: &mut [Option<Collision>],
     ) -> Result<(), MonteCarloError> {
-        if out.len() != self.obstacles.len() {
+        if out.len() != self.obstacles() {
             return Err(MonteCarloError::ObstacleIndex {
                 index: out.len(),
-                count: self.obstacles.len(),
+                count: self.obstacles(),
             });
         }
         self.load_eta(eta, ws)?;
@@ -219,11 +252,11 @@ impl CompiledTrajectory {
         self.basis.eval(&ws.eta, &mut ws.powers, &mut ws.mono);
     }
 
-    /// Fills `ws.coeffs` with the τ-coefficients of obstacle `j` on every
-    /// piece for the loaded η; returns the degree.
+    /// Fills `ws.coeffs` with the τ-coefficients of compiled polynomial `j`
+    /// on every piece for the loaded η; returns the degree.
     #[inline]
     pub(crate) fn eval_coeffs(&self, j: usize, ws: &mut Workspace) -> usize {
-        let o = &self.obstacles[j];
+        let o = &self.factors[j];
         let len = (o.degree + 1) * self.pieces();
         let out = &mut ws.coeffs[..len];
         // One multiply-add over all (k, i) per monomial.
@@ -294,11 +327,20 @@ impl CompiledTrajectory {
 
     /// The first collision with obstacle `j` for the loaded η.
     fn first_on_loaded(&self, j: usize, ws: &mut Workspace) -> Option<Collision> {
-        let degree = self.eval_coeffs(j, ws);
+        let (t0s, s) = (&self.times, self.pieces());
+        let at = |i: usize, tau: f64| Collision {
+            piece: i,
+            tau,
+            time: t0s[i] + tau * (t0s[i + 1] - t0s[i]),
+        };
+        let Some(f) = self.single(j) else {
+            self.load_group(j, ws);
+            return (0..s).find_map(|i| self.group_first(j, i, ws).map(|tau| at(i, tau)));
+        };
+        let degree = self.eval_coeffs(f, ws);
         if !self.any_piece_meets(degree, ws) {
             return None;
         }
-        let s = self.pieces();
         for i in 0..s {
             if !self.piece_meets(i, degree, ws) {
                 continue;
@@ -308,28 +350,108 @@ impl CompiledTrajectory {
             }
             let Workspace { gather, upoly, .. } = ws;
             if let Some(tau) = first_nonneg_unit(&gather[..=degree], upoly) {
-                let (t0, t1) = (self.times[i], self.times[i + 1]);
-                return Some(Collision {
-                    piece: i,
-                    tau,
-                    time: t0 + tau * (t1 - t0),
-                });
+                return Some(at(i, tau));
             }
         }
         None
+    }
+
+    /// Loads the coefficients of every polynomial of obstacle `j` into
+    /// `ws.multi`, one block of `(degree + 1) · S` per polynomial.
+    pub(crate) fn load_group(&self, j: usize, ws: &mut Workspace) {
+        let mut at = 0;
+        for f in self.groups[j].clone() {
+            let len = (self.eval_coeffs(f, ws) + 1) * self.pieces();
+            ws.multi[at..at + len].copy_from_slice(&ws.coeffs[..len]);
+            at += len;
+        }
+    }
+
+    /// The value of every loaded polynomial of obstacle `j` on piece `i` at
+    /// `tau` is ≥ 0 (the point is in the obstacle).
+    #[inline]
+    pub(crate) fn group_contains(&self, j: usize, i: usize, tau: f64, ws: &Workspace) -> bool {
+        let s = self.pieces();
+        let mut at = 0;
+        for f in self.groups[j].clone() {
+            let d = self.factors[f].degree;
+            let c = &ws.multi[at..at + (d + 1) * s];
+            if (0..=d).rev().fold(0.0, |acc, k| acc * tau + c[k * s + i]) < 0.0 {
+                return false;
+            }
+            at += (d + 1) * s;
+        }
+        true
+    }
+
+    /// The first `τ ∈ [0, 1]` of piece `i` inside the loaded obstacle `j`
+    /// (every polynomial ≥ 0), decided exactly: for polynomials linear in
+    /// τ the intersection of their intervals; otherwise the end points, the
+    /// real roots of every polynomial and the points between them.
+    pub(crate) fn group_first(&self, j: usize, i: usize, ws: &mut Workspace) -> Option<f64> {
+        let s = self.pieces();
+        let group = self.groups[j].clone();
+        if self.factors[group.clone()].iter().all(|o| o.degree <= 1) {
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            let mut at = 0;
+            for f in group {
+                let d = self.factors[f].degree;
+                let c0 = ws.multi[at + i];
+                let c1 = if d == 1 { ws.multi[at + s + i] } else { 0.0 };
+                at += (d + 1) * s;
+                if c1 == 0.0 {
+                    if c0 < 0.0 {
+                        return None;
+                    }
+                } else if c1 > 0.0 {
+                    lo = lo.max(-c0 / c1);
+                } else {
+                    hi = hi.min(-c0 / c1);
+                }
+            }
+            return (lo <= hi).then_some(lo);
+        }
+        let mut cands = std::mem::take(&mut ws.cands);
+        cands.clear();
+        cands.extend([0.0, 1.0]);
+        let mut at = 0;
+        for f in group {
+            let d = self.factors[f].degree;
+            let p = UPoly::new((0..=d).map(|k| ws.multi[at + k * s + i]).collect());
+            p.roots_into(0.0, 1.0, &mut cands);
+            at += (d + 1) * s;
+        }
+        cands.sort_unstable_by(f64::total_cmp);
+        cands.dedup();
+        let mut first = None;
+        for (k, &c) in cands.iter().enumerate() {
+            if self.group_contains(j, i, c, ws) {
+                first = Some(c);
+                break;
+            }
+            if let Some(&next) = cands.get(k + 1) {
+                let m = 0.5 * (c + next);
+                if self.group_contains(j, i, m, ws) {
+                    first = Some(m);
+                    break;
+                }
+            }
+        }
+        ws.cands = cands;
+        first
     }
 }
 
 /// Substitutes piece `i`'s linear functions of τ (carried by variable 0) for
 /// `x1, x2, t` in `P`, and tabulates the coefficients of τ^k over η-monomials.
 fn compile_obstacle(
-    o: &Obstacle,
+    p: &Poly,
     traj: &Trajectory,
     n_params: usize,
     s: usize,
     builder: &mut BasisBuilder,
 ) -> CompiledObstacle {
-    let nvars = o.poly.nvars();
+    let nvars = p.nvars();
     let linear = |a: f64, b: f64| Poly::constant(nvars, a).add(&Poly::var(nvars, X1).scale(b));
     // per_piece[i][k] = list of (monomial, coefficient).
     let mut per_piece: Vec<Vec<Vec<(usize, f64)>>> = Vec::with_capacity(s);
@@ -341,7 +463,7 @@ fn compile_obstacle(
         subs[X1] = linear(a[0], b[0] - a[0]);
         subs[X2] = linear(a[1], b[1] - a[1]);
         subs[T] = linear(t0, t1 - t0);
-        let composed = o.poly.compose(&subs);
+        let composed = p.compose(&subs);
         let by_power = composed.coefficients_in(X1);
         let mut rows = Vec::with_capacity(by_power.len());
         for ck in &by_power {
@@ -386,12 +508,12 @@ fn compile_obstacle(
 fn check_scenario(scenario: &Scenario) -> Result<(), MonteCarloError> {
     let nvars = FIRST_PARAM + scenario.params.len();
     for o in &scenario.obstacles {
-        if o.poly.nvars() != nvars {
+        if o.nvars() != nvars {
             return Err(MonteCarloError::Scenario {
                 problem: format!(
                     "obstacle '{}' is a polynomial in {} variables: expected x1, x2, t and the {} parameters ({nvars})",
                     o.name,
-                    o.poly.nvars(),
+                    o.nvars(),
                     scenario.params.len()
                 ),
             });

@@ -82,7 +82,27 @@ impl<'a> Worker<'a> {
         let n_grid = grid.len();
         let mut any = false;
         for j in 0..traj.obstacles() {
-            let degree = traj.eval_coeffs(j, &mut self.ws);
+            let Some(f) = traj.single(j) else {
+                // An intersection of polynomials: exact, piece by piece.
+                traj.load_group(j, &mut self.ws);
+                let mut hit = false;
+                for i in 0..traj.pieces() {
+                    if traj.group_first(j, i, &mut self.ws).is_none() {
+                        continue;
+                    }
+                    hit = true;
+                    let counts = &mut self.counts.pointwise[j * n_grid..(j + 1) * n_grid];
+                    for g in grid.range(i) {
+                        counts[g] += u64::from(traj.group_contains(j, i, grid.tau[g], &self.ws));
+                    }
+                }
+                if hit {
+                    self.counts.per_obstacle[j] += 1;
+                    any = true;
+                }
+                continue;
+            };
+            let degree = traj.eval_coeffs(f, &mut self.ws);
             if !traj.any_piece_meets(degree, &mut self.ws) {
                 continue;
             }

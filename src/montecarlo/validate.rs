@@ -115,6 +115,18 @@ pub fn validate_plan(
     }
     let traj = plan.trajectory();
     traj.check().map_err(MonteCarloError::PlanTrajectory)?;
+    // The bounds are those the plan was made with: the scenario at the plan's Δ.
+    let at_delta;
+    let scenario = if plan.delta == scenario.planner.delta {
+        scenario
+    } else {
+        at_delta = scenario
+            .with_delta(plan.delta)
+            .map_err(|e| MonteCarloError::Plan {
+                problem: format!("its Δ = {}: {e}", plan.delta),
+            })?;
+        &at_delta
+    };
     let mut report = validate_trajectory(scenario, &traj, settings)?;
     for (o, p) in report.per_obstacle.iter_mut().zip(&plan.obstacles) {
         o.delta = p.delta;
@@ -152,7 +164,7 @@ fn build_report(
             .times
             .iter()
             .zip(&positions)
-            .map(|(&t, &x)| contour.cantelli_bound(x, t))
+            .map(|(&t, &x)| contour.bound_at(x, t))
             .collect();
         let g_pw = first_argmax(hits.iter().map(|&h| h as f64));
         let g_ca = first_argmax(bound.iter().copied());

@@ -80,7 +80,7 @@ pub fn central_moments_in_time(
     let q = centred.sub(&centred.expectation(&table));
     let mut out = vec![UPoly::new(vec![1.0]), UPoly::new(vec![0.0])];
     let mut power = q.clone();
-    for j in 2..=max_order {
+    for _ in 2..=max_order {
         power = power.mul(&q);
         if power.n_terms() > max_terms {
             break;

@@ -126,7 +126,9 @@ impl VehicleModel {
         let b2 = b.pow(2);
         match self.shape {
             VehicleShape::Circle => a2.add(&b2).sub(&d1).sub(&d2),
-            VehicleShape::Ellipse | VehicleShape::Box => a2.mul(&b2).scale(2.0).sub(&b2.mul(&d1)).sub(&a2.mul(&d2)),
+            VehicleShape::Ellipse | VehicleShape::Box => {
+                a2.mul(&b2).scale(2.0).sub(&b2.mul(&d1)).sub(&a2.mul(&d2))
+            }
         }
     }
 
@@ -155,6 +157,14 @@ impl VehicleModel {
         (0..=steps)
             .map(|n| start + speed * (n as f64 * dt))
             .collect()
+    }
+
+    /// The centre at time `t` with every uncertain quantity at its mean.
+    pub fn expected_centre(&self, t: f64) -> [f64; 2] {
+        [
+            self.x1 + self.offset.mean() + self.speed.mean() * t,
+            self.lane_width * self.lane as f64,
+        ]
     }
 
     /// Length and width for a sampled parameter vector.

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::plan::{nullable_f64, nullable_f64s};
 
 use super::conic::{Conic, Row};
-use super::constraint::{ConstraintKind, PathConstraint};
+use super::constraint::{ConstraintKind, ConstraintSet, PathConstraint};
 use super::sos::{add_interval_sos, blocks_for_degree, reconstruct, Weight};
 use crate::poly::UPoly;
 use crate::trajectory::Trajectory;
@@ -32,7 +32,13 @@ use crate::trajectory::Trajectory;
 pub struct CertEntry {
     pub piece: usize,
     pub obstacle: usize,
+    /// Which of the obstacle's polynomials the entry certifies the ego clear of.
+    #[serde(default)]
+    pub factor: usize,
     pub constraint: ConstraintKind,
+    /// The moment bound's radius `r` subtracted on this piece (0 otherwise).
+    #[serde(default, deserialize_with = "nullable_f64")]
+    pub offset: f64,
     /// Normalisation: the certified polynomial is `scale · g(x(τ), t(τ))`.
     pub scale: f64,
     pub gamma: f64,
@@ -80,8 +86,12 @@ impl Verification {
     }
 }
 
-fn normalised(g: &PathConstraint, traj: &Trajectory, i: usize) -> (UPoly, f64) {
-    let p = traj.compose_piece(&g.g, i);
+/// The constraint polynomial `g − r` on piece `i`, normalised by its
+/// largest coefficient, and the scale.
+fn normalised(g: &PathConstraint, traj: &Trajectory, i: usize) -> (UPoly, f64, f64) {
+    let mut p = traj.compose_piece(&g.g, i);
+    let offset = g.offset(traj.times[i], traj.times[i + 1]);
+    p.c[0] -= offset;
     let m = p.c.iter().fold(0.0f64, |a, c| a.max(c.abs()));
     let scale = if m > 0.0 && m.is_finite() {
         1.0 / m
@@ -93,48 +103,83 @@ fn normalised(g: &PathConstraint, traj: &Trajectory, i: usize) -> (UPoly, f64) {
             c: p.c.iter().map(|c| c * scale).collect(),
         },
         scale,
+        offset,
     )
 }
 
-/// Builds the certificate of `traj` for `constraints` with one SDP holding
-/// every entry's Gram matrices (entries are independent). Entries whose exact
-/// minimum is not positive get no Gram matrices and fail verification.
-pub fn certify(constraints: &[PathConstraint], traj: &Trajectory) -> Result<Certificate, String> {
+/// For each obstacle on piece `i`, the polynomial the certificate uses:
+/// the one whose constraints' smallest exact minimum is largest.
+fn chosen_factors(set: &ConstraintSet, traj: &Trajectory, i: usize) -> Vec<usize> {
+    set.alternatives
+        .iter()
+        .map(|alts| {
+            let mut best = (0, f64::NEG_INFINITY);
+            for (a, ms) in alts.iter().enumerate() {
+                let worst = ms
+                    .iter()
+                    .map(|&m| {
+                        normalised(&set.constraints[m], traj, i)
+                            .0
+                            .min_on(0.0, 1.0)
+                            .0
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if worst > best.1 {
+                    best = (a, worst);
+                }
+            }
+            best.0
+        })
+        .collect()
+}
+
+/// Builds the certificate of `traj` for `set` with one SDP holding
+/// every entry's Gram matrices (entries are independent): on each piece,
+/// for each obstacle, the constraints of one of its polynomials (the one
+/// kept best). Entries whose exact minimum is not positive get no Gram
+/// matrices and fail verification.
+pub fn certify(set: &ConstraintSet, traj: &Trajectory) -> Result<Certificate, String> {
     let mut conic = Conic::new();
     let mut pending = Vec::new();
     let mut entries = Vec::new();
     for i in 0..traj.pieces() {
-        for c in constraints {
-            let (p, scale) = normalised(c, traj, i);
-            let (min, _) = UPoly::new(p.c.clone()).min_on(0.0, 1.0);
-            let blocks = blocks_for_degree(p.c.len() - 1);
-            let gamma = if min > 0.0 { 0.5 * min } else { 0.0 };
-            if min > 0.0 {
-                // p − γ = SOS form; target rows are constants.
-                let rows: Vec<Row> =
-                    p.c.iter()
-                        .enumerate()
-                        .map(|(k, &ck)| Row::new(vec![], if k == 0 { ck - gamma } else { ck }))
-                        .collect();
-                let vars = add_interval_sos(&mut conic, &rows);
-                pending.push((entries.len(), vars));
+        let chosen = chosen_factors(set, traj, i);
+        for (j, alts) in set.alternatives.iter().enumerate() {
+            for &m in &alts[chosen[j]] {
+                let c = &set.constraints[m];
+                let (p, scale, offset) = normalised(c, traj, i);
+                let (min, _) = UPoly::new(p.c.clone()).min_on(0.0, 1.0);
+                let blocks = blocks_for_degree(p.c.len() - 1);
+                let gamma = if min > 0.0 { 0.5 * min } else { 0.0 };
+                if min > 0.0 {
+                    // p − γ = SOS form; target rows are constants.
+                    let rows: Vec<Row> =
+                        p.c.iter()
+                            .enumerate()
+                            .map(|(k, &ck)| Row::new(vec![], if k == 0 { ck - gamma } else { ck }))
+                            .collect();
+                    let vars = add_interval_sos(&mut conic, &rows);
+                    pending.push((entries.len(), vars));
+                }
+                entries.push(CertEntry {
+                    piece: i,
+                    obstacle: c.obstacle,
+                    factor: c.factor,
+                    constraint: c.kind,
+                    offset,
+                    scale,
+                    gamma,
+                    blocks: blocks.clone(),
+                    grams: blocks.iter().map(|(n, _)| vec![0.0; n * n]).collect(),
+                    residual_l1: f64::INFINITY,
+                    min_eigenvalues: vec![],
+                    margin: f64::NEG_INFINITY,
+                    exact_min: min,
+                    exact_argmin: 0.0,
+                    sos_ok: false,
+                    exact_ok: false,
+                });
             }
-            entries.push(CertEntry {
-                piece: i,
-                obstacle: c.obstacle,
-                constraint: c.kind,
-                scale,
-                gamma,
-                blocks: blocks.clone(),
-                grams: blocks.iter().map(|(n, _)| vec![0.0; n * n]).collect(),
-                residual_l1: f64::INFINITY,
-                min_eigenvalues: vec![],
-                margin: f64::NEG_INFINITY,
-                exact_min: min,
-                exact_argmin: 0.0,
-                sos_ok: false,
-                exact_ok: false,
-            });
         }
     }
     if !pending.is_empty() {
@@ -151,77 +196,87 @@ pub fn certify(constraints: &[PathConstraint], traj: &Trajectory) -> Result<Cert
         }
     }
     let mut cert = Certificate { entries };
-    verify(&mut cert, constraints, traj);
+    verify(&mut cert, set, traj);
     Ok(cert)
 }
 
 /// What is wrong with the set of entries of `cert` for a trajectory of
-/// `pieces` pieces and `constraints`: one entry is required per (piece,
-/// constraint); entries for other pieces or constraints, and repeated
-/// entries, are extra. Empty when the set is exactly the required one.
-pub fn entry_problems(
-    cert: &Certificate,
-    pieces: usize,
-    constraints: &[PathConstraint],
-) -> Vec<String> {
+/// `pieces` pieces and the constraints `set`: on every piece, every
+/// obstacle needs the entries of exactly one of its polynomials (all of
+/// that polynomial's constraints); entries for other pieces or
+/// constraints, repeated entries and entries of a second polynomial are
+/// extra. Empty when the set is exactly a required one.
+pub fn entry_problems(cert: &Certificate, pieces: usize, set: &ConstraintSet) -> Vec<String> {
     let mut problems = Vec::new();
-    let (seen, extra) = entry_slots(cert, pieces, constraints);
+    let (missing, extra) = entry_slots(cert, pieces, set);
     for (e, slot) in cert.entries.iter().zip(&extra) {
         if let Some(why) = slot {
             problems.push(format!(
-                "certificate entry (piece {}, obstacle {}, {}) is {why}",
+                "certificate entry (piece {}, obstacle {}, polynomial {}, {}) is {why}",
                 e.piece,
                 e.obstacle,
+                e.factor,
                 e.constraint.as_str()
             ));
         }
     }
-    let missing = seen.iter().filter(|s| !**s).count();
-    if missing > 0 {
-        let first = seen.iter().position(|s| !s).unwrap_or(0);
-        let c = &constraints[first % constraints.len()];
+    if let Some(&(first_piece, first_obstacle)) = missing.first() {
         problems.push(format!(
-            "certificate lacks {missing} of its {} entries (first: piece {}, obstacle {}, {})",
-            seen.len(),
-            first / constraints.len(),
-            c.obstacle,
-            c.kind.as_str()
+            "certificate lacks the entries of {} (piece, obstacle) pairs (first: piece {first_piece}, obstacle {first_obstacle})",
+            missing.len(),
         ));
     }
     problems
 }
 
-/// Which required (piece, constraint) slots the entries fill (piece-major),
-/// and for each entry why it fills none (`None` when it fills one).
+/// The (piece, obstacle) pairs the entries do not cover completely, and
+/// for each entry why it counts for nothing (`None` when it counts).
 fn entry_slots(
     cert: &Certificate,
     pieces: usize,
-    constraints: &[PathConstraint],
-) -> (Vec<bool>, Vec<Option<&'static str>>) {
-    let mut seen = vec![false; pieces * constraints.len()];
-    let extra = cert
+    set: &ConstraintSet,
+) -> (Vec<(usize, usize)>, Vec<Option<&'static str>>) {
+    let n = set.constraints.len();
+    let mut seen = vec![false; pieces * n];
+    // The polynomial each (piece, obstacle) is certified through: the first entry's.
+    let mut factor_of: Vec<Option<usize>> = vec![None; pieces * set.alternatives.len()];
+    let extra: Vec<Option<&'static str>> = cert
         .entries
         .iter()
         .map(|e| {
-            let m = constraints
-                .iter()
-                .position(|c| c.obstacle == e.obstacle && c.kind == e.constraint);
-            match m {
-                None => Some("for no constraint of the scenario"),
-                Some(_) if e.piece >= pieces => Some("for no piece of the trajectory"),
-                Some(m) => {
-                    let slot = &mut seen[e.piece * constraints.len() + m];
-                    if *slot {
-                        Some("a duplicate")
-                    } else {
-                        *slot = true;
-                        None
-                    }
+            let Some(m) = set.find(e.obstacle, e.factor, e.constraint) else {
+                return Some("for no constraint of the scenario");
+            };
+            if e.piece >= pieces {
+                return Some("for no piece of the trajectory");
+            }
+            let f = &mut factor_of[e.piece * set.alternatives.len() + e.obstacle];
+            match f {
+                Some(k) if *k != e.factor => {
+                    return Some("for a second polynomial of the obstacle")
                 }
+                _ => *f = Some(e.factor),
+            }
+            let slot = &mut seen[e.piece * n + m];
+            if *slot {
+                Some("a duplicate")
+            } else {
+                *slot = true;
+                None
             }
         })
         .collect();
-    (seen, extra)
+    let mut missing = Vec::new();
+    for i in 0..pieces {
+        for (j, alts) in set.alternatives.iter().enumerate() {
+            let complete = factor_of[i * set.alternatives.len() + j]
+                .is_some_and(|k| alts[k].iter().all(|&m| seen[i * n + m]));
+            if !complete {
+                missing.push((i, j));
+            }
+        }
+    }
+    (missing, extra)
 }
 
 /// Whether a stored Gram matrix is a finite symmetric `n × n` matrix
@@ -241,15 +296,10 @@ fn gram_ok(g: &[f64], n: usize) -> bool {
 /// independently of how it was produced; fills the per-entry results.
 /// An entry that is extra (see [`entry_problems`]) fails, and every
 /// required entry that is missing counts as failed.
-pub fn verify(
-    cert: &mut Certificate,
-    constraints: &[PathConstraint],
-    traj: &Trajectory,
-) -> Verification {
-    let expected = traj.pieces() * constraints.len();
-    let (_, extra) = entry_slots(cert, traj.pieces(), constraints);
+pub fn verify(cert: &mut Certificate, set: &ConstraintSet, traj: &Trajectory) -> Verification {
+    let (missing, extra) = entry_slots(cert, traj.pieces(), set);
     let mut v = Verification {
-        entries: expected + extra.iter().filter(|x| x.is_some()).count(),
+        entries: cert.entries.len() + missing.len(),
         sos_passed: 0,
         exact_passed: 0,
         min_margin: f64::INFINITY,
@@ -258,13 +308,17 @@ pub fn verify(
     for (e, extra) in cert.entries.iter_mut().zip(extra) {
         e.sos_ok = false;
         e.exact_ok = false;
-        let c = constraints
-            .iter()
-            .find(|c| c.obstacle == e.obstacle && c.kind == e.constraint);
+        let c = set
+            .find(e.obstacle, e.factor, e.constraint)
+            .map(|m| &set.constraints[m]);
         let (Some(c), None) = (c, extra) else {
             continue;
         };
-        let raw = traj.compose_piece(&c.g, e.piece);
+        // g − r on the piece, r recomputed from the scenario's moments.
+        let mut raw = traj.compose_piece(&c.g, e.piece);
+        let offset = c.offset(traj.times[e.piece], traj.times[e.piece + 1]);
+        raw.c[0] -= offset;
+        e.offset = offset;
         let p = UPoly {
             c: raw.c.iter().map(|x| x * e.scale).collect(),
         };

@@ -1,7 +1,7 @@
 //! The constraints a plan must satisfy at every instant, and their
 //! composition with one linear piece.
 
-use crate::contour::RiskContour;
+use crate::contour::{FactorBound, MomentBound, RiskContour};
 use crate::poly::{Poly, UPoly, T, X1, X2};
 use crate::scenario::Scenario;
 
@@ -13,6 +13,9 @@ pub enum ConstraintKind {
     Mean,
     /// `E[P]² − (1−Δ) E[P²] ≥ 0` (seed eq. (8), first condition).
     Variance,
+    /// `−E[P] − r(I) ≥ 0` on each time interval `I`: the moment bound
+    /// (`crate::contour::MomentBound`).
+    Moment,
     /// `−P(x, t, E[η]) ≥ 0`: outside the mean obstacle (no risk bound).
     MeanObstacle,
 }
@@ -22,17 +25,63 @@ impl ConstraintKind {
         match self {
             ConstraintKind::Mean => "mean",
             ConstraintKind::Variance => "variance",
+            ConstraintKind::Moment => "moment",
             ConstraintKind::MeanObstacle => "mean_obstacle",
         }
     }
 }
 
-/// One constraint `g(x1, x2, t) ≥ 0` that must hold along the whole trajectory.
+/// One constraint `g(x1, x2, t) − r(I) ≥ 0` that must hold along a time
+/// interval `I` of the trajectory, for one polynomial (`factor`) of an
+/// obstacle; `r = 0` except for the moment bound.
 #[derive(Debug, Clone)]
 pub struct PathConstraint {
     pub obstacle: usize,
+    pub factor: usize,
     pub kind: ConstraintKind,
     pub g: Poly,
+    pub radius: Option<MomentBound>,
+}
+
+impl PathConstraint {
+    /// `r(I)` for the time interval `[ta, tb]`.
+    pub fn offset(&self, ta: f64, tb: f64) -> f64 {
+        self.radius.as_ref().map_or(0.0, |b| b.radius(ta, tb))
+    }
+}
+
+/// The constraints a plan keeps, and how they combine: an obstacle is
+/// avoided on a piece when every constraint of one of its polynomials
+/// holds on the whole piece (`alternatives[j][i]`: the indices of the
+/// constraints of polynomial `i` of obstacle `j`).
+#[derive(Debug, Clone)]
+pub struct ConstraintSet {
+    pub constraints: Vec<PathConstraint>,
+    pub alternatives: Vec<Vec<Vec<usize>>>,
+}
+
+impl ConstraintSet {
+    fn from(constraints: Vec<PathConstraint>, obstacles: usize) -> Self {
+        let mut alternatives: Vec<Vec<Vec<usize>>> = vec![Vec::new(); obstacles];
+        for (m, c) in constraints.iter().enumerate() {
+            let alts = &mut alternatives[c.obstacle];
+            if alts.len() <= c.factor {
+                alts.resize(c.factor + 1, Vec::new());
+            }
+            alts[c.factor].push(m);
+        }
+        Self {
+            constraints,
+            alternatives,
+        }
+    }
+
+    /// The index of constraint (obstacle, factor, kind), if any.
+    pub fn find(&self, obstacle: usize, factor: usize, kind: ConstraintKind) -> Option<usize> {
+        self.constraints
+            .iter()
+            .position(|c| c.obstacle == obstacle && c.factor == factor && c.kind == kind)
+    }
 }
 
 /// The Δ-contours of a scenario's obstacles (built once, by the scenario:
@@ -40,7 +89,7 @@ pub struct PathConstraint {
 #[derive(Debug, Clone)]
 pub struct Contours<'a> {
     pub risk: &'a [RiskContour],
-    pub constraints: Vec<PathConstraint>,
+    pub set: ConstraintSet,
 }
 
 impl<'a> Contours<'a> {
@@ -48,46 +97,59 @@ impl<'a> Contours<'a> {
         let risk = scenario.contours();
         let mut constraints = Vec::new();
         for (j, c) in risk.iter().enumerate() {
-            constraints.push(PathConstraint {
-                obstacle: j,
-                kind: ConstraintKind::Mean,
-                g: c.g1.clone(),
-            });
-            constraints.push(PathConstraint {
-                obstacle: j,
-                kind: ConstraintKind::Variance,
-                g: c.g2.clone(),
-            });
+            for (i, f) in c.factors.iter().enumerate() {
+                let mut push = |kind, g: &Poly, radius| {
+                    constraints.push(PathConstraint {
+                        obstacle: j,
+                        factor: i,
+                        kind,
+                        g: g.clone(),
+                        radius,
+                    })
+                };
+                match &f.bound {
+                    FactorBound::Cantelli => {
+                        push(ConstraintKind::Mean, &f.g1, None);
+                        push(ConstraintKind::Variance, &f.g2, None);
+                    }
+                    FactorBound::Moments(b) => push(ConstraintKind::Moment, &f.g1, Some(b.clone())),
+                }
+            }
         }
-        Self { risk, constraints }
+        Self {
+            risk,
+            set: ConstraintSet::from(constraints, risk.len()),
+        }
     }
 }
 
 /// The Δ-contour constraints of every obstacle (what `sos`, `grid` and
 /// `rrt-sos` plan with).
-pub fn contour_constraints(scenario: &Scenario) -> Vec<PathConstraint> {
-    Contours::of(scenario).constraints
+pub fn contour_constraints(scenario: &Scenario) -> ConstraintSet {
+    Contours::of(scenario).set
 }
 
-/// Outside each obstacle with its parameters at their means (the `mean` planner).
-pub fn mean_obstacle_constraints(scenario: &Scenario) -> Vec<PathConstraint> {
+/// Outside each obstacle with its parameters at their means (the `mean`
+/// planner): outside one of its polynomials.
+pub fn mean_obstacle_constraints(scenario: &Scenario) -> ConstraintSet {
     let means: Vec<f64> = scenario.params.iter().map(|p| p.dist.mean()).collect();
-    scenario
-        .obstacles
-        .iter()
-        .enumerate()
-        .map(|(j, ob)| {
-            let mut g = ob.poly.scale(-1.0);
-            for (i, m) in means.iter().enumerate() {
-                g = g.fix(crate::poly::FIRST_PARAM + i, *m);
+    let mut constraints = Vec::new();
+    for (j, ob) in scenario.obstacles.iter().enumerate() {
+        for (i, p) in ob.polys.iter().enumerate() {
+            let mut g = p.scale(-1.0);
+            for (k, m) in means.iter().enumerate() {
+                g = g.fix(crate::poly::FIRST_PARAM + k, *m);
             }
-            PathConstraint {
+            constraints.push(PathConstraint {
                 obstacle: j,
+                factor: i,
                 kind: ConstraintKind::MeanObstacle,
                 g,
-            }
-        })
-        .collect()
+                radius: None,
+            });
+        }
+    }
+    ConstraintSet::from(constraints, scenario.obstacles.len())
 }
 
 /// A constraint composed with the piece between knots `ta` and `tb`, in

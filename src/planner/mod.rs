@@ -28,7 +28,8 @@ use std::time::{Duration, Instant};
 
 pub use certificate::{certify, verify, Certificate, Verification};
 pub use constraint::{
-    contour_constraints, mean_obstacle_constraints, ConstraintKind, Contours, PathConstraint,
+    contour_constraints, mean_obstacle_constraints, ConstraintKind, ConstraintSet, Contours,
+    PathConstraint,
 };
 pub use plan::*;
 pub use scp::{Enforcement, ScpSettings};
@@ -142,13 +143,13 @@ pub(crate) fn scp_acceptance(
     contours: &Contours,
     kind: PlannerKind,
     opts: &PlanOptions,
-) -> Option<(Vec<PathConstraint>, Enforcement)> {
+) -> Option<(ConstraintSet, Enforcement)> {
     match kind {
-        PlannerKind::Sos => Some((contours.constraints.clone(), Enforcement::Sos)),
+        PlannerKind::Sos => Some((contours.set.clone(), Enforcement::Sos)),
         PlannerKind::RrtSos => None,
         PlannerKind::Mean => Some((mean_obstacle_constraints(sc), Enforcement::Sos)),
         PlannerKind::Grid => Some((
-            contours.constraints.clone(),
+            contours.set.clone(),
             Enforcement::Samples(opts.grid_samples),
         )),
     }
@@ -161,7 +162,7 @@ pub(crate) fn scp_acceptance(
 /// returns no trajectory).
 pub(crate) fn scp_accepts(
     sc: &Scenario,
-    constraints: Vec<PathConstraint>,
+    constraints: ConstraintSet,
     enforcement: Enforcement,
     times: &[f64],
     waypoints: &[[f64; 2]],
@@ -245,18 +246,29 @@ pub fn initial_guesses(sc: &Scenario, times: &[f64]) -> Result<Vec<Vec<[f64; 2]>
     Ok(out)
 }
 
-/// The per-obstacle risk figures of `traj`.
+/// The per-obstacle risk figures of `traj`: the largest bound along it
+/// (on each piece the smallest over the obstacle's polynomials, each found
+/// exactly) and the bound and order each polynomial uses.
 pub(crate) fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> Vec<ObstacleReport> {
     sc.obstacles
         .iter()
         .zip(contours.risk)
         .map(|(o, c)| {
-            let (b, t) = risk_along::max_risk_bound(c, traj);
+            let (b, t) = risk_along::max_bound(c, traj);
+            let bounds = c
+                .factors
+                .iter()
+                .map(|f| {
+                    let (kind, order) = f.describe();
+                    format!("{kind}({order})")
+                })
+                .collect();
             ObstacleReport {
                 name: o.name.clone(),
                 delta: o.delta,
                 max_risk_bound: b,
                 max_risk_time: t,
+                bounds,
             }
         })
         .collect()
@@ -290,8 +302,10 @@ fn empty_plan(
     }
 }
 
-/// Checks that the start (at t0) and a point goal (at tf) satisfy every constraint.
-fn endpoint_check(sc: &Scenario, constraints: &[PathConstraint]) -> Option<(String, Blocking)> {
+/// Checks that at the start (at t0) and a point goal (at tf) every
+/// obstacle keeps the constraints of one of its polynomials (the moment
+/// bound's radius taken at that instant).
+fn endpoint_check(sc: &Scenario, set: &ConstraintSet) -> Option<(String, Blocking)> {
     let at = |x: [f64; 2], t: f64| {
         let mut v = vec![0.0; sc.nvars()];
         v[0] = x[0];
@@ -304,24 +318,35 @@ fn endpoint_check(sc: &Scenario, constraints: &[PathConstraint]) -> Option<(Stri
         checks.push(("goal", g, sc.tf, sc.planner.segments - 1));
     }
     for (what, x, t, piece) in checks {
-        for c in constraints {
-            if c.g.eval(&at(x, t)) < 0.0 {
-                let ob = &sc.obstacles[c.obstacle];
-                let why = match c.kind {
-                    ConstraintKind::MeanObstacle => "inside the mean obstacle".to_string(),
-                    _ => format!("inside the Δ = {} risk contour", ob.delta),
-                };
-                return Some((
-                    format!(
-                        "the {what} {x:?} at t = {t} is {why} of obstacle '{}'",
-                        ob.name
-                    ),
-                    Blocking {
-                        obstacle: ob.name.clone(),
-                        piece: Some(piece),
-                    },
-                ));
+        for (j, alts) in set.alternatives.iter().enumerate() {
+            let clear = alts.iter().any(|ms| {
+                ms.iter().all(|&m| {
+                    let c = &set.constraints[m];
+                    c.g.eval(&at(x, t)) - c.offset(t, t) >= 0.0
+                })
+            });
+            if clear {
+                continue;
             }
+            let ob = &sc.obstacles[j];
+            let kind = alts
+                .first()
+                .and_then(|ms| ms.first())
+                .map(|&m| set.constraints[m].kind);
+            let why = match kind {
+                Some(ConstraintKind::MeanObstacle) => "inside the mean obstacle".to_string(),
+                _ => format!("inside the Δ = {} risk contour", ob.delta),
+            };
+            return Some((
+                format!(
+                    "the {what} {x:?} at t = {t} is {why} of obstacle '{}'",
+                    ob.name
+                ),
+                Blocking {
+                    obstacle: ob.name.clone(),
+                    piece: Some(piece),
+                },
+            ));
         }
     }
     None
@@ -331,7 +356,7 @@ fn plan_scp(
     sc: &Scenario,
     contours: &Contours,
     name: &str,
-    constraints: Vec<PathConstraint>,
+    constraints: ConstraintSet,
     enforcement: Enforcement,
     opts: &PlanOptions,
     deadline: Option<Instant>,
@@ -452,7 +477,7 @@ fn plan_scp(
         )
     } else {
         let blocking = best.worst.map(|(piece, m)| Blocking {
-            obstacle: sc.obstacles[pb.constraints[m].obstacle].name.clone(),
+            obstacle: sc.obstacles[pb.set.constraints[m].obstacle].name.clone(),
             piece: Some(piece),
         });
         let status = if best.converged {
@@ -488,7 +513,7 @@ fn finish_plan(
     accepted: bool,
     iterations: usize,
 ) -> Plan {
-    let contour = &contours.constraints;
+    let contour = &contours.set;
     let (certificate, verification, cert_err) = match certificate::certify(contour, &traj) {
         Ok(mut c) => {
             let v = certificate::verify(&mut c, contour, &traj);
@@ -549,7 +574,7 @@ pub fn status_of(
 }
 
 /// The message of a `Certified` plan.
-pub const CERTIFIED_MESSAGE: &str = "every piece × obstacle × constraint certified";
+pub const CERTIFIED_MESSAGE: &str = "every piece × obstacle certified";
 
 /// `rrt-sos`: space–time RRT with exact edge checks, then the SOS certificate.
 fn plan_rrt(
@@ -559,7 +584,7 @@ fn plan_rrt(
     deadline: Option<Instant>,
 ) -> Plan {
     let name = PlannerKind::RrtSos.as_str();
-    let constraints = &contours.constraints;
+    let constraints = &contours.set;
     if let Some((msg, b)) = endpoint_check(sc, constraints) {
         return empty_plan(sc, name, PlanStatus::Infeasible, msg, Some(b));
     }

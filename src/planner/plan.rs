@@ -48,10 +48,17 @@ impl PlanStatus {
 pub struct ObstacleReport {
     pub name: String,
     pub delta: f64,
-    /// Largest Cantelli bound `Var/(Var + E²)` along the trajectory (exact).
+    /// Largest bound on the collision probability along the trajectory
+    /// (on each piece the smallest of the obstacle's polynomials' bounds,
+    /// each found exactly: Cantelli's `Var/(Var + E²)`, or the moment bound
+    /// from the piece's smallest `−E[P]`).
     #[serde(deserialize_with = "nullable_f64")]
     pub max_risk_bound: f64,
     pub max_risk_time: f64,
+    /// The bound each of the obstacle's polynomials uses and its moment
+    /// order, e.g. `cantelli(2)` or `moments(16)`.
+    #[serde(default)]
+    pub bounds: Vec<String>,
 }
 
 /// Where an infeasible problem is blocked.
@@ -276,6 +283,7 @@ same_fields!(ObstacleReport {
     delta,
     max_risk_bound,
     max_risk_time,
+    bounds,
 });
 same_fields!(Blocking { obstacle, piece });
 same_fields!(Verification {
@@ -289,7 +297,9 @@ same_fields!(Certificate { entries });
 same_fields!(super::certificate::CertEntry {
     piece,
     obstacle,
+    factor,
     constraint,
+    offset,
     scale,
     gamma,
     blocks,
@@ -349,6 +359,7 @@ mod tests {
                 delta: next(),
                 max_risk_bound: next(),
                 max_risk_time: next(),
+                bounds: vec!["moments(8)".into()],
             }],
             blocking: None,
             verification: Some(Verification {

@@ -1,37 +1,60 @@
-//! The largest Cantelli bound along a trajectory, found exactly.
+//! The largest bound on an obstacle's collision probability along a
+//! trajectory, found exactly.
 //!
-//! On a piece, with `E(τ) = E[P](x(τ), t(τ))` and `V(τ) = Var[P](…)`, the
-//! bound `V/(V + E²)` is stationary where `E (V′E − 2 V E′) = 0`; its maximum
-//! is at an end point or a real root of `V′E − 2VE′`, or is 1 wherever `E ≥ 0`.
+//! On each piece the obstacle's bound is the smallest of its polynomials'
+//! bounds, and for one polynomial:
+//! - Cantelli: with `E(τ) = E[P](x(τ), t(τ))` and `V(τ) = Var[P](…)`, the
+//!   bound `V/(V + E²)` is stationary where `E (V′E − 2 V E′) = 0`; its
+//!   maximum is at an end point or a real root of `V′E − 2VE′`, or is 1
+//!   wherever `E ≥ 0`;
+//! - moments: `max M / (min(−E) + s)^{2k}` over the piece (a bound valid at
+//!   every instant of it, `MomentBound::bound_on`).
 
-use crate::contour::{cantelli, RiskContour};
+use crate::contour::{cantelli, FactorBound, FactorContour, RiskContour};
 use crate::trajectory::Trajectory;
 
 /// `(max bound, time)` of one obstacle's contour along `traj`.
-pub fn max_risk_bound(contour: &RiskContour, traj: &Trajectory) -> (f64, f64) {
-    let var = contour.moments.variance();
+pub fn max_bound(contour: &RiskContour, traj: &Trajectory) -> (f64, f64) {
     let mut best = (f64::NEG_INFINITY, traj.times[0]);
     for i in 0..traj.pieces() {
-        let (ta, tb) = (traj.times[i], traj.times[i + 1]);
-        let e = traj.compose_piece(&contour.moments.mean, i);
-        let s = traj.compose_piece(&contour.moments.second, i);
-        let v = traj.compose_piece(&var, i);
-        let abs_time = |tau: f64| ta + (tb - ta) * tau;
-        let (emax, emax_at) = e.max_on(0.0, 1.0);
-        if emax >= 0.0 {
-            return (1.0, abs_time(emax_at));
+        let on_piece = contour
+            .factors
+            .iter()
+            .map(|f| factor_max_on_piece(f, traj, i))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap_or((1.0, traj.times[i]));
+        if on_piece.0 > best.0 {
+            best = on_piece;
         }
-        let n = v
-            .derivative()
-            .mul(&e)
-            .sub(&v.mul(&e.derivative()).scale(2.0));
-        let mut cands = vec![0.0, 1.0];
-        cands.extend(n.roots_in(0.0, 1.0));
-        for tau in cands {
-            let b = cantelli(e.eval(tau), s.eval(tau));
-            if b > best.0 {
-                best = (b, abs_time(tau));
-            }
+    }
+    best
+}
+
+/// `(max bound, time)` of one polynomial on piece `i`.
+fn factor_max_on_piece(f: &FactorContour, traj: &Trajectory, i: usize) -> (f64, f64) {
+    let (ta, tb) = (traj.times[i], traj.times[i + 1]);
+    let abs_time = |tau: f64| ta + (tb - ta) * tau;
+    let e = traj.compose_piece(&f.moments.mean, i);
+    let (emax, emax_at) = e.max_on(0.0, 1.0);
+    if emax >= 0.0 {
+        return (1.0, abs_time(emax_at));
+    }
+    if let FactorBound::Moments(b) = &f.bound {
+        return (b.bound_on(-emax, ta, tb), abs_time(emax_at));
+    }
+    let s = traj.compose_piece(&f.moments.second, i);
+    let v = traj.compose_piece(&f.moments.variance(), i);
+    let n = v
+        .derivative()
+        .mul(&e)
+        .sub(&v.mul(&e.derivative()).scale(2.0));
+    let mut cands = vec![0.0, 1.0];
+    cands.extend(n.roots_in(0.0, 1.0));
+    let mut best = (f64::NEG_INFINITY, ta);
+    for tau in cands {
+        let b = cantelli(e.eval(tau), s.eval(tau));
+        if b > best.0 {
+            best = (b, abs_time(tau));
         }
     }
     best

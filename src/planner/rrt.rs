@@ -13,7 +13,7 @@
 use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};
 
-use super::constraint::PathConstraint;
+use super::constraint::ConstraintSet;
 use crate::scenario::{Goal, Scenario};
 use crate::trajectory::Trajectory;
 
@@ -51,7 +51,7 @@ struct Node {
 /// The space–time search.
 pub struct Rrt<'a> {
     sc: &'a Scenario,
-    constraints: &'a [PathConstraint],
+    constraints: &'a ConstraintSet,
     set: RrtSettings,
     v_max: f64,
     lo: [f64; 2],
@@ -75,7 +75,7 @@ pub struct RrtOutcome {
 }
 
 impl<'a> Rrt<'a> {
-    pub fn new(sc: &'a Scenario, constraints: &'a [PathConstraint], set: RrtSettings) -> Self {
+    pub fn new(sc: &'a Scenario, constraints: &'a ConstraintSet, set: RrtSettings) -> Self {
         let g = sc.goal_point();
         let s = sc.ego.start;
         let dur = sc.tf - sc.t0;
@@ -153,10 +153,18 @@ impl<'a> Rrt<'a> {
             times: vec![ta, tb],
             waypoints: vec![a, b],
         };
-        self.constraints.iter().all(|c| {
-            let p = piece.compose_piece(&c.g, 0);
-            let scale = p.c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            p.min_on(0.0, 1.0).0 >= self.set.margin * scale
+        // Every obstacle: all the constraints of one of its polynomials.
+        let set = self.constraints;
+        set.alternatives.iter().all(|alts| {
+            alts.iter().any(|ms| {
+                ms.iter().all(|&m| {
+                    let c = &set.constraints[m];
+                    let mut p = piece.compose_piece(&c.g, 0);
+                    p.c[0] -= c.offset(ta, tb);
+                    let scale = p.c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    p.min_on(0.0, 1.0).0 >= self.set.margin * scale
+                })
+            })
         })
     }
 

@@ -12,7 +12,7 @@
 //! the model's prediction. Deterministic: no randomness anywhere.
 
 use super::conic::{Conic, Row};
-use super::constraint::{PathConstraint, PieceConstraint};
+use super::constraint::{ConstraintSet, PieceConstraint};
 use super::limits::{add_length_objective, add_linear_constraints, wvar};
 use super::sos::add_interval_sos;
 use crate::poly::UPoly;
@@ -66,10 +66,12 @@ impl Default for ScpSettings {
 /// The planning problem at fixed knot times.
 pub struct Problem<'a> {
     pub scenario: &'a Scenario,
-    pub constraints: Vec<PathConstraint>,
+    pub set: ConstraintSet,
     pub times: Vec<f64>,
     /// `pieces[i][m]`: constraint `m` on piece `i`.
     pub pieces: Vec<Vec<PieceConstraint>>,
+    /// `offsets[i][m]`: the moment bound's radius `r` of constraint `m` on piece `i` (else 0).
+    pub offsets: Vec<Vec<f64>>,
     /// Normalisation of each (piece, constraint), fixed at construction.
     pub scales: Vec<Vec<f64>>,
     /// Length scale: start–goal distance.
@@ -94,16 +96,24 @@ pub struct ScpOutcome {
 impl<'a> Problem<'a> {
     pub fn new(
         scenario: &'a Scenario,
-        constraints: Vec<PathConstraint>,
+        set: ConstraintSet,
         times: Vec<f64>,
         init: &[[f64; 2]],
     ) -> Self {
         let s = times.len() - 1;
         let pieces: Vec<Vec<PieceConstraint>> = (0..s)
             .map(|i| {
-                constraints
+                set.constraints
                     .iter()
                     .map(|c| PieceConstraint::new(&c.g, times[i], times[i + 1]))
+                    .collect()
+            })
+            .collect();
+        let offsets: Vec<Vec<f64>> = (0..s)
+            .map(|i| {
+                set.constraints
+                    .iter()
+                    .map(|c| c.offset(times[i], times[i + 1]))
                     .collect()
             })
             .collect();
@@ -111,12 +121,11 @@ impl<'a> Problem<'a> {
             .map(|i| {
                 pieces[i]
                     .iter()
-                    .map(|pc| {
-                        let m = pc
-                            .eval(init[i], init[i + 1])
-                            .c
-                            .iter()
-                            .fold(0.0f64, |a, c| a.max(c.abs()));
+                    .zip(&offsets[i])
+                    .map(|(pc, &r)| {
+                        let mut p = pc.eval(init[i], init[i + 1]);
+                        p.c[0] -= r;
+                        let m = p.c.iter().fold(0.0f64, |a, c| a.max(c.abs()));
                         if m > 0.0 && m.is_finite() {
                             1.0 / m
                         } else {
@@ -133,9 +142,10 @@ impl<'a> Problem<'a> {
             .max(1e-6);
         Self {
             scenario,
-            constraints,
+            set,
             times,
             pieces,
+            offsets,
             scales,
             length_scale,
         }
@@ -147,8 +157,45 @@ impl<'a> Problem<'a> {
 
     /// The normalised constraint polynomial `m` on piece `i` for waypoints `w`.
     pub fn local(&self, w: &[[f64; 2]], i: usize, m: usize) -> UPoly {
-        let p = self.pieces[i][m].eval(w[i], w[i + 1]);
+        let mut p = self.pieces[i][m].eval(w[i], w[i + 1]);
+        p.c[0] -= self.offsets[i][m];
         UPoly::new(p.c.iter().map(|c| c * self.scales[i][m]).collect())
+    }
+
+    /// The number of constraints.
+    pub fn n_constraints(&self) -> usize {
+        self.set.constraints.len()
+    }
+
+    /// For each obstacle, the polynomial whose constraints are violated
+    /// least on piece `i` at `w` (ties: the largest smallest minimum), and
+    /// that violation.
+    pub fn chosen(
+        &self,
+        w: &[[f64; 2]],
+        i: usize,
+        enforcement: Enforcement,
+        margin: f64,
+    ) -> Vec<(usize, f64)> {
+        self.set
+            .alternatives
+            .iter()
+            .map(|alts| {
+                let mut best = (0, f64::INFINITY, f64::NEG_INFINITY);
+                for (a, ms) in alts.iter().enumerate() {
+                    let mins: Vec<f64> = ms
+                        .iter()
+                        .map(|&m| self.local_min(w, i, m, enforcement))
+                        .collect();
+                    let viol: f64 = mins.iter().map(|v| (margin - v).max(0.0)).sum();
+                    let worst = mins.iter().copied().fold(f64::INFINITY, f64::min);
+                    if viol < best.1 || (viol == best.1 && worst > best.2) {
+                        best = (a, viol, worst);
+                    }
+                }
+                (best.0, best.1)
+            })
+            .collect()
     }
 
     /// The (piece, constraint) pairs whose normalised minimum is below `activity`.
@@ -160,7 +207,7 @@ impl<'a> Problem<'a> {
     ) -> Vec<Vec<bool>> {
         (0..self.segments())
             .map(|i| {
-                (0..self.constraints.len())
+                (0..self.n_constraints())
                     .map(|m| self.local_min(w, i, m, enforcement) < activity)
                     .collect()
             })
@@ -199,8 +246,11 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// Violation of the margin for each (piece, constraint): exact minimum
-    /// over τ ∈ [0, 1] for `Sos`, the minimum over the samples for `Samples`.
+    /// Violation of the margin: per (piece, obstacle) the least over the
+    /// obstacle's polynomials of the total violation of that polynomial's
+    /// constraints (exact minimum over τ ∈ [0, 1] for `Sos`, the minimum
+    /// over the samples for `Samples`), summed; and the (piece, constraint)
+    /// with the largest violation.
     pub fn violation(
         &self,
         w: &[[f64; 2]],
@@ -210,10 +260,25 @@ impl<'a> Problem<'a> {
         let mut total = 0.0;
         let mut worst: Option<((usize, usize), f64)> = None;
         for i in 0..self.segments() {
-            for m in 0..self.constraints.len() {
-                let v = (margin - self.local_min(w, i, m, enforcement)).max(0.0);
+            for (j, (a, v)) in self
+                .chosen(w, i, enforcement, margin)
+                .into_iter()
+                .enumerate()
+            {
+                if v <= 0.0 {
+                    continue;
+                }
                 total += v;
-                if v > 0.0 && worst.is_none_or(|(_, wv)| v > wv) {
+                if worst.is_none_or(|(_, wv)| v > wv) {
+                    let ms = &self.set.alternatives[j][a];
+                    let m = ms
+                        .iter()
+                        .copied()
+                        .min_by(|&x, &y| {
+                            self.local_min(w, i, x, enforcement)
+                                .total_cmp(&self.local_min(w, i, y, enforcement))
+                        })
+                        .unwrap_or(0);
                     worst = Some(((i, m), v));
                 }
             }
@@ -249,7 +314,7 @@ fn subproblem(
             // (shifted below to |δ| ≤ ρ)
         }
     }
-    let m_count = pb.constraints.len();
+    let m_count = pb.n_constraints();
     let slack0 = conic.add_vars(s * m_count);
     for k in 0..s * m_count {
         conic.q[slack0 + k] = mu;
@@ -259,13 +324,25 @@ fn subproblem(
         let (u, v) = (wk[i], wk[i + 1]);
         let ids = [wvar(i, 0), wvar(i, 1), wvar(i + 1, 0), wvar(i + 1, 1)];
         let x0 = [u[0], u[1], v[0], v[1]];
+        // Each obstacle is avoided through the polynomial least violated at wk.
+        let mut chosen = vec![false; m_count];
+        for (j, (a, _)) in pb
+            .chosen(wk, i, enforcement, margin)
+            .into_iter()
+            .enumerate()
+        {
+            for &m in &pb.set.alternatives[j][a] {
+                chosen[m] = true;
+            }
+        }
         for m in 0..m_count {
-            if !active[i][m] {
+            if !active[i][m] || !chosen[m] {
                 continue;
             }
             let pc = &pb.pieces[i][m];
             let sc = pb.scales[i][m];
-            let p0 = pc.eval(u, v);
+            let mut p0 = pc.eval(u, v);
+            p0.c[0] -= pb.offsets[i][m];
             let jac = pc.jacobian(u, v);
             let slack = slack0 + i * m_count + m;
             // Coefficient k of the linearised, normalised constraint plus slack minus margin.

@@ -198,13 +198,9 @@ fn check_trajectory(
     let traj = plan.trajectory();
     let contours = Contours::of(sc);
     let verification = plan.certificate.as_ref().map(|c| {
-        problems.extend(certificate::entry_problems(
-            c,
-            traj.pieces(),
-            &contours.constraints,
-        ));
+        problems.extend(certificate::entry_problems(c, traj.pieces(), &contours.set));
         let mut c = c.clone();
-        certificate::verify(&mut c, &contours.constraints, &traj)
+        certificate::verify(&mut c, &contours.set, &traj)
     });
     let broken = limits::check(sc, &traj);
     let (status, message) = status_of(verification.as_ref(), None, &broken);

@@ -60,6 +60,14 @@ impl PyScenario {
         Ok(eta)
     }
 
+    /// The centre contours are drawn from (see `expected_centre`).
+    fn centre(&self, j: usize, t: f64) -> [f64; 2] {
+        match self.inner.obstacles[j].vehicle() {
+            Some(v) => v.expected_centre(t),
+            None => self.inner.contours()[j].centre(t),
+        }
+    }
+
     fn contour(
         &self,
         obstacle: &Bound<'_, PyAny>,
@@ -232,13 +240,43 @@ impl PyScenario {
             d.set_item("name", &o.name)?;
             d.set_item("delta", o.delta)?;
             d.set_item("static", o.is_static())?;
-            d.set_item("P", o.poly.display(&refs))?;
-            d.set_item("E[P]", c.moments.mean.prune(1e-14).display(&refs))?;
-            d.set_item("E[P^2]", c.moments.second.prune(1e-14).display(&refs))?;
+            let texts = |f: &dyn Fn(usize) -> String| -> Vec<String> {
+                (0..o.polys.len()).map(f).collect()
+            };
+            let one_or_list = |v: Vec<String>| -> PyResult<Bound<'py, PyAny>> {
+                if v.len() == 1 {
+                    Ok(v[0].clone().into_pyobject(py)?.into_any())
+                } else {
+                    Ok(v.into_pyobject(py)?.into_any())
+                }
+            };
+            d.set_item("P", one_or_list(texts(&|i| o.polys[i].display(&refs)))?)?;
+            d.set_item(
+                "E[P]",
+                one_or_list(texts(&|i| {
+                    c.factors[i].moments.mean.prune(1e-14).display(&refs)
+                }))?,
+            )?;
+            d.set_item(
+                "E[P^2]",
+                one_or_list(texts(&|i| {
+                    c.factors[i].moments.second.prune(1e-14).display(&refs)
+                }))?,
+            )?;
+            let bounds: Vec<String> = c
+                .factors
+                .iter()
+                .map(|f| {
+                    let (k, n) = f.describe();
+                    format!("{k}({n})")
+                })
+                .collect();
+            d.set_item("bound", o.bound.as_str())?;
+            d.set_item("bounds", bounds)?;
             match &o.source {
                 ObstacleSource::Expr(e) => {
                     d.set_item("kind", "expr")?;
-                    d.set_item("expr", e)?;
+                    d.set_item("expr", one_or_list(e.clone())?)?;
                 }
                 ObstacleSource::Vehicle(v) => {
                     d.set_item("kind", "vehicle")?;
@@ -250,6 +288,7 @@ impl PyScenario {
                     d.set_item(
                         "shape",
                         match v.shape {
+                            crate::obstacle::VehicleShape::Box => "box",
                             crate::obstacle::VehicleShape::Circle => "circle",
                             crate::obstacle::VehicleShape::Ellipse => "ellipse",
                         },
@@ -260,7 +299,7 @@ impl PyScenario {
         }
         Ok(out)
     }
-    /// `E[P]` and `E[P²]` of obstacle `obstacle` at points `(x1[i], x2[i])` and time `t`.
+    /// `E[P]` and `E[P²]` of obstacle `obstacle`'s first polynomial at points `(x1[i], x2[i])` and time `t`.
     fn moments_at<'py>(
         &self,
         py: Python<'py>,
@@ -274,6 +313,7 @@ impl PyScenario {
             let (x1, x2) = arrays(x1, x2)?;
             let (xs, ys) = points(&x1, &x2)?;
             let t = arg_f64("t", t)?;
+            let c = &c.factors[0];
             let n = c.g1.nvars();
             let eval = |p: &crate::poly::Poly| -> Vec<f64> {
                 xs.iter()
@@ -293,10 +333,11 @@ impl PyScenario {
             ))
         })
     }
-    /// Cantelli bound `Var/(Var + E²)` on the collision probability with
-    /// obstacle `obstacle` at points `(x1[i], x2[i])` and time `t` — one time
-    /// for all points, or an array with one time per point — (1 where
-    /// `E[P] ≥ 0`), evaluated in parallel.
+    /// The bound on the collision probability with obstacle `obstacle`
+    /// (the smallest of its polynomials' bounds: Cantelli `Var/(Var + E²)`,
+    /// or the moment bound) at points `(x1[i], x2[i])` and time `t` — one
+    /// time for all points, or an array with one time per point — (1 where
+    /// every `E[P] ≥ 0`), evaluated in parallel.
     fn risk_bound<'py>(
         &self,
         py: Python<'py>,
@@ -328,7 +369,7 @@ impl PyScenario {
                     ts.to_vec()
                 }
             };
-            let out = py.detach(|| c.cantelli_grid(xs, ys, &ts));
+            let out = py.detach(|| c.bound_grid(xs, ys, &ts));
             Ok(PyArray1::from_vec(py, out))
         })
     }
@@ -359,21 +400,19 @@ impl PyScenario {
             Ok(PyArray1::from_vec(py, out))
         })
     }
-    /// The expected centre of obstacle `obstacle` at each time: the maximiser
-    /// of `E[P](·, t)` (exact for obstacles quadratic in x).
+    /// The expected centre of obstacle `obstacle` at each time: a vehicle's
+    /// centre with its quantities at their means, else the maximiser of its
+    /// first polynomial's `E[P](·, t)` (exact for obstacles quadratic in x).
     fn expected_centre(
         &self,
         obstacle: &Bound<'_, PyAny>,
         times: &Bound<'_, PyAny>,
     ) -> PyResult<Vec<[f64; 2]>> {
         guard("expected_centre", || {
-            let c = self.contour(obstacle, None)?;
+            let j = self.obstacle_arg(obstacle)?;
             let times: Vec<f64> = arg("times", times, "a sequence of times")?;
             finite("times", &times)?;
-            Ok(times
-                .iter()
-                .map(|&t| crate::contour::expected_centre(&c.moments.mean, t))
-                .collect())
+            Ok(times.iter().map(|&t| self.centre(j, t)).collect())
         })
     }
     /// Points on the boundary of obstacle `obstacle`'s inner Δ-contour at
@@ -389,10 +428,11 @@ impl PyScenario {
         rays: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<[f64; 2]>> {
         guard("contour_points", || {
-            let (c, d) = self.stored_contour(obstacle, delta)?;
+            let c = self.contour(obstacle, delta)?;
             let t = arg_f64("t", t)?;
             let rays = opt(rays, |r| arg_int("rays", r, MIN_RAYS..=MAX_RAYS))?.unwrap_or(32);
-            Ok(crate::contour::boundary_points(&c.moments, d, t, rays))
+            let centre = self.centre(self.obstacle_arg(obstacle)?, t);
+            Ok(c.boundary(centre, t, rays))
         })
     }
     /// Sample `k` of the uncertain parameters for `seed` (the same

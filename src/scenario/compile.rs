@@ -5,13 +5,13 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::check::{self, Expect};
+use super::file::Exprs;
 use super::load::{valid_ident, RESERVED};
 use super::{
     allocate, Delta, Ego, EgoFile, Goal, Limits, LimitsFile, Param, PlannerSettings, Road,
     RoadFile, Scenario, ScenarioError, ScenarioFile, VehicleFile, MAX_LANES, MAX_LANE_WIDTH,
     MAX_OBSTACLES, MAX_OBSTACLE_POLYS, MAX_PARAMETERS, MAX_SEGMENTS,
 };
-use super::file::Exprs;
 use crate::obstacle::{ego_extent, BoundKind, Obstacle, ObstacleSource, Quantity, VehicleModel};
 use crate::poly::{parse_expr, FIRST_PARAM};
 use crate::uncertainty::Distribution;

@@ -12,8 +12,8 @@ use crate::scenario::Scenario;
 /// the model-level outcome.
 #[derive(Debug, Clone)]
 pub struct StepProbe {
-    /// Each obstacle's `P` at the sampled η, over `(x1, x2, t)`.
-    polys: Vec<Poly>,
+    /// Each obstacle's polynomials `P_i` at the sampled η, over `(x1, x2, t)`.
+    polys: Vec<Vec<Poly>>,
     vehicle_obstacles: Vec<usize>,
 }
 
@@ -31,7 +31,7 @@ impl StepProbe {
             polys: scenario
                 .obstacles
                 .iter()
-                .map(|o| o.poly.fix_tail(eta))
+                .map(|o| o.polys.iter().map(|p| p.fix_tail(eta)).collect())
                 .collect(),
             vehicle_obstacles: (0..scenario.obstacles.len())
                 .filter(|&j| scenario.obstacles[j].vehicle().is_some())
@@ -50,9 +50,11 @@ impl StepProbe {
     }
 
     /// Appends to `out` the indices, increasing, of the obstacles whose set
-    /// `{P(x, t, η) ≥ 0}` contains the point `(x, y)` at time `t` \[s\].
+    /// `{P_i(x, t, η) ≥ 0 for every i}` contains the point `(x, y)` at time `t` \[s\].
     pub fn inside_into(&self, t: f64, x: f64, y: f64, out: &mut Vec<usize>) {
         let vars = [x, y, t];
-        out.extend((0..self.polys.len()).filter(|&j| self.polys[j].eval(&vars) >= 0.0));
+        out.extend(
+            (0..self.polys.len()).filter(|&j| self.polys[j].iter().all(|p| p.eval(&vars) >= 0.0)),
+        );
     }
 }

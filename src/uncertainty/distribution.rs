@@ -111,7 +111,9 @@ impl Distribution {
     pub fn central_moments(&self, order: usize) -> Vec<f64> {
         let even = |k: usize, v: f64| if k % 2 == 0 { v } else { 0.0 };
         match *self {
-            Distribution::Constant { .. } => (0..=order).map(|k| even(k, f64::from(k == 0))).collect(),
+            Distribution::Constant { .. } => {
+                (0..=order).map(|k| even(k, f64::from(k == 0))).collect()
+            }
             Distribution::Uniform { low, high } => {
                 let h = 0.5 * (high - low);
                 (0..=order)
