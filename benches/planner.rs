@@ -49,9 +49,10 @@ fn contour_points(c: &mut Criterion) {
     for (ob, rc) in sc.obstacles.iter().zip(sc.contours()) {
         g.bench_function(format!("highway_{}_24", ob.name), |b| {
             b.iter(|| {
+                let centre = ob.vehicle().unwrap().expected_centre(2.0);
                 black_box(boundary_points(
-                    &rc.moments,
-                    black_box(0.05),
+                    &rc.factors,
+                    black_box(centre),
                     black_box(2.0),
                     24,
                 ))

@@ -4,7 +4,7 @@
 mod common;
 
 use common::scenario;
-use deltalane::contour::{boundary_points, RiskContour};
+use deltalane::contour::{boundary_points, FactorContour, RiskContour};
 use deltalane::obstacle::MomentPolys;
 use deltalane::poly::Poly;
 use deltalane::uncertainty::CounterSampler;
@@ -22,7 +22,7 @@ fn coef(p: &Poly, e: &[u8]) -> f64 {
 fn example_a_moment_polynomials_match_the_seed() {
     let sc = scenario("example_a.toml");
     let c = &sc.contours()[0];
-    let (m, s) = (&c.moments.mean, &c.moments.second);
+    let (m, s) = (&c.factors[0].moments.mean, &c.factors[0].moments.second);
     // E[η1²] + E[η2²] = 0.37/3 + 0.01 = 0.13333…
     assert!((coef(m, &[0, 0, 0, 0, 0]) - (0.37 / 3.0 + 0.01)).abs() < 1e-12);
     assert!((coef(m, &[0, 0, 0, 0, 0]) - 0.1333).abs() < 5e-5);
@@ -50,7 +50,7 @@ fn contour_constraints_agree_with_the_cantelli_bound() {
     for i in 0..200 {
         let r = 0.3 + 0.005 * i as f64;
         let x = [r * 0.6, r * 0.8];
-        let b = c.cantelli_bound(x, 0.0);
+        let b = c.bound_at(x, 0.0);
         if (b - 0.1).abs() > 1e-9 {
             assert_eq!(c.contains(x, 0.0), b <= 0.1, "r = {r}, bound = {b}");
         }
@@ -73,7 +73,7 @@ fn points_outside_each_contour_have_risk_at_most_delta() {
         for &delta in &[0.03, 0.1, 0.3] {
             let c = sc.contours()[0].at_delta(delta);
             for &t in &times {
-                let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
+                let centre = centre_of(&sc, 0, &c, t);
                 for k in 0..8 {
                     let ang = k as f64 * std::f64::consts::PI / 4.0;
                     let dir = [ang.cos(), ang.sin()];
@@ -122,8 +122,8 @@ fn boundary_points_lie_on_the_contour() {
     ] {
         let sc = scenario(file);
         let c = &sc.contours()[0];
-        let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
-        let pts = c.boundary(t, 24);
+        let centre = centre_of(&sc, 0, c, t);
+        let pts = c.boundary(centre, t, 24);
         assert_eq!(pts.len(), 24, "{file}");
         for p in pts {
             assert!(c.contains(p, t), "{file}: {p:?}");
@@ -190,14 +190,14 @@ fn boundary_points_match_bisection_on_contains() {
         let sc = scenario(file);
         assert!(!sc.obstacles.is_empty(), "{file}");
         let (t0, tf) = (sc.t0, sc.tf);
-        for (ob, contour) in sc.obstacles.iter().zip(sc.contours()) {
+        for (j, (ob, contour)) in sc.obstacles.iter().zip(sc.contours()).enumerate() {
             for &delta in &[0.01, 0.05, 0.3] {
                 let c = contour.at_delta(delta);
                 for s in [0.0, 0.3, 0.5, 1.0] {
                     let t = t0 + s * (tf - t0);
-                    let centre = deltalane::contour::expected_centre(&c.moments.mean, t);
-                    let pts = boundary_points(&c.moments, delta, t, rays);
-                    assert_eq!(pts, c.boundary(t, rays), "{file} {}", ob.name);
+                    let centre = centre_of(&sc, j, &c, t);
+                    let pts = boundary_points(&c.factors, centre, t, rays);
+                    assert_eq!(pts, c.boundary(centre, t, rays), "{file} {}", ob.name);
                     let expected: Vec<(f64, [f64; 2])> = (0..rays)
                         .filter_map(|k| {
                             let a = std::f64::consts::TAU * k as f64 / rays as f64;
@@ -236,14 +236,15 @@ fn rays_that_never_reach_the_contour_give_no_point() {
     let mean = Poly::constant(3, 1.0).sub(&r2);
     let second = mean.mul(&mean).add(&r2.mul(&r2).scale(10.0));
     let moments = MomentPolys { mean, second };
-    assert!(boundary_points(&moments, 0.05, 0.0, 16).is_empty());
+    let factor = |m: &MomentPolys| [FactorContour::new(m.clone(), 0.05, None, (0.0, 1.0))];
+    assert!(boundary_points(&factor(&moments), [0.0, 0.0], 0.0, 16).is_empty());
     // With a small variance the same shape has a contour at every ray.
     let second = moments
         .mean
         .mul(&moments.mean)
         .add(&Poly::constant(3, 0.01));
     let moments = MomentPolys { second, ..moments };
-    let pts = boundary_points(&moments, 0.05, 0.0, 16);
+    let pts = boundary_points(&factor(&moments), [0.0, 0.0], 0.0, 16);
     assert_eq!(pts.len(), 16);
     // g2 = 0.05 E[P]² − 0.0095 ≥ 0 with E[P] = 1 − r² ≤ 0: E[P] ≤ −√0.19.
     let m = -(0.95f64 * 0.01 / 0.05).sqrt();
@@ -271,7 +272,9 @@ fn a_scenario_shares_its_moments_and_never_keeps_contours_of_a_stale_delta() {
     // The moments are those of each obstacle on its own (seed §4.1).
     let dists = sc.dists();
     for (ob, m) in sc.obstacles.iter().zip(sc.moments()) {
-        assert_eq!(*m, MomentPolys::of(ob, &dists), "{}", ob.name);
+        for (p, f) in ob.polys.iter().zip(m) {
+            assert_eq!(f.polys, MomentPolys::of(p, &dists), "{}", ob.name);
+        }
     }
 
     let wider = sc.with_delta(0.3).unwrap();
@@ -280,7 +283,7 @@ fn a_scenario_shares_its_moments_and_never_keeps_contours_of_a_stale_delta() {
         assert_eq!(c.delta, 0.3, "{}", ob.name);
         assert_eq!(c.delta, ob.delta, "{}", ob.name);
         assert_eq!(*c, old.at_delta(0.3), "{}", ob.name);
-        assert_ne!(c.g2, old.g2, "{}", ob.name);
+        assert_ne!(c.factors[0].g2, old.factors[0].g2, "{}", ob.name);
     }
 
     // The same Δ_j, or other pieces: the contours themselves are shared.
@@ -307,4 +310,13 @@ fn contours_built_after_with_delta_belong_to_each_scenario() {
     assert!(wider.contours().iter().all(|c| c.delta == 0.3));
     assert!(sc.contours().iter().all(|c| c.delta == 0.1));
     assert!(std::ptr::eq(wider.moments(), sc.moments()));
+}
+
+/// The centre a contour is drawn from: a vehicle's expected centre, else
+/// the maximiser of the first polynomial's `E[P]`.
+fn centre_of(sc: &deltalane::scenario::Scenario, j: usize, c: &RiskContour, t: f64) -> [f64; 2] {
+    match sc.obstacles[j].vehicle() {
+        Some(v) => v.expected_centre(t),
+        None => c.centre(t),
+    }
 }

@@ -60,7 +60,11 @@ fn uniforms(seed: u64, k: u64, n: usize, lo: f64, hi: f64) -> Vec<f64> {
 fn value(s: &Scenario, j: usize, x: [f64; 2], t: f64, eta: &[f64]) -> f64 {
     let mut vars = vec![x[0], x[1], t];
     vars.extend_from_slice(eta);
-    s.obstacles[j].poly.eval(&vars)
+    s.obstacles[j]
+        .polys
+        .iter()
+        .map(|p| p.eval(&vars))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Where the trajectory is at local time τ of piece i, and when.
@@ -148,7 +152,7 @@ fn compare_piece(
         .first_collision(0, eta)
         .unwrap();
     // P with η substituted, evaluated directly at x(τ), t(τ).
-    let mut p = s.obstacles[0].poly.clone();
+    let mut p = s.obstacles[0].polys[0].clone();
     for (v, &e) in eta.iter().enumerate() {
         p = p.fix(3 + v, e);
     }

@@ -54,7 +54,15 @@ fn certified_plans_on_every_shipped_planning_scenario() {
         let mut cert = p.certificate.clone().unwrap();
         let v = verify(&mut cert, &contour_constraints(&sc), &p.trajectory());
         assert!(v.certified(), "{file}: {v:?}");
-        assert_eq!(v.entries, sc.planner.segments * 2 * sc.obstacles.len());
+        // One complete set of entries per (piece, obstacle): both Cantelli
+        // constraints, or the moment bound's one, of one polynomial.
+        let set = contour_constraints(&sc);
+        assert!(
+            deltalane::planner::certificate::entry_problems(&cert, sc.planner.segments, &set)
+                .is_empty()
+        );
+        assert_eq!(v.entries, cert.entries.len());
+        assert!(v.entries >= sc.planner.segments * sc.obstacles.len());
         for o in &p.obstacles {
             assert!(
                 o.max_risk_bound <= o.delta + 1e-9,

@@ -120,13 +120,14 @@ fn unknown_allocation_lists_the_accepted_ones() {
 #[test]
 fn unknown_vehicle_shape_lists_the_accepted_ones() {
     err(
-        &format!("{HIGHWAY}shape = \"box\"\n"),
+        &format!("{HIGHWAY}shape = \"square\"\n"),
         &[
             "line 25",
-            "shape = \"box\"",
-            "unknown variant `box`",
+            "shape = \"square\"",
+            "unknown variant `square`",
             "`ellipse`",
             "`circle`",
+            "`box`",
         ],
     );
 }

@@ -1,6 +1,6 @@
 //! Univariate interval SOS certificates (Markov–Lukács) on known polynomials.
 
-use deltalane::planner::{certify, verify, ConstraintKind, PathConstraint};
+use deltalane::planner::{certify, verify, ConstraintKind, ConstraintSet, PathConstraint};
 use deltalane::poly::{parse_expr, UPoly};
 use deltalane::trajectory::Trajectory;
 
@@ -10,8 +10,10 @@ fn constraint(expr: &str) -> PathConstraint {
     let g = parse_expr(expr, 3, &|s| names.iter().position(|n| *n == s), &names).unwrap();
     PathConstraint {
         obstacle: 0,
+        factor: 0,
         kind: ConstraintKind::Mean,
         g,
+        radius: None,
     }
 }
 
@@ -30,7 +32,7 @@ fn nonnegative_polynomials_of_every_degree_are_certified() {
         "(t - 0.5)^4 * (t + 2) + 0.0001",
         "0.5",
     ] {
-        let cs = [constraint(expr)];
+        let cs = ConstraintSet::new(vec![constraint(expr)], 1);
         let mut cert = certify(&cs, &still()).unwrap();
         let v = verify(&mut cert, &cs, &still());
         assert!(v.certified(), "{expr}: {v:?}");
@@ -45,7 +47,7 @@ fn polynomials_negative_somewhere_on_the_interval_are_not() {
         "t - 0.999",
         "(t - 0.3)^2 * (t - 0.8)^2 - 1e-6",
     ] {
-        let cs = [constraint(expr)];
+        let cs = ConstraintSet::new(vec![constraint(expr)], 1);
         let mut cert = certify(&cs, &still()).unwrap();
         let v = verify(&mut cert, &cs, &still());
         assert!(!v.certified(), "{expr}");

@@ -28,7 +28,16 @@ fn a_tiny_budget_stops_the_scp_iterations_with_time_limit() {
     // iterations: with the default budget it is certified after some, with
     // 1 µs it stops before the first. (Where a start is already feasible,
     // e.g. Example C's detours, that start is certified and returned.)
-    let sc = scenario("highway_lane_change.toml");
+    // Under the seed's Cantelli bound with the vehicles as ellipses.
+    let text = std::fs::read_to_string("scenarios/highway_lane_change.toml")
+        .unwrap()
+        .replace("segments = 6", "segments = 6\nbound = \"cantelli\"")
+        .replace("[[vehicle]]", "[[vehicle]]\nshape = \"ellipse\"");
+    let sc = deltalane::scenario::Scenario::from_toml_str(
+        &text,
+        std::path::Path::new("scenarios/highway_lane_change.toml"),
+    )
+    .unwrap();
     let full = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
     assert_eq!(full.status, PlanStatus::Certified, "{}", full.message);
     assert!(full.iterations > 0);

@@ -61,7 +61,8 @@ pub struct ConstraintSet {
 }
 
 impl ConstraintSet {
-    fn from(constraints: Vec<PathConstraint>, obstacles: usize) -> Self {
+    /// The set of `constraints` of `obstacles` obstacles, grouped by polynomial.
+    pub fn new(constraints: Vec<PathConstraint>, obstacles: usize) -> Self {
         let mut alternatives: Vec<Vec<Vec<usize>>> = vec![Vec::new(); obstacles];
         for (m, c) in constraints.iter().enumerate() {
             let alts = &mut alternatives[c.obstacle];
@@ -118,7 +119,7 @@ impl<'a> Contours<'a> {
         }
         Self {
             risk,
-            set: ConstraintSet::from(constraints, risk.len()),
+            set: ConstraintSet::new(constraints, risk.len()),
         }
     }
 }
@@ -149,7 +150,7 @@ pub fn mean_obstacle_constraints(scenario: &Scenario) -> ConstraintSet {
             });
         }
     }
-    ConstraintSet::from(constraints, scenario.obstacles.len())
+    ConstraintSet::new(constraints, scenario.obstacles.len())
 }
 
 /// A constraint composed with the piece between knots `ta` and `tb`, in
