@@ -250,7 +250,8 @@ def test_no_single_byte_flip_is_ok(tmp_path, log, layout):
         status = check_file(flipped).status
         assert status == ("unreadable" if at < len(MAGIC) else "corrupt"), (at, status)
         seen[status] += 1
-    assert seen["corrupt"] > 1000
+    # Every flip was tried (hundreds, for a log of tens of kB).
+    assert seen["corrupt"] == sum(at >= len(MAGIC) for at in range(0, len(data), 97)) > 300
 
 
 def replay(*args: str) -> subprocess.CompletedProcess:

@@ -58,19 +58,26 @@ def test_risk_bound_is_cantelli_and_contour_agrees(scenarios_dir):
 
 
 def test_risk_bound_takes_one_time_per_point(scenarios_dir):
-    """A moving obstacle's bound along a path in space and time equals the bound point by point."""
-    sc = load_scenario(scenarios_dir / "highway_lane_change.toml")
-    ts = np.linspace(sc.t0, sc.tf, 61)
-    xs, ys = 22.0 * ts, np.clip(ts, 0.0, 4.0)
-    for j in range(len(sc.obstacles())):
-        along = sc.risk_bound(j, xs, ys, ts)
-        for i, t in enumerate(ts):
-            mean, second = (m[0] for m in sc.moments_at(j, xs[i : i + 1], ys[i : i + 1], float(t)))
-            var = second - mean**2
-            assert along[i] == pytest.approx(1.0 if mean >= 0 else var / (var + mean**2), rel=1e-9, abs=1e-12)
-        assert len(set(along.tolist())) > 10  # the time matters
-    with pytest.raises(DeltalaneError, match="t has 2 times for 61 points"):
-        sc.risk_bound(0, xs, ys, ts[:2].copy())
+    """A moving obstacle's bound along a path in space and time equals the bound point by point;
+    under Cantelli (Example B) it is ``Var/(Var + E²)`` of the moments there."""
+    for name, xs_of in [("highway_lane_change.toml", lambda ts: (22.0 * ts, np.clip(ts, 0.0, 4.0))),
+                        ("example_b.toml", lambda ts: (np.cos(ts), np.sin(ts)))]:
+        sc = load_scenario(scenarios_dir / name)
+        ts = np.linspace(sc.t0, sc.tf, 61)
+        xs, ys = xs_of(ts)
+        for j, o in enumerate(sc.obstacles()):
+            along = sc.risk_bound(j, xs, ys, ts)
+            for i, t in enumerate(ts):
+                one = sc.risk_bound(j, xs[i : i + 1], ys[i : i + 1], float(t))[0]
+                assert along[i] == one
+                if o["bound"] == "cantelli":
+                    mean, second = (m[0] for m in sc.moments_at(j, xs[i : i + 1], ys[i : i + 1], float(t)))
+                    var = second - mean**2
+                    expected = 1.0 if mean >= 0 else var / (var + mean**2)
+                    assert along[i] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+            assert len(set(along.tolist())) > 10, (name, j)  # the time matters
+        with pytest.raises(DeltalaneError, match="t has 2 times for 61 points"):
+            sc.risk_bound(0, xs, ys, ts[:2].copy())
 
 
 def test_errors_are_exceptions_of_the_project_class():

@@ -73,7 +73,7 @@ def test_an_emptied_certificate_is_rejected(scenarios_dir, saved, capsys):
     path, doc = saved()
     doc["certificate"]["entries"] = []
     rc, out = verify_cli(rewrite(path, doc), scenarios_dir / EXAMPLE_C, capsys)
-    assert rc == 1 and "certificate lacks 4 of its 4 entries" in out
+    assert rc == 1 and "certificate lacks the entries of 2 (piece, obstacle) pairs" in out
 
 
 def test_an_unknown_status_is_unreadable_input_named(scenarios_dir, saved, capsys):
@@ -176,10 +176,15 @@ def test_rrt_sos_on_the_highway_is_certified_and_verifies(scenarios_dir, saved, 
     assert verify_cli(path, scenarios_dir / "highway_lane_change.toml", capsys)[0] == 0
 
 
-def test_a_tiny_time_limit_gives_the_time_limit_status(scenarios_dir, capsys):
-    # No start of the highway scenario keeps every contour: it needs SCP
-    # iterations (certified after 6 with the default budget); 1 µs stops them.
-    p = deltalane.plan(scenarios_dir / "highway_lane_change.toml", time_limit=1e-6)
+def test_a_tiny_time_limit_gives_the_time_limit_status(scenarios_dir, capsys, tmp_path):
+    # Under Cantelli's bound with elliptic vehicles no start of the highway
+    # scenario keeps every contour: it needs SCP iterations; 1 µs stops them.
+    text = (scenarios_dir / "highway_lane_change.toml").read_text()
+    text = text.replace("segments = 6", 'segments = 6\nbound = "cantelli"')
+    text = text.replace("[[vehicle]]", '[[vehicle]]\nshape = "ellipse"')
+    cantelli = tmp_path / "highway_cantelli.toml"
+    cantelli.write_text(text)
+    p = deltalane.plan(cantelli, time_limit=1e-6)
     assert p.status == "TimeLimit" and "time limit" in p.message and p.iterations == 0
     with pytest.raises(deltalane.DeltalaneError, match="time_limit"):
         deltalane.plan(scenarios_dir / EXAMPLE_C, time_limit=0.0)
