@@ -32,9 +32,24 @@ fn planning(c: &mut Criterion) {
         ("example_d", "example_d.toml", None),
         ("lane_change_s8", "lane_change.toml", Some(8)),
         ("highway_lane_change", "highway_lane_change.toml", None),
+        ("quartic_s2", "quartic_obstacle.toml", Some(2)),
+        ("quartic_s4", "quartic_obstacle.toml", Some(4)),
+        ("quartic_s8", "quartic_obstacle.toml", Some(8)),
+        ("sextic_s2", "sextic_obstacle.toml", Some(2)),
+        ("sextic_s4", "sextic_obstacle.toml", Some(4)),
+        ("sextic_s8", "sextic_obstacle.toml", Some(8)),
     ] {
         let sc = load(file, segments);
         g.bench_function(label, |b| {
+            b.iter(|| plan(&sc, PlannerKind::Sos, &PlanOptions::default()))
+        });
+    }
+    // The highway at the small Δ.
+    for delta in [1e-3, 1e-4] {
+        let sc = load("highway_lane_change.toml", None)
+            .with_delta(delta)
+            .unwrap();
+        g.bench_function(format!("highway_lane_change_delta_{delta:e}"), |b| {
             b.iter(|| plan(&sc, PlannerKind::Sos, &PlanOptions::default()))
         });
     }

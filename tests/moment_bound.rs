@@ -325,3 +325,38 @@ fn a_certificate_moved_to_another_polynomial_fails() {
     let v = verify(&mut cert, &set, &p.trajectory());
     assert!(!v.certified(), "{v:?}");
 }
+
+/// The degree-4 and degree-6 obstacles plan Certified at s = 2, 4 and 8
+/// under the moment bound, whose constraint keeps the obstacle's degree;
+/// under Cantelli's (degree 8 and 12) the status is never a solver error.
+#[test]
+fn degree_four_and_six_obstacles_plan_certified_at_two_four_and_eight_pieces() {
+    for file in ["quartic_obstacle.toml", "sextic_obstacle.toml"] {
+        for s in [2, 4, 8] {
+            let sc = scenario(file).with_segments(s).unwrap();
+            let p = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
+            assert_eq!(
+                p.status,
+                PlanStatus::Certified,
+                "{file}, s = {s}: {}",
+                p.message
+            );
+            assert_eq!(p.obstacles[0].bounds.len(), 1);
+            assert!(p.obstacles[0].bounds[0].starts_with("moments("));
+            let text = std::fs::read_to_string(format!("scenarios/{file}"))
+                .unwrap()
+                .replace(
+                    "segments = 2",
+                    &format!("segments = {s}\nbound = \"cantelli\""),
+                );
+            let sc = Scenario::from_toml_str(&text, std::path::Path::new(file)).unwrap();
+            let p = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
+            assert_ne!(
+                p.status,
+                PlanStatus::SolverError,
+                "{file}, s = {s}: {}",
+                p.message
+            );
+        }
+    }
+}

@@ -2,8 +2,9 @@ use super::VehicleModel;
 use crate::poly::{Poly, T};
 
 /// Which inequality bounds an obstacle's collision probability from the
-/// exact moments of its polynomials (see `crate::contour`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// exact moments of its polynomials (see `crate::contour`); `Moments` unless
+/// the scenario says otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundKind {
     /// Cantelli's inequality on `E[P]`, `E[P²]` (seed eq. (10)).
@@ -12,6 +13,7 @@ pub enum BoundKind {
     /// to [`crate::contour::MAX_ORDER`], the order and shift chosen per
     /// polynomial to make the bound smallest; Cantelli where the central
     /// moments depend on the position.
+    #[default]
     Moments,
 }
 
@@ -20,16 +22,6 @@ impl BoundKind {
         match self {
             BoundKind::Cantelli => "cantelli",
             BoundKind::Moments => "moments",
-        }
-    }
-
-    /// The default for an obstacle without a `bound` (in its table or in
-    /// `[planner]`): `moments` for a `[[vehicle]]`, `cantelli` (the seed's
-    /// bound) for an `[[obstacle]]`.
-    pub fn default_for(source: &ObstacleSource) -> Self {
-        match source {
-            ObstacleSource::Vehicle(_) => BoundKind::Moments,
-            ObstacleSource::Expr(_) => BoundKind::Cantelli,
         }
     }
 }

@@ -555,10 +555,7 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
     let lookup = |s: &str| var_refs.iter().position(|v| *v == s);
     let mut obstacles = Vec::new();
     let mut places = Vec::new();
-    let bound_of = |own: Option<BoundKind>, source: &ObstacleSource| {
-        own.or(f.planner.bound)
-            .unwrap_or_else(|| BoundKind::default_for(source))
-    };
+    let bound_of = |own: Option<BoundKind>| own.or(f.planner.bound).unwrap_or_default();
     for (i, o) in f.obstacles.iter().enumerate() {
         let at = format!("obstacle[{i}] '{}'", o.name);
         let exprs = o.expr.list();
@@ -595,7 +592,7 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
                 name: o.name.clone(),
                 polys,
                 delta: f.planner.delta,
-                bound: bound_of(o.bound, &source),
+                bound: bound_of(o.bound),
                 source,
             });
             places.push(at);
@@ -608,7 +605,7 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
             name,
             polys: model.polynomials(nvars),
             delta: f.planner.delta,
-            bound: bound_of(f.vehicles[i].bound, &source),
+            bound: bound_of(f.vehicles[i].bound),
             source,
         });
     }

@@ -84,8 +84,8 @@ pub struct PlannerFile {
     #[serde(default)]
     pub allocation: Allocation,
     /// The risk bound of every obstacle without its own `bound`:
-    /// "cantelli" (seed eq. (10)) or "moments" (higher-order moments; the
-    /// default for `[[vehicle]]` obstacles, Cantelli for `[[obstacle]]`).
+    /// "moments" (the default: higher-order moments) or "cantelli" (seed
+    /// eq. (10), what the seed's scenarios state).
     #[serde(default)]
     pub bound: Option<BoundKind>,
 }
