@@ -262,7 +262,9 @@ fn the_centre_of_the_adjacent_lane_level_with_a_vehicle_is_nearly_risk_free() {
 fn example_a_moment_radius_removes_three_quarters_of_cantellis_excess() {
     let text = std::fs::read_to_string("scenarios/example_a.toml").unwrap();
     let at = |bound: &str| {
-        let t = text.replace("delta = 0.1", &format!("delta = 0.01\nbound = \"{bound}\""));
+        let t = text
+            .replace("delta = 0.1", "delta = 0.01")
+            .replace("bound = \"cantelli\"", &format!("bound = \"{bound}\""));
         let sc = Scenario::from_toml_str(&t, std::path::Path::new("example_a.toml")).unwrap();
         let c = &sc.contours()[0];
         let pts = c.boundary(c.centre(0.0), 0.0, 16);
