@@ -32,9 +32,24 @@ fn planning(c: &mut Criterion) {
         ("example_d", "example_d.toml", None),
         ("lane_change_s8", "lane_change.toml", Some(8)),
         ("highway_lane_change", "highway_lane_change.toml", None),
+        ("quartic_s2", "quartic_obstacle.toml", Some(2)),
+        ("quartic_s4", "quartic_obstacle.toml", Some(4)),
+        ("quartic_s8", "quartic_obstacle.toml", Some(8)),
+        ("sextic_s2", "sextic_obstacle.toml", Some(2)),
+        ("sextic_s4", "sextic_obstacle.toml", Some(4)),
+        ("sextic_s8", "sextic_obstacle.toml", Some(8)),
     ] {
         let sc = load(file, segments);
         g.bench_function(label, |b| {
+            b.iter(|| plan(&sc, PlannerKind::Sos, &PlanOptions::default()))
+        });
+    }
+    // The highway at the small Δ.
+    for delta in [1e-3, 1e-4] {
+        let sc = load("highway_lane_change.toml", None)
+            .with_delta(delta)
+            .unwrap();
+        g.bench_function(format!("highway_lane_change_delta_{delta:e}"), |b| {
             b.iter(|| plan(&sc, PlannerKind::Sos, &PlanOptions::default()))
         });
     }
@@ -49,9 +64,10 @@ fn contour_points(c: &mut Criterion) {
     for (ob, rc) in sc.obstacles.iter().zip(sc.contours()) {
         g.bench_function(format!("highway_{}_24", ob.name), |b| {
             b.iter(|| {
+                let centre = ob.vehicle().unwrap().expected_centre(2.0);
                 black_box(boundary_points(
-                    &rc.moments,
-                    black_box(0.05),
+                    &rc.factors,
+                    black_box(centre),
                     black_box(2.0),
                     24,
                 ))
