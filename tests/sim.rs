@@ -8,7 +8,10 @@ mod common;
 use common::scenario;
 use deltalane::poly::Poly;
 use deltalane::scenario::Scenario;
-use deltalane::sim::{contact, BodyState, Footprint, StepProbe, Trace, TraceError};
+use deltalane::sim::{
+    contact, max_derivatives, off_road, time_to_collision, BodyState, Footprint, StepProbe, Trace,
+    TraceError,
+};
 use deltalane::uncertainty::CounterSampler;
 
 /// A deterministic pseudo-random sequence in [0, 1).
@@ -174,6 +177,7 @@ fn a_trace_records_the_steps_measurements_and_sums_them_up() {
     let mut trace = Trace::new(probe.clone(), [5.0, 2.0], sizes).unwrap();
     let steps = 80;
     let mut expected = (vec![f64::INFINITY; m], 0, None, 0, None, 0, 0.0_f64);
+    let mut instants = vec![Vec::new(); m];
     for k in 0..steps {
         let t = sc.t0 + (sc.tf - sc.t0) * k as f64 / steps as f64;
         let ego = body(-20.0 + 2.0 * k as f64, 4.0 * uniform(k), 20.0);
@@ -199,6 +203,9 @@ fn a_trace_records_the_steps_measurements_and_sums_them_up() {
             assert_eq!(recorded[i].state, others[i]);
             expected.0[i] = expected.0[i].min(contacts[i].clearance);
             expected.5 += usize::from(contacts[i].overlap && !model_inside);
+            if contacts[i].overlap {
+                instants[i].push(k as usize);
+            }
         }
         if contacts.iter().any(|c| c.overlap) {
             expected.1 += 1;
@@ -220,6 +227,12 @@ fn a_trace_records_the_steps_measurements_and_sums_them_up() {
     assert_eq!((s.model_steps, s.model_obstacle), (expected.3, expected.4));
     assert_eq!(s.violations, expected.5);
     assert_eq!(s.max_tracking_error, expected.6);
+    assert_eq!(s.overlap_instants, instants);
+    let total: usize = instants.iter().map(Vec::len).sum();
+    assert!(
+        total >= s.overlap_steps,
+        "each overlap step has a vehicle: {s:?}"
+    );
     assert!(
         s.overlap_steps > 0 && s.overlap_steps < steps as usize && s.model_steps > 0,
         "the drive should touch vehicles at some steps only, and enter a model set: {s:?}"
@@ -273,4 +286,105 @@ fn velocity_at_is_the_driven_piece_s() {
         let v = tr.velocity_at(t);
         assert!((0..2).all(|c| ((b[c] - a[c]) / (2.0 * h) - v[c]).abs() < 1e-6));
     }
+}
+
+fn moving(x: f64, y: f64, speed: f64) -> BodyState {
+    BodyState {
+        x,
+        y,
+        heading: 0.0,
+        speed,
+        crashed: false,
+    }
+}
+
+/// Time-to-collision: the bumper gap over the closing speed, for vehicles in
+/// the ego's way only, 0 once they overlap longitudinally.
+#[test]
+fn time_to_collision_is_the_gap_over_the_closing_speed_of_a_vehicle_in_the_way() {
+    let (ego, size) = (moving(0.0, 0.0, 25.0), [5.0, 2.0]);
+    // 20 m between centres, 15 m between bumpers, closing at 7 m/s
+    let ahead = moving(20.0, 0.5, 18.0);
+    assert_eq!(
+        time_to_collision(&ego, size, &ahead, size),
+        Some(15.0 / 7.0)
+    );
+    // behind and faster: it closes in
+    let behind = moving(-30.0, -0.5, 30.0);
+    assert_eq!(
+        time_to_collision(&ego, size, &behind, size),
+        Some(25.0 / 5.0)
+    );
+    // ahead and faster, or in the next lane: nothing closes
+    assert_eq!(
+        time_to_collision(&ego, size, &moving(20.0, 0.0, 26.0), size),
+        None
+    );
+    assert_eq!(
+        time_to_collision(&ego, size, &moving(20.0, 4.0, 0.0), size),
+        None
+    );
+    // lateral extents that only touch are not in the way
+    assert_eq!(
+        time_to_collision(&ego, size, &moving(20.0, 2.0, 0.0), size),
+        None
+    );
+    assert_eq!(
+        time_to_collision(&ego, size, &moving(3.0, 1.0, 40.0), size),
+        Some(0.0)
+    );
+}
+
+/// Divided differences are exact for a cubic: acceleration 6t, jerk 6.
+#[test]
+fn lateral_acceleration_and_jerk_of_a_cubic_are_exact() {
+    let t: Vec<f64> = (0..=30).map(|k| f64::from(k) / 15.0).collect();
+    let y: Vec<f64> = t.iter().map(|t| t * t * t).collect();
+    let (a, j) = max_derivatives(&t, &y);
+    // the largest acceleration is at the last inner point, t = 29/15
+    assert!((a.unwrap() - 6.0 * 29.0 / 15.0).abs() < 1e-9, "{a:?}");
+    assert!((j.unwrap() - 6.0).abs() < 1e-6, "{j:?}");
+    assert_eq!(max_derivatives(&t[..2], &y[..2]), (None, None));
+    assert!(max_derivatives(&t[..3], &y[..3]).1.is_none());
+}
+
+/// The ego's motion summary over a recorded lane change: the first step in
+/// the goal lane, the steps beyond the road's edges, the least TTC.
+#[test]
+fn the_motion_summary_finds_the_goal_lane_and_the_road_edges() {
+    let sc = scenario("highway_lane_change.toml");
+    let road = sc.road.clone().unwrap();
+    assert!(!off_road(&road, -1.99) && off_road(&road, -2.01));
+    assert!(!off_road(&road, 5.99) && off_road(&road, 6.01));
+    let eta = CounterSampler::new(2).sample(5, &sc.dists());
+    let probe = StepProbe::new(&sc, &eta).unwrap();
+    let m = vehicle_obstacles(&sc).len();
+    let mut trace = Trace::new(probe, [5.0, 2.0], vec![[5.0, 2.0]; m]).unwrap();
+    let far: Vec<BodyState> = (0..m)
+        .map(|i| moving(500.0 + 50.0 * i as f64, 0.0, 10.0))
+        .collect();
+    // lateral positions: lane 0, crossing into lane 1 at step 3, off the road at 5 and 6
+    for (k, y) in [0.0, 0.5, 1.5, 2.5, 4.0, 7.0, 6.5, 4.0].iter().enumerate() {
+        let t = k as f64 * 0.1;
+        trace
+            .record(t, moving(25.0 * t, *y, 25.0), [0.0, 0.0], &far)
+            .unwrap();
+    }
+    let s = trace.motion(Some(&road), sc.goal_lane());
+    assert_eq!(s.goal_lane_time, Some(0.30000000000000004));
+    assert_eq!(
+        (s.off_road_steps, s.first_off_road_time),
+        (5 - 3, Some(0.5))
+    );
+    // the vehicle in lane 0, 500 m ahead (standing in the trace), closes at 15 m/s while the ego
+    // is in lane 0: least at the last such step, t = 0.2
+    let (ttc, vehicle, t) = s.min_ttc.unwrap();
+    assert_eq!((vehicle, t), (0, 0.2));
+    assert!(
+        (ttc - (495.0 - 25.0 * t) / 15.0).abs() < 1e-9,
+        "{ttc} at {t}"
+    );
+    assert!(s.max_lateral_acceleration.unwrap() > 100.0 && s.max_lateral_jerk.is_some());
+    let no_road = trace.motion(None, None);
+    assert_eq!((no_road.goal_lane_time, no_road.off_road_steps), (None, 0));
 }

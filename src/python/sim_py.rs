@@ -6,6 +6,7 @@ use pyo3::types::{PyDict, PyList};
 use super::args_py::{arg, arg_f64, arg_int, finite};
 use super::scenario_py::PyScenario;
 use super::{guard, DeltalaneError, ARGUMENT_INDEX_ERROR};
+use crate::scenario::Road;
 use crate::sim::{contact, BodyState, Footprint, StepProbe, Trace, VehicleStep};
 
 /// A footprint from Python: `(x, y, heading, length, width)`.
@@ -78,6 +79,9 @@ pub struct PyEpisodeTrace {
     pub(crate) inner: Trace,
     obstacles: Vec<String>,
     vehicles: Vec<String>,
+    /// The scenario's road and goal lane, for the motion summary.
+    road: Option<Road>,
+    goal_lane: Option<usize>,
 }
 
 impl PyEpisodeTrace {
@@ -194,6 +198,8 @@ impl PyEpisodeTrace {
                 inner,
                 obstacles,
                 vehicles,
+                road: sc.road.clone(),
+                goal_lane: sc.goal_lane(),
             })
         })
     }
@@ -258,10 +264,15 @@ impl PyEpisodeTrace {
     }
 
     /// The episode's outcome: `min_clearance` ({vehicle: [m] or None for no
-    /// step}), `overlap_steps`, `first_overlap_time` [s], `model_steps`,
+    /// step}), `overlap_steps`, `first_overlap_time` [s], `overlap_instants`
+    /// ({vehicle: the steps with a footprint overlap of it}), `model_steps`,
     /// `model_vehicle` (the first obstacle whose model set contained the
     /// ego's centre), `first_model_time` [s], `violations` (vehicle-steps
-    /// with overlap outside the model set), `max_tracking_error` [m].
+    /// with overlap outside the model set), `max_tracking_error` [m]; and the
+    /// ego's motion (`sim::MotionSummary`): `min_ttc` [s], `min_ttc_vehicle`,
+    /// `min_ttc_time` [s], `max_lateral_acceleration` [m/s²],
+    /// `max_lateral_jerk` [m/s³], `goal_lane_time` [s], `off_road_steps`,
+    /// `first_off_road_time` [s] (None where there is nothing to report).
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         guard("EpisodeTrace.summary", || {
             let s = self.inner.summary();
@@ -273,6 +284,11 @@ impl PyEpisodeTrace {
             d.set_item("min_clearance", clearance)?;
             d.set_item("overlap_steps", s.overlap_steps)?;
             d.set_item("first_overlap_time", s.first_overlap_time)?;
+            let instants = PyDict::new(py);
+            for (name, steps) in self.vehicles.iter().zip(&s.overlap_instants) {
+                instants.set_item(name, steps)?;
+            }
+            d.set_item("overlap_instants", instants)?;
             d.set_item("model_steps", s.model_steps)?;
             d.set_item(
                 "model_vehicle",
@@ -286,6 +302,18 @@ impl PyEpisodeTrace {
                     .is_finite()
                     .then_some(s.max_tracking_error),
             )?;
+            let m = self.inner.motion(self.road.as_ref(), self.goal_lane);
+            d.set_item("min_ttc", m.min_ttc.map(|(ttc, _, _)| ttc))?;
+            d.set_item(
+                "min_ttc_vehicle",
+                m.min_ttc.map(|(_, i, _)| self.vehicles[i].as_str()),
+            )?;
+            d.set_item("min_ttc_time", m.min_ttc.map(|(_, _, t)| t))?;
+            d.set_item("max_lateral_acceleration", m.max_lateral_acceleration)?;
+            d.set_item("max_lateral_jerk", m.max_lateral_jerk)?;
+            d.set_item("goal_lane_time", m.goal_lane_time)?;
+            d.set_item("off_road_steps", m.off_road_steps)?;
+            d.set_item("first_off_road_time", m.first_off_road_time)?;
             Ok(d)
         })
     }

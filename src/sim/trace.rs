@@ -59,6 +59,9 @@ pub struct TraceSummary {
     pub overlap_steps: usize,
     /// The time of the first such step \[s\].
     pub first_overlap_time: Option<f64>,
+    /// Per surrounding vehicle: the steps (indices) with a footprint
+    /// overlap of that vehicle, increasing.
+    pub overlap_instants: Vec<Vec<usize>>,
     /// Steps with the ego's centre inside some obstacle's model set.
     pub model_steps: usize,
     /// The first obstacle (index among all obstacles) whose model set
@@ -226,6 +229,7 @@ impl Trace {
             min_clearance: vec![f64::INFINITY; self.sizes.len()],
             overlap_steps: 0,
             first_overlap_time: None,
+            overlap_instants: vec![Vec::new(); self.sizes.len()],
             model_steps: 0,
             model_obstacle: None,
             first_model_time: None,
@@ -234,8 +238,11 @@ impl Trace {
         };
         for k in 0..self.len() {
             let vehicles = self.vehicles(k);
-            for (gap, v) in s.min_clearance.iter_mut().zip(vehicles) {
-                *gap = gap.min(v.contact.clearance);
+            for (i, v) in vehicles.iter().enumerate() {
+                s.min_clearance[i] = s.min_clearance[i].min(v.contact.clearance);
+                if v.contact.overlap {
+                    s.overlap_instants[i].push(k);
+                }
             }
             if vehicles.iter().any(|v| v.contact.overlap) {
                 s.overlap_steps += 1;
