@@ -36,13 +36,15 @@ def test_summary_matches_its_trace(scenario: deltalane.Scenario, sos_plan: delta
     assert (r["seed"], r["k"], r["eta"]) == (1, 0, scenario.sample(1, 0)["eta"])
     assert (r["planner"], r["plan_status"], r["fallback"]) == ("sos", "Certified", False)
     assert r["plan_length"] == sos_plan.length and r["planning_time"] == sos_plan.solve_time_s
-    assert r["steps"] == 60 and len(r["trace"]) == 61
-    assert r["trace"][0]["t"] == scenario.t0 and r["trace"][-1]["t"] == pytest.approx(scenario.tf)
+    # the horizon's 61 rows, t0 and tf included, then the run-out's 45 (3 s at 15 Hz)
+    assert r["steps"] == 60 + 45 and len(r["trace"]) == 106 and r["horizon_instants"] == 61
+    assert r["trace"][0]["t"] == scenario.t0 and r["trace"][60]["t"] == pytest.approx(scenario.tf)
+    assert r["trace"][-1]["t"] == pytest.approx(scenario.tf + 3.0)
     names = [v["name"] for v in scenario.sample(1, 0)["vehicles"]]
     assert list(r["min_clearance"]) == names
     for name in names:
         rows = [v for row in r["trace"] for v in row["vehicles"] if v["name"] == name]
-        assert len(rows) == 61
+        assert len(rows) == 106
         assert r["min_clearance"][name] == min(v["clearance"] for v in rows) > 0.0
         assert {"x", "y", "length", "width", "clearance", "overlap", "model_inside"} <= set(rows[0])
     assert {"x", "y", "heading", "speed"} <= set(r["trace"][0]["ego"])
@@ -55,7 +57,7 @@ def test_plans_that_must_not_be_followed_fall_back_to_the_lane(
     scenario: deltalane.Scenario, mean_plan: deltalane.Plan
 ) -> None:
     followed = run_episode(scenario, mean_plan, seed=0, k=0)
-    assert not followed["fallback"] and followed["trace"][-1]["ego"]["y"] == pytest.approx(4.0, abs=1e-6)
+    assert not followed["fallback"] and followed["trace"][60]["ego"]["y"] == pytest.approx(4.0, abs=1e-6)
     strict = run_episode(scenario, mean_plan, seed=0, k=0, config={"baselines_need_certificate": True})
     nothing = run_episode(scenario, None, seed=0, k=0)
     for r, reason in ((strict, "mean plan not certified: NotCertified"), (nothing, "no plan")):
@@ -114,9 +116,10 @@ def test_controller_tracking_error_is_recorded(
     r = run_episode(scenario, sos_plan, seed=0, k=0, tracking="controller")
     errors = [row["ego"]["tracking_error"] for row in r["trace"]]
     assert errors[0] == pytest.approx(0.0, abs=1e-12) and r["max_tracking_error"] == max(errors) > 0.5
-    for row in r["trace"]:
+    for i, row in enumerate(r["trace"]):
         ref = row["ego"]["reference"]
-        assert ref == pytest.approx(list(sos_plan.position(row["t"])), abs=1e-12)
+        if i <= 60:  # the horizon; then the run-out's lane keeping
+            assert ref == pytest.approx(list(sos_plan.position(row["t"])), abs=1e-12)
         assert row["ego"]["tracking_error"] == pytest.approx(
             math.hypot(row["ego"]["x"] - ref[0], row["ego"]["y"] - ref[1]), abs=1e-12
         )
@@ -148,7 +151,7 @@ def test_advance_takes_the_steps_that_step_takes(
             _, _, terminated, truncated, info = env.step(None)
             by_step.append(_row(info))
             done = terminated or truncated
-        trace, last = play(env, 0, k)
+        trace, last = play(env, 0, k, run_out=0.0)  # gymnasium's episode ends at tf
         assert trace.rows() == by_step and last == info
         crashed = crashed or last["crashed"]
     assert crashed or tracking == "controller"  # with ideal tracking the mean plan hits a vehicle in sample 6
@@ -202,3 +205,56 @@ def test_a_trace_names_what_is_wrong_with_a_step(scenario: deltalane.Scenario) -
     with pytest.raises(IndexError, match="step -1 out of range for 0 steps"):
         trace.row(-1)
     assert len(trace) == 0 and trace.summary()["max_tracking_error"] is None
+
+
+def test_the_run_out_keeps_the_lane_at_the_final_speed(
+    scenario: deltalane.Scenario, sos_plan: deltalane.Plan
+) -> None:
+    """After tf the ego holds its lateral position, heading 0, at the speed it had at tf; the goal
+    and the progress are read at tf; no run-out gives the horizon alone, with the same rows."""
+    for tracking in ("ideal", "controller"):
+        r = run_episode(scenario, sos_plan, seed=4, k=2, tracking=tracking)
+        at_tf, after = r["trace"][60]["ego"], r["trace"][61:]
+        reference = at_tf["reference"]
+        for row in after:
+            ref = row["ego"]["reference"]
+            assert ref[1] == reference[1]
+            assert ref[0] == pytest.approx(reference[0] + at_tf["speed"] * (row["t"] - scenario.tf))
+        if tracking == "ideal":
+            assert {(row["ego"]["y"], row["ego"]["heading"], row["ego"]["speed"]) for row in after} == {
+                (at_tf["y"], 0.0, at_tf["speed"])
+            }
+        assert r["goal_reached"] and r["final_lane"] == 1
+        assert r["x1_progress"] == pytest.approx(at_tf["x"] - r["trace"][0]["ego"]["x"])
+        short = run_episode(scenario, sos_plan, seed=4, k=2, tracking=tracking, run_out=0.0)
+        assert len(short["trace"]) == 61 and short["trace"] == r["trace"][:61]
+        assert (short["goal_reached"], short["x1_progress"]) == (r["goal_reached"], r["x1_progress"])
+    with pytest.raises(deltalane.DeltalaneError, match=r"run_out=-1.0: expected a time in \[0, 60\] s"):
+        run_episode(scenario, sos_plan, seed=4, k=2, run_out=-1.0)
+
+
+def test_the_episode_measures_progress_and_comfort(
+    scenario: deltalane.Scenario, sos_plan: deltalane.Plan, mean_plan: deltalane.Plan
+) -> None:
+    """The goal lane's first instant, TTC and the lateral derivatives, recomputed from the trace."""
+    r = run_episode(scenario, sos_plan, seed=0, k=1)
+    trace = r["trace"]
+    first = next(row["t"] for row in trace if scenario.lane_of(row["ego"]["y"]) == 1)
+    assert r["goal_lane_time"] == first and 0.0 < first < scenario.tf
+    t = [row["t"] for row in trace]
+    y = [row["ego"]["y"] for row in trace]
+    v = [(y[i + 1] - y[i]) / (t[i + 1] - t[i]) for i in range(len(t) - 1)]
+    a = [(v[i + 1] - v[i]) / ((t[i + 2] - t[i]) / 2) for i in range(len(v) - 1)]
+    j = [(a[i + 1] - a[i]) / (t[i + 2] - t[i + 1]) for i in range(len(a) - 1)]
+    assert r["max_lateral_acceleration"] == pytest.approx(max(map(abs, a)))
+    assert r["max_lateral_jerk"] == pytest.approx(max(map(abs, j)))
+    assert not r["off_road"] and r["off_road_time"] is None
+    # the mean plan's ego is rear-ended in the run-out: TTC falls to 0 with the follower
+    m = run_episode(scenario, mean_plan, seed=0, k=0)
+    assert m["footprint_overlap_any"] and m["first_overlap_time"] > scenario.tf
+    assert m["min_ttc"] == 0.0 and m["min_ttc_vehicle"] == "follower"
+    assert m["overlap_instants"]["follower"][0] == round(m["first_overlap_time"] * 15)
+    assert (
+        m["sim_collision_kind"] in {"predicted", "intersecting"}
+        and m["sim_collision_time"] > scenario.tf - 0.1
+    )

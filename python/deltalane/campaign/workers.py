@@ -28,7 +28,7 @@ from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_s
 from deltalane.campaign.episode_log import EpisodeLogger
 from deltalane.sim import LaneChangeEnv
 from deltalane.sim.mobil import MOBIL, MobilLaneChangeEnv
-from deltalane.sim.play import episode_summary, play
+from deltalane.sim.play import RUN_OUT_S, episode_summary, play
 
 __all__ = [
     "EpisodeRunner",
@@ -49,7 +49,7 @@ class RunSpec:
     ``delta`` the Δ planned with; ``plans`` the parent's plans, one per Rust
     planner (each row reports its ``solve_time_s`` as ``planning_time``);
     ``run_dir`` the run folder whose ``episodes/`` receives the MCAP logs
-    (None: no logs).
+    (None: no logs); ``run_out`` [s] how long each episode goes on after tf.
     """
 
     scenario_path: str
@@ -61,13 +61,7 @@ class RunSpec:
     plans: tuple[Plan, ...]
     run_dir: str | None = None
     logs: str = "all"
-
-
-def _final_lane_and_goal(scenario: Scenario, last: dict[str, Any]) -> tuple[int | None, bool]:
-    """The lane of the ego's centre at the end (``Scenario.lane_of``), and whether it ended at the
-    goal (``Scenario.goal_reached``)."""
-    x, y = last["x"], last["y"]
-    return scenario.lane_of(y), scenario.goal_reached((x, y))
+    run_out: float = RUN_OUT_S
 
 
 def has_events(episode: dict[str, Any]) -> bool:
@@ -93,13 +87,11 @@ def episode_row(
 ) -> dict[str, Any]:
     """The ``episodes.jsonl`` row of an episode (its summary, and a few more fields).
 
-    Added: ``delta`` (the run's Δ), ``instants`` (trace rows, t0 included: the
-    denominator of the per-instant rate), ``final_lane``, ``goal_reached``,
-    ``log`` (the MCAP file, relative to the run folder, or None) and
+    Added: ``delta`` (the run's Δ), ``instants`` (trace rows, t0 included, run-out
+    included), ``log`` (the MCAP file, relative to the run folder, or None) and
     ``wall_time`` [s] (the episode's, logging included; the only field that
     differs between identical runs). ``planning_time`` [s] is the parent's.
     """
-    final_lane, goal_reached = _final_lane_and_goal(scenario, trace.row(-1)["ego"])
     row = {"scenario": episode["scenario"], "seed": episode["seed"], "k": episode["k"], "eta": episode["eta"]}
     row["planner"] = episode["planner"]
     row["delta"] = delta
@@ -108,8 +100,6 @@ def episode_row(
             row[key] = value
     row["planning_time"] = planning_time
     row["instants"] = len(trace)
-    row["final_lane"] = final_lane
-    row["goal_reached"] = goal_reached
     row["log"] = log
     row["wall_time"] = wall_time
     return row
@@ -164,8 +154,8 @@ class EpisodeRunner:
         spec = self.spec
         start = time.perf_counter()
         env = self.env(planner)
-        trace, info = play(env, spec.seed, k)
-        episode = episode_summary(env, trace, info, spec.seed, k)
+        trace, info = play(env, spec.seed, k, spec.run_out)
+        episode = episode_summary(env, trace, info, spec.seed, k, spec.run_out)
         plan = self.plans.get(planner)
         planning_time = plan.solve_time_s if plan is not None else None
         log = None
