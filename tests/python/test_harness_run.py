@@ -36,9 +36,12 @@ ROW_FIELDS = {
     "sim_collision_vehicle", "sim_collision_kind", "sim_without_model", "footprint_overlap_any",
     "overlap_steps", "first_overlap_time", "min_clearance", "model_collision", "model_collision_vehicle",
     "model_collision_time", "model_collision_steps", "containment_violations", "max_tracking_error", "steps",
-    "instants",
+    "instants", "run_out", "horizon_instants", "dt", "overlap_instants", "x1_progress", "goal_lane_time",
+    "min_ttc", "min_ttc_vehicle", "min_ttc_time", "max_lateral_acceleration", "max_lateral_jerk",
+    "off_road", "off_road_time",
     "final_lane", "goal_reached", "log", "wall_time",
 }  # fmt: skip
+HORIZON, RUN_OUT = 61, 45  # trace rows in [t0, tf] and after it (3 s at 15 Hz)
 
 
 def run_args(out: Path, *extra: str) -> list[str]:
@@ -78,7 +81,8 @@ def test_a_run_writes_its_files_with_the_documented_fields(
     for r in rows:
         assert set(r) == ROW_FIELDS
         assert r["seed"] == SEED and r["delta"] == DELTA and r["log"] is None
-        assert r["vehicles_mode"] == "scripted" and r["instants"] == r["steps"] + 1 == 61
+        assert r["vehicles_mode"] == "scripted" and r["instants"] == r["steps"] + 1 == HORIZON + RUN_OUT
+        assert r["horizon_instants"] == HORIZON and r["run_out"] == 3.0
         assert list(r["eta"]) == names
     # ordered by (planner, k); planner p's episode k plays sample k of the seed: identical traffic for all
     assert [(r["planner"], r["k"]) for r in rows] == [(p, k) for p in PLANNERS for k in range(EPISODES)]
@@ -94,23 +98,62 @@ def test_a_run_writes_its_files_with_the_documented_fields(
         ("Online", False, "mobil", None)
     }
     assert summary["episodes_done"] == len(rows) and summary["complete"] and not summary["interrupted"]
-    assert list(summary["planners"]) == PLANNERS
-    for s in summary["planners"].values():
-        assert {"collision", "per_instant", "overlap_episodes", "model_collision", "plan_success"} <= set(s)
+    assert summary["episodes_per_planner"] == EPISODES and summary["episodes_total"] == len(rows)
+    assert list(summary["planners"]) == PLANNERS == list(summary["verdicts"])
+    for name, s in summary["planners"].items():
+        assert s["verdict"] == summary["verdicts"][name] in {"PASS", "FAIL", "INCONCLUSIVE"}
+        assert {"guarantee", "run_out_instants", "episode_collision", "sim_crash", "goal_reached"} <= set(s)
+        assert {"model_collision", "plan_success", "progress", "comfort", "min_ttc_s"} <= set(s)
         assert {"fallbacks", "containment_violations", "timing", "plan_status", "episodes", "delta"} <= set(s)
         assert set(s["timing"]["episode_wall_time_s"]) == {"p50", "p90", "p99"}
 
 
-def test_sos_bounds_the_per_instant_rate_by_delta(summary: dict) -> None:
-    sos = summary["planners"]["sos"]
+def test_the_verdicts_of_sos_and_mean(summary: dict) -> None:
+    """sos never overlaps in [t0, tf]: its simultaneous upper bound, at 150 episodes just above
+    Δ, leaves it INCONCLUSIVE with the episodes that would decide; mean's largest per-instant
+    frequency, at tf, has its simultaneous lower bound above Δ: FAIL."""
+    sos, mean = summary["planners"]["sos"], summary["planners"]["mean"]
     assert sos["delta"] == DELTA and sos["episodes"] == EPISODES
-    # the per-instant rate: episode-instants with footprint overlap, Clopper–Pearson at 95 %
-    assert sos["per_instant"]["n"] == EPISODES * 61
-    assert sos["per_instant"]["ci"][1] <= DELTA and sos["per_instant"]["upper_le_delta"]
-    # instants of an episode are correlated; the rate of episodes with any overlap bounds the
-    # time-averaged per-instant rate without assuming them independent: its upper bound is ≤ Δ too
-    assert sos["overlap_episodes"]["ci"][1] <= DELTA
+    g = sos["guarantee"]
+    assert g["instants"] == HORIZON and g["intervals"] == HORIZON * 3 and g["max"]["frequency"] == 0.0
+    assert sos["verdict"] == "INCONCLUSIVE" and g["max_upper"] > DELTA
+    assert g["episodes_to_decide"] > EPISODES
+    lo, hi = deltalane._core.clopper_pearson_interval(0, g["episodes_to_decide"], g["interval_confidence"])
+    assert hi <= DELTA
     assert sos["containment_violations"] == 0 and sos["sim_without_model"] == 0
+    assert mean["verdict"] == "FAIL" and mean["guarantee"]["max_lower"] > DELTA
+    assert mean["guarantee"]["max"]["t"] == pytest.approx(4.0)
+
+
+def test_the_verdict_is_recomputed_from_the_rows(rows: list[dict], summary: dict) -> None:
+    """Bonferroni over the horizon's instants × vehicles, Clopper–Pearson from the counts of
+    ``overlap_instants``, each against Δ (every vehicle's Δ_j is Δ in this scenario)."""
+    for p in PLANNERS:
+        mine = [r for r in rows if r["planner"] == p]
+        vehicles = list(mine[0]["overlap_instants"])
+        level = 1 - 0.05 / (HORIZON * len(vehicles))
+        uppers, lowers = [], []
+        for i in range(HORIZON):
+            for v in vehicles:
+                hits = sum(i in r["overlap_instants"][v] for r in mine)
+                lo, hi = deltalane._core.clopper_pearson_interval(hits, len(mine), level)
+                uppers.append(hi)
+                lowers.append(lo)
+        verdict = "FAIL" if max(lowers) > DELTA else "PASS" if max(uppers) <= DELTA else "INCONCLUSIVE"
+        g = summary["planners"][p]["guarantee"]
+        assert (g["max_upper"], g["max_lower"], g["verdict"]) == (max(uppers), max(lowers), verdict)
+
+
+def test_a_collision_in_the_run_out_counts(rows: list[dict], summary: dict) -> None:
+    """mean ends its plan slower than the follower behind it in the goal lane: the run-out shows the
+    rear-end collisions that stopping at tf hid; they count at the episode level, not in the verdict."""
+    mean = [r for r in rows if r["planner"] == "mean"]
+    late = [r for r in mean if r["first_overlap_time"] is not None and r["first_overlap_time"] > 4.0]
+    assert late and all(r["footprint_overlap_any"] for r in late)
+    s = summary["planners"]["mean"]
+    assert s["episode_collision"]["count"] == sum(r["footprint_overlap_any"] for r in mean)
+    assert s["run_out_instants"]["instants"] == RUN_OUT and s["run_out_instants"]["max"]["t"] > 4.0
+    assert s["sim_crash"]["predicted"] + s["sim_crash"]["intersecting"] == s["sim_crash"]["count"]
 
 
 def _fisher_greater(a: int, n1: int, b: int, n2: int) -> float:
@@ -124,7 +167,8 @@ def _fisher_greater(a: int, n1: int, b: int, n2: int) -> float:
 
 
 def test_mean_collides_more_often_than_sos(summary: dict) -> None:
-    sos, mean = summary["planners"]["sos"]["collision"], summary["planners"]["mean"]["collision"]
+    sos, mean = summary["planners"]["sos"], summary["planners"]["mean"]
+    sos, mean = sos["episode_collision"], mean["episode_collision"]
     assert mean["count"] > sos["count"]
     # not by chance: one-sided Fisher exact test on the two collision counts at the 1 % level
     assert _fisher_greater(mean["count"], mean["n"], sos["count"], sos["n"]) < 0.01
@@ -133,19 +177,22 @@ def test_mean_collides_more_often_than_sos(summary: dict) -> None:
 
 
 def test_summary_equals_what_episodes_jsonl_gives(rows: list[dict], summary: dict) -> None:
-    assert summarise(rows, PLANNERS, DELTA) == summary["planners"]
+    assert summarise(rows, PLANNERS, DELTA, deltas=summary["vehicle_deltas"]) == summary["planners"]
     for p in PLANNERS:
         mine = [r for r in rows if r["planner"] == p]
         s = summary["planners"][p]
         n = len(mine)
         crashes = sum(r["sim_collision"] for r in mine)
-        overlaps, instants = sum(r["overlap_steps"] for r in mine), sum(r["instants"] for r in mine)
-        assert s["collision"]["count"] == crashes and s["collision"]["rate"] == crashes / n
-        assert s["collision"]["ci"] == list(deltalane._core.clopper_pearson_interval(crashes, n, 0.95))
-        assert s["per_instant"]["count"] == overlaps and s["per_instant"]["n"] == instants
-        assert s["per_instant"]["ci"] == list(
-            deltalane._core.clopper_pearson_interval(overlaps, instants, 0.95)
+        overlaps = sum(r["footprint_overlap_any"] for r in mine)
+        assert s["sim_crash"]["count"] == crashes and s["sim_crash"]["rate"] == crashes / n
+        assert s["episode_collision"]["count"] == overlaps
+        assert s["episode_collision"]["ci"] == list(
+            deltalane._core.clopper_pearson_interval(overlaps, n, 0.95)
         )
+        assert s["goal_reached"]["count"] == sum(r["goal_reached"] for r in mine)
+        assert s["off_road_episodes"] == sum(r["off_road"] for r in mine)
+        ttc = [r["min_ttc"] for r in mine if r["min_ttc"] is not None]
+        assert s["min_ttc_s"]["min"] == min(ttc)
         assert s["model_collision"]["count"] == sum(r["model_collision"] for r in mine)
         assert s["plan_success"]["rate"] == sum(not r["fallback"] for r in mine) / n
         assert s["fallbacks"] == sum(r["fallback"] for r in mine)

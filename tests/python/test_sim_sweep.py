@@ -6,7 +6,7 @@ import json
 from deltalane.cli import main
 
 
-def test_sim_sweep_bounds_the_per_instant_rate_by_delta_for_every_delta(scenarios_dir, tmp_path):
+def test_sim_sweep_gives_each_delta_its_verdict(scenarios_dir, tmp_path):
     out = tmp_path / "cal"
     rc = main(
         [
@@ -34,10 +34,12 @@ def test_sim_sweep_bounds_the_per_instant_rate_by_delta_for_every_delta(scenario
     }
     for r in rows:
         if r["planner"] == "sos":
-            # The guarantee: per obstacle and instant; the per-instant rate over all
-            # obstacles and steps has its 95 % Clopper–Pearson upper bound below Δ.
-            assert r["status"] == "Certified"
-            assert float(r["pointwise_hi"]) <= float(r["delta"]), r
+            # The guarantee: per obstacle and instant. sos never overlaps in [t0, tf]; with 40
+            # episodes the simultaneous (Bonferroni over 61 instants × 3 vehicles) upper bound
+            # is 0.19: above 0.05 (not decided, never a FAIL), below 0.2 (PASS).
+            assert r["status"] == "Certified" and float(r["pointwise_max"]) == 0.0
+            assert (float(r["pointwise_hi"]) <= float(r["delta"])) == (float(r["delta"]) == 0.2), r
+            assert r["bound_ok"] == ("True" if float(r["delta"]) == 0.2 else ""), r
     collisions = {
         p: sum(round(float(r["trajectory_risk"]) * int(r["samples"])) for r in rows if r["planner"] == p)
         for p in ("sos", "mean")

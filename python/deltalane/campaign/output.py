@@ -1,10 +1,12 @@
 """A campaign's run folder: creating it without overwriting, atomic JSON writes, jsonl appends.
 
-Layout of a run folder (see :mod:`deltalane.campaign`): ``run.json`` (the
-configuration and the plans, written at the start), ``episodes.jsonl`` (one
-row per finished episode, appended and flushed as it finishes, rewritten in
-(planner, k) order at the end), ``summary.json`` (written atomically: a
-reader never sees half a file) and ``episodes/`` (one MCAP log per episode).
+Layout of a run folder (see :mod:`deltalane.campaign` and ``docs/outputs.md``):
+``run.json`` (the configuration and the plans, written at the start),
+``episodes.jsonl`` (one row per finished episode, appended and flushed as it
+finishes, rewritten in (planner, k) order at the end), ``episodes.parquet``
+(the same rows at the end, with the nested fields flattened: :func:`flat_row`),
+``summary.json`` (written atomically: a reader never sees half a file) and
+``episodes/`` (one MCAP log per episode).
 """
 
 from __future__ import annotations
@@ -17,18 +19,25 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from deltalane._core import DeltalaneError
-from deltalane.atomic import write_text_atomic
+from deltalane.atomic import write_bytes_atomic, write_text_atomic
 
 __all__ = [
     "JsonlAppender",
+    "FLATTENED",
     "dumps",
+    "flat_row",
     "new_run_dir",
     "numbered_rows",
     "read_jsonl",
     "type_problem",
     "write_json_atomic",
     "write_jsonl_atomic",
+    "write_parquet_atomic",
 ]
+
+FLATTENED = ("eta", "min_clearance", "overlap_instants")
+"""The row fields that are objects ({name: value}); the parquet file has one column
+``<field>.<name>`` for each of their keys."""
 
 
 def dumps(obj: Any, indent: int | None = None) -> str:
@@ -76,6 +85,37 @@ def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
 def write_jsonl_atomic(path: str | os.PathLike[str], rows: Iterable[dict[str, Any]]) -> Path:
     """Replaces ``path`` by one JSON line per row, atomically."""
     return write_text_atomic(path, "".join(dumps(r) + "\n" for r in rows))
+
+
+def flat_row(row: dict[str, Any]) -> dict[str, Any]:
+    """``row`` with each field of :data:`FLATTENED` replaced by one key ``<field>.<name>`` per key."""
+    out: dict[str, Any] = {}
+    for key, value in row.items():
+        if key in FLATTENED and isinstance(value, dict):
+            out.update((f"{key}.{name}", v) for name, v in value.items())
+        else:
+            out[key] = value
+    return out
+
+
+def write_parquet_atomic(path: str | os.PathLike[str], rows: Iterable[dict[str, Any]]) -> Path:
+    """Replaces ``path`` by a parquet file of the rows, flattened (:func:`flat_row`), atomically.
+
+    Column types are pyarrow's inference (integers, doubles, booleans, strings, lists of
+    integers; a column with no value in any row is of type null)."""
+    import pyarrow as pa  # imported when a run ends, not when the CLI starts
+    import pyarrow.parquet as pq
+
+    flat = [flat_row(r) for r in rows]
+    columns: dict[str, None] = {}
+    for r in flat:
+        columns.update(dict.fromkeys(r))
+    table = pa.Table.from_pylist(flat, schema=None) if flat else pa.table({})
+    if flat:
+        table = table.select(list(columns))
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink)
+    return write_bytes_atomic(path, sink.getvalue().to_pybytes())
 
 
 def type_problem(name: str, value: Any, types: tuple[type, ...]) -> str | None:

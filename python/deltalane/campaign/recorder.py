@@ -11,7 +11,12 @@ from typing import Any
 from tqdm import tqdm
 
 from deltalane._core import clopper_pearson_interval
-from deltalane.campaign.output import JsonlAppender, write_json_atomic, write_jsonl_atomic
+from deltalane.campaign.output import (
+    JsonlAppender,
+    write_json_atomic,
+    write_jsonl_atomic,
+    write_parquet_atomic,
+)
 
 __all__ = ["SUMMARY_EVERY_S", "Progress", "Recorder"]
 
@@ -72,11 +77,13 @@ class Recorder:
             self.last_summary = time.perf_counter()
 
     def finish(self, order: dict[str, int], interrupted: bool) -> tuple[list[dict[str, Any]], dict]:
-        """Rewrites ``episodes.jsonl`` in (planner, k) order and writes ``summary.json``."""
+        """Rewrites ``episodes.jsonl`` in (planner, k) order, writes the same rows to
+        ``episodes.parquet`` and writes ``summary.json``."""
         self.out.close()
         self.progress.close()
         self.rows.sort(key=lambda r: (order[r["planner"]], r["k"]))
         write_jsonl_atomic(self.run_dir / "episodes.jsonl", self.rows)
+        write_parquet_atomic(self.run_dir / "episodes.parquet", self.rows)
         summary = self.summary_of(self.rows, interrupted)
         write_json_atomic(self.run_dir / "summary.json", summary)
         return self.rows, summary

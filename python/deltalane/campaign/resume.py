@@ -27,6 +27,7 @@ from deltalane.campaign.spec import Campaign, check_campaign
 from deltalane.campaign.summary import row_problem
 from deltalane.commands._args import in_range
 from deltalane.planning import as_scenario
+from deltalane.sim.play import check_run_out
 
 __all__ = ["RUN_KEYS", "finished_rows", "read_run_doc", "resume_campaign"]
 
@@ -179,9 +180,10 @@ def resume_campaign(
         {"at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "workers": workers, "executor": c.executor}
     )
     write_json_atomic(run_dir / "run.json", doc)
-    spec = run_spec(c, scenario, delta, plans, run_dir)
+    run_out = check_run_out(f"{run_dir / 'run.json'}: run_out", doc.get("run_out", 0.0))
+    spec = run_spec(c, scenario, delta, plans, run_dir, run_out)
     # wall_time_s counts this session only.
-    summary_of = summary_maker(c, scenario, names, delta, workers, len(all_tasks), resumed=True)
+    summary_of = summary_maker(c, scenario, names, delta, workers, len(all_tasks), run_out, resumed=True)
     bar = Progress(len(all_tasks), names, scenario.name, c.confidence, c.progress)
     record = Recorder(run_dir, summary_of, bar)
     for row in prior:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from deltalane._core import DeltalaneError, Plan, __version__
+from deltalane._core import DeltalaneError, EpisodeLog, Plan, __version__
 from deltalane.campaign.local import run_in_pool, run_in_process
 from deltalane.campaign.output import new_run_dir, write_json_atomic
 from deltalane.campaign.recorder import Progress, Recorder
@@ -28,6 +28,7 @@ from deltalane.campaign.workers import RunSpec
 from deltalane.planning import as_scenario
 from deltalane.planning import plan as make_plan
 from deltalane.sim.mobil import MOBIL, MOBIL_STATUS
+from deltalane.sim.play import RUN_OUT_S, check_run_out
 
 __all__ = ["CampaignResult", "execute", "plan_all", "run_campaign", "run_doc", "run_spec", "summary_maker"]
 
@@ -58,7 +59,13 @@ def plan_all(scenario: Any, names: list[str], delta: float) -> dict[str, Plan]:
 
 
 def run_doc(
-    c: Campaign, scenario: Any, names: list[str], delta: float, plans: dict[str, Plan], workers: int
+    c: Campaign,
+    scenario: Any,
+    names: list[str],
+    delta: float,
+    plans: dict[str, Plan],
+    workers: int,
+    run_out: float = RUN_OUT_S,
 ) -> dict:
     """The ``run.json`` document: the run's settings and its plans (without certificates)."""
     return {
@@ -79,12 +86,17 @@ def run_doc(
         "address": c.address,
         "logs": log_mode(c.logs),
         "confidence": c.confidence,
+        "run_out": run_out,
         "plans": {p: json.loads(plan.to_json(certificate=False)) for p, plan in plans.items()},
     }
 
 
-def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignResult:
+def run_campaign(
+    c: Campaign, echo: Callable[[str], Any] = print, run_out: float = RUN_OUT_S
+) -> CampaignResult:
     """Plans, runs every episode, writes the run folder; returns the result (also when interrupted).
+
+    ``run_out`` [s]: how long each episode goes on after tf (:mod:`deltalane.sim.play`).
 
     ``echo`` receives the progress messages (the plans, the run folder). Ctrl-C
     stops handing out episodes: the finished ones are in ``episodes.jsonl`` and
@@ -92,6 +104,7 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
     after the same files are written.
     """
     names = check_campaign(c)
+    run_out = check_run_out("--run-out", run_out)
     scenario = as_scenario(c.scenario)
     if scenario.road() is None:
         raise DeltalaneError(
@@ -113,16 +126,23 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
 
     run_dir = new_run_dir(c.out, scenario.name)
     echo(f"run folder {run_dir}")
-    write_json_atomic(run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers))
-    spec = run_spec(c, scenario, delta, plans, run_dir)
-    summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks))
+    write_json_atomic(run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers, run_out))
+    spec = run_spec(c, scenario, delta, plans, run_dir, run_out)
+    summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks), run_out)
     record = Recorder(
         run_dir, summary_of, Progress(len(tasks), names, scenario.name, c.confidence, c.progress)
     )
     return execute(c, spec, workers, tasks, record, names, run_dir)
 
 
-def run_spec(c: Campaign, scenario: Any, delta: float, plans: dict[str, Plan], run_dir: Path) -> RunSpec:
+def run_spec(
+    c: Campaign,
+    scenario: Any,
+    delta: float,
+    plans: dict[str, Plan],
+    run_dir: Path,
+    run_out: float = RUN_OUT_S,
+) -> RunSpec:
     """What every worker needs to play episodes of this run."""
     return RunSpec(
         scenario_path=str(scenario.path),
@@ -134,34 +154,53 @@ def run_spec(c: Campaign, scenario: Any, delta: float, plans: dict[str, Plan], r
         plans=tuple(plans.values()),
         run_dir=str(run_dir) if log_mode(c.logs) != "none" else None,
         logs=log_mode(c.logs),
+        run_out=run_out,
     )
 
 
+def vehicle_deltas(scenario: Any, delta: float) -> dict[str, float]:
+    """Each vehicle obstacle's Δ_j at the run's Δ (the scenario's allocation and own Δ_j)."""
+    return dict(EpisodeLog(scenario, delta, (0.0, 1.0)).vehicle_deltas)
+
+
 def summary_maker(
-    c: Campaign, scenario: Any, names: list[str], delta: float, workers: int, total: int, **extra: Any
+    c: Campaign,
+    scenario: Any,
+    names: list[str],
+    delta: float,
+    workers: int,
+    total: int,
+    run_out: float = RUN_OUT_S,
+    **extra: Any,
 ) -> Callable[[list[dict[str, Any]], bool], dict[str, Any]]:
     """The ``summary.json`` document of the rows so far (``extra`` keys are added as they are);
     ``wall_time_s`` counts from this call."""
     started = time.perf_counter()
+    deltas = vehicle_deltas(scenario, delta)
 
     def summary_of(rows: list[dict[str, Any]], interrupted: bool) -> dict[str, Any]:
+        per_planner = summarise(rows, names, delta, c.confidence, deltas, scenario.t0)
         return {
             "scenario": scenario.name,
             "scenario_path": str(scenario.path),
             "scenario_hash": scenario.hash,
             "delta": delta,
+            "vehicle_deltas": deltas,
             "confidence": c.confidence,
             "seed": c.seed,
             "vehicles": c.vehicles,
             "tracking": c.tracking,
             "workers": workers,
-            "episodes_requested": c.episodes,
+            "run_out": run_out,
+            "episodes_per_planner": c.episodes,
+            "episodes_total": total,
             "episodes_done": len(rows),
             "complete": len(rows) == total,
             "interrupted": interrupted,
             "wall_time_s": time.perf_counter() - started,
             **extra,
-            "planners": summarise(rows, names, delta, c.confidence),
+            "verdicts": {p: s["verdict"] for p, s in per_planner.items()},
+            "planners": per_planner,
         }
 
     return summary_of

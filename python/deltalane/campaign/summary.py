@@ -1,25 +1,24 @@
-"""A campaign's statistics from its episode rows: rates with Clopper–Pearson intervals, percentiles.
+"""A campaign's statistics from its episode rows: the verdict, rates with Clopper–Pearson intervals.
 
-Everything here is a pure function of the rows of ``episodes.jsonl``, so
-``summary.json`` can be recomputed from that file (:func:`summarise`).
+Everything here is a pure function of the rows of ``episodes.jsonl`` (and the
+run's Δ_j), so ``summary.json`` can be recomputed from that file
+(:func:`summarise`). Every field is described in ``docs/outputs.md``.
 
-Rates and what they estimate, per planner:
+What is measured, per planner:
 
-* ``collision``: episodes where highway-env crashed the ego (``sim_collision``),
-  over episodes — the probability of a collision at *some* time of the
-  manoeuvre. The planner only bounds the risk at each instant, so this may
-  exceed Δ without contradicting the guarantee.
-* ``per_instant``: episode-instants (trace rows, t0 included) with footprint
-  overlap, over all episode-instants — the time-averaged per-instant collision
-  probability, to compare with Δ. Its interval treats the instants as
-  independent trials; instants of one episode are correlated, so it is
-  narrower than the truth.
-* ``overlap_episodes``: episodes with footprint overlap at some instant. The
-  time-averaged per-instant rate is at most this probability, so the upper
-  end of *its* interval is a valid upper bound of the per-instant rate
-  without any independence assumption between instants.
-* ``model_collision``: episodes where the ego's centre entered some
-  obstacle's model set for the sampled η.
+* ``verdict`` and ``guarantee``: the guarantee's own test — the per-instant
+  footprint-overlap frequency of each vehicle at every simulation instant of
+  [t0, tf], its maximum over t with a simultaneous (Bonferroni) Clopper–Pearson
+  bound, against Δ_j (:mod:`deltalane.campaign.verdict`);
+* ``run_out_instants``: the same statistic over the instants after tf (outside
+  the guarantee: no verdict);
+* ``episode_collision``: episodes with a footprint overlap at *some* instant,
+  run-out included — the episode-level collision rate, which the planner does
+  not bound by Δ (a per-instant guarantee allows it to exceed Δ);
+* ``sim_crash``: episodes where highway-env set the ego's ``crashed`` flag, by
+  kind: ``intersecting`` (its polygons overlap) or ``predicted`` (its swept
+  test fired for the next step, which also happens for near misses);
+* ``goal_reached`` and the progress and comfort spreads.
 """
 
 from __future__ import annotations
@@ -31,6 +30,7 @@ import numpy as np
 
 from deltalane._core import DeltalaneError, clopper_pearson_interval
 from deltalane.campaign.output import type_problem
+from deltalane.campaign.verdict import guarantee_check, instant_counts, instant_statistic
 
 __all__ = [
     "PERCENTILES",
@@ -40,6 +40,7 @@ __all__ = [
     "percentiles",
     "planner_summary",
     "row_problem",
+    "spread",
     "summarise",
 ]
 
@@ -61,6 +62,16 @@ ROW_INPUT: dict[str, tuple[type, ...]] = {
     "planning_time": (*_NUMBER, type(None)),
     "wall_time": _NUMBER,
     "min_clearance": (dict,),
+    "overlap_instants": (dict,),
+    "horizon_instants": _COUNT,
+    "dt": _NUMBER,
+    "sim_collision_kind": (str, type(None)),
+    "x1_progress": _NUMBER,
+    "goal_lane_time": (*_NUMBER, type(None)),
+    "min_ttc": (*_NUMBER, type(None)),
+    "max_lateral_acceleration": (*_NUMBER, type(None)),
+    "max_lateral_jerk": (*_NUMBER, type(None)),
+    "off_road": _FLAG,
 }
 """The fields of an ``episodes.jsonl`` row that :func:`planner_summary` reads, and their JSON types."""
 
@@ -77,6 +88,9 @@ def row_problem(row: dict[str, Any]) -> str | None:
         problem = type_problem(f"min_clearance.{vehicle}", clearance, (*_NUMBER, type(None)))
         if problem is not None:
             return problem
+    for vehicle, steps in row["overlap_instants"].items():
+        if not isinstance(steps, list) or not all(type_problem("", i, _COUNT) is None for i in steps):
+            return f"overlap_instants.{vehicle}={steps!r}: expected a list of step indices"
     return None
 
 
@@ -105,6 +119,19 @@ def percentiles(values: Iterable[float | None], qs: Sequence[int] = PERCENTILES)
     return {f"p{q}": float(np.percentile(v, q)) for q in qs}
 
 
+def spread(values: Iterable[float | None]) -> dict[str, float] | None:
+    """``{"min", "p50", "p90", "max"}`` of the values that are not None, or None."""
+    v = np.asarray([x for x in values if x is not None], dtype=np.float64)
+    if v.size == 0:
+        return None
+    return {
+        "min": float(v.min()),
+        "p50": float(np.percentile(v, 50)),
+        "p90": float(np.percentile(v, 90)),
+        "max": float(v.max()),
+    }
+
+
 def _min_clearance(rows: list[dict[str, Any]]) -> dict[str, float | None]:
     """Per vehicle, the smallest clearance [m] over all episodes (None: never measured)."""
     out: dict[str, float | None] = {}
@@ -115,21 +142,53 @@ def _min_clearance(rows: list[dict[str, Any]]) -> dict[str, float | None]:
     return out
 
 
-def planner_summary(rows: list[dict[str, Any]], delta: float, confidence: float = 0.95) -> dict[str, Any]:
-    """The statistics of one planner's rows (see the module docstring); ``delta`` is the target Δ."""
+def planner_summary(
+    rows: list[dict[str, Any]],
+    delta: float,
+    confidence: float = 0.95,
+    deltas: dict[str, float] | None = None,
+    t0: float = 0.0,
+) -> dict[str, Any]:
+    """The statistics of one planner's rows (see the module docstring); ``delta`` is the run's Δ,
+    ``deltas`` each vehicle's Δ_j (default: Δ for every vehicle), ``t0`` [s] the horizon's start."""
     n = len(rows)
-    instants = sum(r["instants"] for r in rows)
     statuses = sorted({str(r["plan_status"]) for r in rows})
+    horizon = min((int(r["horizon_instants"]) for r in rows), default=0)
+    dt = float(rows[0]["dt"]) if rows else 0.0
+    inside = instant_counts(rows, 0, horizon)
+    after = instant_counts(rows, horizon, None)
+    vehicle_deltas = [float((deltas or {}).get(v, delta)) for v in inside.vehicles]
+    guarantee = guarantee_check(inside, vehicle_deltas, confidence, dt, t0)
+    kinds = [r["sim_collision_kind"] for r in rows if r["sim_collision"]]
     return {
         "episodes": n,
         "delta": delta,
+        "verdict": guarantee["verdict"],
         "plan_status": statuses[0] if len(statuses) == 1 else statuses,
-        "collision": binomial(sum(r["sim_collision"] for r in rows), n, confidence, delta),
-        "per_instant": binomial(sum(r["overlap_steps"] for r in rows), instants, confidence, delta),
-        "overlap_episodes": binomial(sum(r["footprint_overlap_any"] for r in rows), n, confidence, delta),
-        "model_collision": binomial(sum(r["model_collision"] for r in rows), n, confidence, delta),
-        "plan_success": binomial(sum(not r["fallback"] for r in rows), n, confidence),
+        "guarantee": guarantee,
+        "run_out_instants": instant_statistic(after, vehicle_deltas, confidence, dt, t0),
+        "episode_collision": binomial(sum(r["footprint_overlap_any"] for r in rows), n, confidence),
+        "sim_crash": {
+            **binomial(sum(bool(r["sim_collision"]) for r in rows), n, confidence),
+            "intersecting": kinds.count("intersecting"),
+            "predicted": kinds.count("predicted"),
+            "predicted_without_overlap": sum(
+                r["sim_collision_kind"] == "predicted" and not r["footprint_overlap_any"] for r in rows
+            ),
+        },
+        "model_collision": binomial(sum(r["model_collision"] for r in rows), n, confidence),
         "goal_reached": binomial(sum(bool(r["goal_reached"]) for r in rows), n, confidence),
+        "plan_success": binomial(sum(not r["fallback"] for r in rows), n, confidence),
+        "off_road_episodes": sum(bool(r["off_road"]) for r in rows),
+        "progress": {
+            "goal_lane_time_s": spread(r["goal_lane_time"] for r in rows),
+            "x1_progress_m": spread(r["x1_progress"] for r in rows),
+        },
+        "min_ttc_s": spread(r["min_ttc"] for r in rows),
+        "comfort": {
+            "max_lateral_acceleration_mps2": spread(r["max_lateral_acceleration"] for r in rows),
+            "max_lateral_jerk_mps3": spread(r["max_lateral_jerk"] for r in rows),
+        },
         "certified_episodes": sum(r["plan_status"] == "Certified" for r in rows),
         "fallbacks": sum(bool(r["fallback"]) for r in rows),
         "containment_violations": sum(r["containment_violations"] for r in rows),
@@ -143,10 +202,18 @@ def planner_summary(rows: list[dict[str, Any]], delta: float, confidence: float 
 
 
 def summarise(
-    rows: list[dict[str, Any]], planners: Sequence[str], delta: float, confidence: float = 0.95
+    rows: list[dict[str, Any]],
+    planners: Sequence[str],
+    delta: float,
+    confidence: float = 0.95,
+    deltas: dict[str, float] | None = None,
+    t0: float = 0.0,
 ) -> dict[str, dict[str, Any]]:
     """``{planner: planner_summary}`` in the order of ``planners`` (rows of other planners are ignored)."""
-    return {p: planner_summary([r for r in rows if r["planner"] == p], delta, confidence) for p in planners}
+    return {
+        p: planner_summary([r for r in rows if r["planner"] == p], delta, confidence, deltas, t0)
+        for p in planners
+    }
 
 
 def _interval(b: dict[str, Any], digits: int) -> str:
@@ -156,16 +223,27 @@ def _interval(b: dict[str, Any], digits: int) -> str:
     return f"{b['rate']:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
+def _max_instant(g: dict[str, Any]) -> str:
+    worst = g["max"]
+    if worst is None:
+        return "-"
+    return f"{worst['frequency']:.3f} ≤ {g['max_upper']:.3f} (t={worst['t']:.2f} s, {worst['vehicle']})"
+
+
 def format_table(per_planner: dict[str, dict[str, Any]], confidence: float = 0.95) -> str:
-    """The printed comparison: planner, episodes, collisions, rates with intervals, Δ, plan status."""
+    """The printed comparison: the verdict, the largest per-instant frequency with its simultaneous
+    upper bound against Δ, the episode-level collision rate, the goal rate, highway-env's crashes
+    by kind, the plan status."""
     pct = f"{confidence * 100:g} %"
     head = (
         "planner",
         "episodes",
-        "collisions",
-        f"collision rate [{pct} CI]",
-        f"per-instant rate [{pct} CI]",
+        "verdict",
+        "max per-instant freq ≤ upper",
         "Δ",
+        f"collision episodes [{pct} CI]",
+        f"goal reached [{pct} CI]",
+        "sim crashes int/pred",
         "plan status",
     )
     body = []
@@ -173,14 +251,20 @@ def format_table(per_planner: dict[str, dict[str, Any]], confidence: float = 0.9
         status = s["plan_status"] if isinstance(s["plan_status"], str) else "/".join(s["plan_status"])
         if s["fallbacks"]:
             status += f" ({s['fallbacks']} fallbacks)"
+        verdict = s["verdict"]
+        if s["guarantee"]["episodes_to_decide"] is not None:
+            verdict += f" (~{s['guarantee']['episodes_to_decide']} ep.)"
+        crash = s["sim_crash"]
         body.append(
             (
                 name,
                 str(s["episodes"]),
-                str(s["collision"]["count"]),
-                _interval(s["collision"], 3),
-                _interval(s["per_instant"], 4),
+                verdict,
+                _max_instant(s["guarantee"]),
                 f"{s['delta']:g}",
+                _interval(s["episode_collision"], 3),
+                _interval(s["goal_reached"], 3),
+                f"{crash['intersecting']}/{crash['predicted']}",
                 status,
             )
         )

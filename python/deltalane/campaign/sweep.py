@@ -4,13 +4,16 @@ For each Δ a highway-env campaign (:func:`deltalane.campaign.run_campaign`) run
 the planners on the same sampled episodes. Each row of the result reuses the
 columns of the model-level sweep with simulator meanings:
 
-- ``pointwise_*``: the **per-instant** rate — the fraction of simulation steps
-  with footprint overlap, over all episode steps, with its Clopper–Pearson
-  interval (what a certified plan bounds by Δ per obstacle and instant);
-- ``trajectory_*``: the **per-episode** collision rate (highway-env's crash),
-  with its interval;
+- ``pointwise_*``: the guarantee's statistic — the largest per-instant
+  footprint-overlap frequency over the instants of [t0, tf] and the vehicles,
+  with its simultaneous (Bonferroni) Clopper–Pearson bounds
+  (:mod:`deltalane.campaign.verdict`; what a certified plan bounds by Δ_j per
+  obstacle and instant);
+- ``trajectory_*``: the **per-episode** collision rate (a footprint overlap at
+  some instant, run-out included), with its interval;
 - ``cantelli_max``: the plan's largest Cantelli bound along its path;
-- ``bound_ok``: the per-instant upper bound ≤ Δ; ``samples``: episodes.
+- ``bound_ok``: True for the verdict ``PASS``, False for ``FAIL``, None for
+  ``INCONCLUSIVE``; ``samples``: episodes.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from deltalane.planning import as_scenario, plan
+from deltalane.sim.play import RUN_OUT_S
 from deltalane.validation.sweep import Sweep, SweepRow
 
 
@@ -38,6 +42,7 @@ def run_sim_sweep(
     progress: bool = False,
     executor: str = "local",
     address: str | None = None,
+    run_out: float = RUN_OUT_S,
 ) -> Sweep:
     """Runs one campaign per Δ into ``out/runs/delta-<Δ>/`` (without per-episode logs), on the
     ``local`` worker pool or on Ray (``executor="ray"``, ``address`` of a cluster or None)."""
@@ -62,7 +67,8 @@ def run_sim_sweep(
                 progress=False,
                 executor=executor,
                 address=address,
-            )
+            ),
+            run_out=run_out,
         )
         for name, s in result.summary["planners"].items():
             cantelli = length = None
@@ -71,7 +77,8 @@ def run_sim_sweep(
                 bounds = [b for _, b in p.max_risk_bound]
                 cantelli = max(bounds) if bounds else None
                 length = p.length
-            inst, coll = s["per_instant"], s["collision"]
+            g, coll = s["guarantee"], s["episode_collision"]
+            worst = g["max"] or {"frequency": None}
             rows.append(
                 SweepRow(
                     planner=name,
@@ -79,13 +86,13 @@ def run_sim_sweep(
                     status=s["plan_status"],
                     length=length,
                     cantelli_max=cantelli,
-                    pointwise_max=inst["rate"],
-                    pointwise_lo=inst["ci"][0],
-                    pointwise_hi=inst["ci"][1],
+                    pointwise_max=worst["frequency"],
+                    pointwise_lo=g["max_lower"],
+                    pointwise_hi=g["max_upper"],
                     trajectory_risk=coll["rate"],
                     trajectory_lo=coll["ci"][0],
                     trajectory_hi=coll["ci"][1],
-                    bound_ok=inst["ci"][1] <= d,
+                    bound_ok={"PASS": True, "FAIL": False}.get(s["verdict"]),
                     samples=s["episodes"],
                 )
             )
@@ -97,7 +104,10 @@ def run_sim_sweep(
         "tracking": tracking,
         "planners": list(planners),
         "deltas": deltas,
-        "pointwise": "per-instant footprint-overlap rate over all episode steps",
-        "trajectory": "per-episode highway-env collision rate",
+        "run_out": run_out,
+        "pointwise": "max over the instants of [t0, tf] and the vehicles of the per-instant "
+        "footprint-overlap frequency, simultaneous Clopper–Pearson bounds (Bonferroni)",
+        "trajectory": "per-episode collision rate (footprint overlap at some instant, run-out included)",
+        "ok": "the verdict: True for PASS, False for FAIL, None for INCONCLUSIVE",
     }
     return Sweep(scenario=sc.name, scenario_hash=sc.hash, settings=settings, rows=rows)

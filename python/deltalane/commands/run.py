@@ -33,6 +33,14 @@ def add(sub) -> None:
     p.add_argument("--tracking", default="ideal", help="plan tracking: ideal (default) or controller")
     p.add_argument("--seed", type=seed, default=0, help="sampler seed (default 0)")
     p.add_argument(
+        "--run-out",
+        type=float,
+        default=None,
+        metavar="S",
+        help="seconds each episode goes on after tf, the ego keeping its lane at its final speed "
+        "(default 3; collisions then count too)",
+    )
+    p.add_argument(
         "--workers",
         type=positive_int,
         help="worker processes (default: one per 200 episodes, at most the CPU count)",
@@ -70,6 +78,8 @@ def run(args) -> int:
 
         if args.scenario is not None:
             raise DeltalaneError("--resume: give the run folder only, not a scenario (run.json has it)")
+        if args.run_out is not None:
+            raise DeltalaneError("--resume: --run-out is the run's own (run.json has it)")
         result = resume_campaign(
             args.resume,
             progress=not args.no_progress,
@@ -95,7 +105,10 @@ def run(args) -> int:
         executor=args.executor or "local",
         address=args.address,
     )
-    return _report(run_campaign(campaign), format_table)
+    from deltalane.sim.play import RUN_OUT_S
+
+    run_out = RUN_OUT_S if args.run_out is None else args.run_out
+    return _report(run_campaign(campaign, run_out=run_out), format_table)
 
 
 def _logs(args) -> str:
@@ -111,7 +124,7 @@ def _report(result, format_table) -> int:
     print(format_table(summary["planners"], summary["confidence"]))
     print(f"wrote {result.run_dir / 'episodes.jsonl'} and {result.run_dir / 'summary.json'}")
     if result.interrupted:
-        total = summary["episodes_requested"] * len(summary["planners"])
+        total = summary["episodes_total"]
         print(f"interrupted: {result.done} of {total} episodes done; they are in {result.run_dir}")
         return 130
     return 0

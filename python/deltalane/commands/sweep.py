@@ -74,6 +74,13 @@ def add(sub) -> None:
     )
     sim.add_argument("--executor", default="local", help="local (default) or ray")
     sim.add_argument("--address", help="with --executor ray: the address of an existing Ray cluster")
+    sim.add_argument(
+        "--run-out",
+        type=float,
+        default=3.0,
+        metavar="S",
+        help="seconds each episode goes on after tf, the ego keeping its lane (default 3)",
+    )
     p.set_defaults(func=run)
 
 
@@ -150,10 +157,11 @@ def run_sim(args, sc, names: list[str]) -> int:
         progress=True,
         executor=args.executor,
         address=args.address,
+        run_out=args.run_out,
     )
     print(
         table(sweep)
-        .replace("pointwise max [CI]", "per-instant [CI]  ")
+        .replace("pointwise max [CI]", "max per-instant [simult.]")
         .replace("trajectory risk [CI]", "per-episode [CI]    ")
     )
     write_outputs(
@@ -161,9 +169,7 @@ def run_sim(args, sc, names: list[str]) -> int:
         out,
         f"{sc.name} in highway-env: circles per-instant, squares per-episode, {args.episodes} episodes",
     )
-    broken = [r for r in sweep.rows if r.status == "Certified" and not r.bound_ok]
+    broken = [r for r in sweep.rows if r.status == "Certified" and r.bound_ok is False]
     for r in broken:
-        print(
-            f"warning: {r.planner} at Δ = {r.delta:g} is Certified but its per-instant upper bound exceeds Δ"
-        )
+        print(f"warning: {r.planner} at Δ = {r.delta:g} is Certified but its verdict is FAIL")
     return 1 if broken else 0
