@@ -225,19 +225,25 @@ def test_logs_events_keeps_the_logs_of_the_episodes_worth_replaying(tmp_path: Pa
     """``--logs events``: an MCAP log exactly for the episodes with a collision, overlap, model-set
     entry, containment violation or fallback; the rows are those of any other run."""
     k = 30
-    assert main(run_args(tmp_path / "ev", "--episodes", str(k), "--planner", "mean", "--logs", "events")) == 0
+    argv = run_args(tmp_path / "ev", "--episodes", str(k), "--planner", "sos", "mean", "--logs", "events")
+    assert main(argv) == 0
     mine = read_jsonl(tmp_path / "ev" / "episodes.jsonl")
     eventful = [r for r in mine if r["sim_collision"] or r["footprint_overlap_any"] or r["model_collision"]]
-    assert eventful and len(eventful) < k  # both kinds occur among these samples of the mean plan
+    assert eventful and len(eventful) < len(mine)  # mean's episodes have events (its run-out), sos's not
     for r in mine:
         assert (r["log"] is not None) == (r in eventful or r["fallback"] or r["containment_violations"] > 0)
         if r["log"] is not None:
             assert read_episode(tmp_path / "ev" / r["log"]).complete
-    logged = sorted(p.name for p in (tmp_path / "ev" / "episodes" / "mean").iterdir())
-    assert logged == sorted(Path(r["log"]).name for r in mine if r["log"] is not None)
+    for planner in ("sos", "mean"):
+        folder = tmp_path / "ev" / "episodes" / planner
+        logged = sorted(p.name for p in folder.iterdir()) if folder.exists() else []
+        wanted = [r for r in mine if r["planner"] == planner and r["log"] is not None]
+        assert logged == sorted(Path(r["log"]).name for r in wanted)
     ignore = TIMING | {"log"}
     same = [
-        {f: v for f, v in r.items() if f not in ignore} for r in rows if r["planner"] == "mean" and r["k"] < k
+        {f: v for f, v in r.items() if f not in ignore}
+        for r in rows
+        if r["planner"] != "mobil" and r["k"] < k
     ]
     assert [{f: v for f, v in r.items() if f not in ignore} for r in mine] == same
     assert json.loads((tmp_path / "ev" / "run.json").read_text())["logs"] == "events"
