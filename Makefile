@@ -3,7 +3,7 @@ SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
-APT_PACKAGES := libopenblas-dev libgfortran-12-dev pkg-config
+APT_PACKAGES := libopenblas-dev libgfortran-12-dev pkg-config chromium
 DEMO_SCENARIO ?= scenarios/highway_lane_change.toml
 
 .PHONY: setup system-deps venv build demo test lint fmt rust-test py-test bench clean

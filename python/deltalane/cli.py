@@ -11,9 +11,21 @@ import os
 import sys
 
 from deltalane import DeltalaneError, __version__
-from deltalane.commands import contours, demo, logs, plan, replay, run, scenario, sweep, validate, verify
+from deltalane.commands import (
+    contours,
+    demo,
+    logs,
+    plan,
+    replay,
+    report,
+    run,
+    scenario,
+    sweep,
+    validate,
+    verify,
+)
 
-COMMANDS = (scenario, contours, plan, verify, validate, sweep, demo, replay, logs, run)
+COMMANDS = (scenario, contours, plan, verify, validate, sweep, demo, replay, logs, run, report)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -2,7 +2,9 @@
 
 Plans with every planner and draws them over the risk contours, then runs the
 highway-env Monte Carlo campaign with ``sos`` and ``mean`` and prints their
-empirical collision rates with Clopper–Pearson intervals against Δ.
+verdicts against Δ (the per-instant collision frequency's maximum over t with
+simultaneous Clopper–Pearson bounds), and writes the run's report
+(``report.html``, ``report.md``).
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ def run(args) -> int:
             scenario=args.scenario,
             episodes=args.episodes,
             delta=args.delta,
-            planners=("sos", "mean"),
+            planners=("sos", "mean", "mobil"),
             out=args.out,
         )
     )
@@ -48,5 +50,9 @@ def run(args) -> int:
     print(f"wrote {plan_figure(sc, plans, out / 'plans.png')}")
     print()
     print(format_table(result.summary["planners"], result.summary["confidence"]))
-    print(f"\nreport in {out}: summary.json, episodes.jsonl, episodes/*/*.mcap, contours.png, plans.png")
+    from deltalane.report import write_report
+
+    html, md = write_report(out)
+    print(f"\nrun folder {out}: summary.json, episodes.jsonl, episodes.parquet, episodes/*/*.mcap, figures")
+    print(f"report: {html} (and {md})")
     return 130 if result.interrupted else 0

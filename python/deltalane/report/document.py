@@ -1,0 +1,232 @@
+"""The report's content, as Markdown and as self-contained HTML (see :mod:`deltalane.report`)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import shlex
+from pathlib import Path
+from typing import Any
+
+from deltalane._core import DeltalaneError, Plan
+from deltalane.atomic import write_text_atomic
+from deltalane.campaign.output import read_jsonl
+
+__all__ = ["REPORT_FIGURES", "WORST", "worst_episodes", "write_report"]
+
+WORST = 5
+"""How many of the worst episodes the report lists."""
+
+REPORT_FIGURES = {"frequency": "report-frequency.png", "plans": "plans.png", "calibration": "calibration.png"}
+"""The figures' files in the run folder (``calibration.png`` is the sweep's, in its folder)."""
+
+
+def _read_json(path: Path, what: str, key: str) -> dict[str, Any]:
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DeltalaneError(f"{path}: not found; expected {what} (is this a run folder?)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise DeltalaneError(f"{path}: cannot be read ({e}); expected {what}") from None
+    if not isinstance(doc, dict) or key not in doc:
+        raise DeltalaneError(f"{path}: no {key!r}; expected {what}")
+    return doc
+
+
+def worst_episodes(rows: list[dict[str, Any]], count: int = WORST) -> list[dict[str, Any]]:
+    """The ``count`` worst episodes: most instants with a footprint overlap first, then a
+    highway-env crash, then the least clearance to any vehicle."""
+
+    def least(r: dict[str, Any]) -> float:
+        gaps = [c for c in r["min_clearance"].values() if c is not None]
+        return min(gaps) if gaps else float("inf")
+
+    return sorted(rows, key=lambda r: (-r["overlap_steps"], not r["sim_collision"], least(r)))[:count]
+
+
+def replay_command(run_dir: Path, run: dict[str, Any], row: dict[str, Any]) -> str:
+    """The command that replays ``row``'s episode: its log, or a one-planner re-run that logs it."""
+    if row.get("log"):
+        return f"deltalane replay {shlex.quote(str(run_dir / row['log']))} --spawn"
+    out = run_dir / "replay" / f"{row['planner']}-{row['k']}"
+    argv = [
+        "deltalane", "run", run["scenario_path"], "--planner", row["planner"], "--seed", str(row["seed"]),
+        "--delta", repr(row["delta"]), "--episodes", str(row["k"] + 1), "--vehicles", run["vehicles"],
+        "--tracking", run["tracking"], "--run-out", repr(row["run_out"]), "--logs", "events",
+        "--out", str(out),
+    ]  # fmt: skip
+    return f"{shlex.join(argv)} && deltalane replay {shlex.quote(str(out))} --episode {row['k']} --spawn"
+
+
+def _rate(b: dict[str, Any]) -> str:
+    if b["rate"] is None:
+        return "-"
+    lo, hi = b["ci"]
+    return f"{b['rate']:.3f} [{lo:.3f}, {hi:.3f}]"
+
+
+def verdict_table(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """The verdict table's header and rows, one per planner."""
+    pct = f"{summary['confidence'] * 100:g} %"
+    head = [
+        "planner", "episodes", "verdict", "max per-instant freq.", f"simultaneous {pct} bounds", "at",
+        "Δ", "episodes to decide", f"collision episodes [{pct}]", f"goal reached [{pct}]",
+        "sim crashes (intersecting/predicted)", "plan status",
+    ]  # fmt: skip
+    body = []
+    for name, s in summary["planners"].items():
+        g = s["guarantee"]
+        worst = g["max"]
+        status = s["plan_status"] if isinstance(s["plan_status"], str) else "/".join(s["plan_status"])
+        body.append(
+            [
+                name,
+                str(s["episodes"]),
+                s["verdict"],
+                "-" if worst is None else f"{worst['frequency']:.4f}",
+                "-" if worst is None else f"[{g['max_lower']:.4f}, {g['max_upper']:.4f}]",
+                "-"
+                if worst is None or worst["count"] == 0
+                else f"t = {worst['t']:.2f} s, {worst['vehicle']}",
+                f"{s['delta']:g}",
+                "-" if g["episodes_to_decide"] is None else str(g["episodes_to_decide"]),
+                _rate(s["episode_collision"]),
+                _rate(s["goal_reached"]),
+                f"{s['sim_crash']['intersecting']}/{s['sim_crash']['predicted']}",
+                status,
+            ]
+        )
+    return head, body
+
+
+def _worst_table(
+    run_dir: Path, run: dict[str, Any], rows: list[dict[str, Any]]
+) -> tuple[list[str], list[list[str]]]:
+    head = [
+        "planner",
+        "k",
+        "overlap instants",
+        "first overlap [s]",
+        "sim crash",
+        "least clearance [m]",
+        "replay",
+    ]
+    body = []
+    for r in worst_episodes(rows):
+        gaps = [c for c in r["min_clearance"].values() if c is not None]
+        body.append(
+            [
+                r["planner"],
+                str(r["k"]),
+                str(r["overlap_steps"]),
+                "-" if r["first_overlap_time"] is None else f"{r['first_overlap_time']:.2f}",
+                "-"
+                if not r["sim_collision"]
+                else f"{r['sim_collision_kind']} at {r['sim_collision_time']:.2f} s",
+                "-" if not gaps else f"{min(gaps):.2f}",
+                replay_command(run_dir, run, r),
+            ]
+        )
+    return head, body
+
+
+def _figures(run_dir: Path, summary: dict[str, Any], run: dict[str, Any]) -> dict[str, Path]:
+    """The figures the report shows, made where missing: {title: PNG path}."""
+    from deltalane.figures.plans import plan_figure
+    from deltalane.planning import as_scenario
+    from deltalane.report.figures import frequency_figure
+
+    out = {
+        "Per-instant collision frequency against t": frequency_figure(
+            summary, run_dir / REPORT_FIGURES["frequency"]
+        )
+    }
+    plans_png = run_dir / REPORT_FIGURES["plans"]
+    if not plans_png.exists() and run.get("plans"):
+        plans = [Plan.from_json(json.dumps(p)) for p in run["plans"].values()]
+        plan_figure(as_scenario(run["scenario_path"]), plans, plans_png)
+    if plans_png.exists():
+        out["Plans over the Δ-risk contours"] = plans_png
+    for folder in (run_dir, run_dir.parent.parent):  # a sweep's run is <sweep>/runs/delta-<Δ>/
+        calibration = folder / REPORT_FIGURES["calibration"]
+        if calibration.exists() and (folder / "calibration.json").exists():
+            out["Calibration of the Δ sweep"] = calibration
+            break
+    return out
+
+
+def _md_table(head: list[str], body: list[list[str]]) -> str:
+    def cell(c: str) -> str:
+        return c.replace("|", "\\|")
+
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in body]
+    return "\n".join(lines)
+
+
+def _html_table(head: list[str], body: list[list[str]], cls: str) -> str:
+    th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
+    trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in body)
+    return f'<table class="{cls}"><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>'
+
+
+INTRO = (
+    "The verdict is the guarantee's own test: the per-instant footprint-overlap frequency of each "
+    "vehicle at every simulation instant of [t0, tf], its maximum over t with simultaneous "
+    "Clopper–Pearson bounds (Bonferroni over instants × vehicles), against Δ_j. PASS: every upper "
+    "bound ≤ Δ_j; FAIL: some lower bound > Δ_j; INCONCLUSIVE otherwise, with the episodes that would "
+    "decide if the largest frequency held. Collision episodes: a footprint overlap at some instant, "
+    "run-out included (not bounded by Δ)."
+)
+
+
+def write_report(run_dir: str | Path) -> tuple[Path, Path]:
+    """Writes ``report.html`` and ``report.md`` (and the figures they show) into the run folder
+    ``run_dir``; returns their paths. A folder that is not a finished or running run is a
+    :class:`~deltalane.DeltalaneError` naming the file."""
+    run_dir = Path(run_dir)
+    summary = _read_json(
+        run_dir / "summary.json", "the run's summary (written by `deltalane run`)", "planners"
+    )
+    run = _read_json(run_dir / "run.json", "the run's settings (written by `deltalane run`)", "scenario_path")
+    rows = read_jsonl(run_dir / "episodes.jsonl") if (run_dir / "episodes.jsonl").exists() else []
+    figures = _figures(run_dir, summary, run)
+    vhead, vbody = verdict_table(summary)
+    whead, wbody = _worst_table(run_dir, run, rows)
+    title = f"deltalane report: {summary['scenario']}, Δ = {summary['delta']:g}"
+    facts = (
+        f"{summary['episodes_done']} of {summary['episodes_total']} episodes "
+        f"({summary['episodes_per_planner']} per planner), seed {summary['seed']}, "
+        f"{summary['vehicles']} vehicles, {summary['tracking']} tracking, run-out {summary['run_out']:g} s"
+    )
+    md = [f"# {title}", "", facts, "", "## Verdicts", "", INTRO, "", _md_table(vhead, vbody), ""]
+    for name, path in figures.items():
+        md += [
+            f"## {name}",
+            "",
+            f"![{name}]({path.relative_to(run_dir) if path.is_relative_to(run_dir) else path})",
+            "",
+        ]
+    md += ["## The five worst episodes", "", _md_table(whead, wbody), ""]
+    md_path = write_text_atomic(run_dir / "report.md", "\n".join(md))
+    body = [f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(facts)}</p>", "<h2>Verdicts</h2>",
+            f"<p>{html.escape(INTRO)}</p>", _html_table(vhead, vbody, "verdicts")]  # fmt: skip
+    for name, path in figures.items():
+        data = base64.b64encode(path.read_bytes()).decode("ascii")
+        src = f"data:image/png;base64,{data}"
+        body += [
+            f"<h2>{html.escape(name)}</h2>",
+            f'<img class="figure" alt="{html.escape(name)}" src="{src}">',
+        ]
+    body += ["<h2>The five worst episodes</h2>", _html_table(whead, wbody, "worst")]
+    page = (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{html.escape(title)}</title><style>"
+        "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}"
+        "table{border-collapse:collapse;font-size:0.85em}td,th{border:1px solid #bbb;padding:3px 6px}"
+        "th{background:#eee}img{max-width:100%}td{font-family:monospace}"
+        "</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+    )
+    html_path = write_text_atomic(run_dir / "report.html", page)
+    return html_path, md_path
