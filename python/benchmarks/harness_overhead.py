@@ -44,8 +44,8 @@ from pathlib import Path
 import deltalane
 from deltalane.cli import main
 from deltalane.sim.env import LaneChangeEnv, lane_network
-from deltalane.sim.play import episode_summary, play
-from deltalane.sim.tracking import PlannedEgo, PlanReference
+from deltalane.sim.play import RUN_OUT_S, episode_summary, play
+from deltalane.sim.tracking import LaneKeeping, PlannedEgo, PlanReference
 from deltalane.sim.vehicles import ScriptedVehicle, resize
 from highway_env.road.road import Road
 
@@ -59,6 +59,7 @@ def bare_episodes(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int,
     road_spec, ego_spec = scenario.road(), scenario.ego()
     dt = 1.0 / cfg["simulation_frequency"]
     steps = round((scenario.tf - scenario.t0) * cfg["simulation_frequency"])
+    run_out = round(RUN_OUT_S * cfg["simulation_frequency"])
     reference = PlanReference(plan)  # one for all episodes, as an environment keeps it
     for k in range(episodes):
         draw = scenario.sample(seed, k)
@@ -71,6 +72,11 @@ def bare_episodes(scenario: deltalane.Scenario, plan: deltalane.Plan, seed: int,
             other = ScriptedVehicle(road, scenario.vehicle_motion(j, eta))
             road.vehicles.append(resize(other, v["length"], v["width"]))
         for _ in range(steps):
+            road.act()
+            road.step(dt)
+        t = scenario.t0 + steps * dt
+        ego.reference = LaneKeeping(reference.position(t), float(ego.speed), t)
+        for _ in range(run_out):
             road.act()
             road.step(dt)
 

@@ -33,8 +33,8 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
-LOGS_SHA256 = "12ccf82fefc4b55d1b37262a796785101317c7fb793c5fbcd2090bed1a5951cd"
+ROWS_SHA256 = "f5e9cc78b0e00947dc14f7ad3a99d80493efb717f45f2f7b49003f9d480af3f7"
+LOGS_SHA256 = "a82aa7b712812c5b29c28d596f6cea8c8106538f401aa8c8ac0caa750e3d3914"
 
 
 def run(out: Path, workers: int) -> None:
