@@ -281,6 +281,8 @@ def test_bad_arguments_are_named(tmp_path: Path, capsys: pytest.CaptureFixture[s
         (["--vehicles", "ghost"], "--vehicles='ghost'"),
         (["--tracking", "psychic"], "--tracking='psychic'"),
         (["--no-logs", "--logs", "all"], "--no-logs and --logs all"),
+        (["--run-out", "-1"], "--run-out=-1.0: expected a time in [0, 60] s"),
+        (["--run-out", "nan"], "--run-out=nan: expected a time in [0, 60] s"),
     ):
         assert main(run_args(tmp_path / "bad", *extra)) == 2
         assert named in capsys.readouterr().err

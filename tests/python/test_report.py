@@ -84,3 +84,16 @@ def test_a_folder_that_is_not_a_run_is_named(tmp_path: Path, capsys: pytest.Capt
         f"{tmp_path / 'summary.json'}: not found; expected the run's summary" in err
         and "Traceback" not in err
     )
+
+
+def test_a_sweeps_report_shows_its_calibration_and_every_delta(tmp_path: Path) -> None:
+    out = tmp_path / "sweep"
+    argv = ["sweep", str(HIGHWAY), "--sim", "--deltas", "0.05,0.2", "--planner", "sos", "--episodes", "4"]
+    assert main([*argv, "--workers", "1", "--out", str(out)]) == 0
+    assert main(["report", str(out)]) == 0
+    md = (out / "report.md").read_text()
+    assert "![Calibration of the Δ sweep](calibration.png)" in md
+    assert md.count("| sos | 4 | ") == 2 and "Δ = 0.05:" in md and "Δ = 0.2:" in md
+    assert main(["report", str(out / "runs" / "delta-0.2")]) == 0  # one of its runs: the plot too
+    one = (out / "runs" / "delta-0.2" / "report.md").read_text()
+    assert f"]({out / 'calibration.png'})" in one and "| sos | 4 | " in one

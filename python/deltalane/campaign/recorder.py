@@ -25,7 +25,8 @@ SUMMARY_EVERY_S = 5.0
 
 
 class Progress:
-    """The progress bar: episodes done; per planner collisions so far and the rate with its interval."""
+    """The progress bar: episodes done; per planner the episodes with a collision (a footprint
+    overlap at some instant) so far, and their rate with its interval."""
 
     def __init__(self, total: int, names: list[str], label: str, confidence: float, enabled: bool) -> None:
         self.names = names
@@ -40,7 +41,7 @@ class Progress:
     def update(self, row: dict[str, Any]) -> None:
         p = row["planner"]
         self.n[p] += 1
-        self.hits[p] += bool(row["sim_collision"])
+        self.hits[p] += bool(row["footprint_overlap_any"])
         if not self.enabled:  # no bar: skip the intervals too
             return
         parts = []

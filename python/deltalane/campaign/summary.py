@@ -224,10 +224,14 @@ def _interval(b: dict[str, Any], digits: int) -> str:
 
 
 def _max_instant(g: dict[str, Any]) -> str:
+    """The largest per-instant frequency with its simultaneous interval, and where it is."""
     worst = g["max"]
     if worst is None:
         return "-"
-    return f"{worst['frequency']:.3f} ≤ {g['max_upper']:.3f} (t={worst['t']:.2f} s, {worst['vehicle']})"
+    text = f"{worst['frequency']:.3f} [{g['max_lower']:.3f}, {g['max_upper']:.3f}]"
+    if worst["count"]:
+        text += f" t={worst['t']:.2f} s {worst['vehicle']}"
+    return text
 
 
 def format_table(per_planner: dict[str, dict[str, Any]], confidence: float = 0.95) -> str:
@@ -239,7 +243,7 @@ def format_table(per_planner: dict[str, dict[str, Any]], confidence: float = 0.9
         "planner",
         "episodes",
         "verdict",
-        "max per-instant freq ≤ upper",
+        f"max per-instant freq [simultaneous {pct}]",
         "Δ",
         f"collision episodes [{pct} CI]",
         f"goal reached [{pct} CI]",

@@ -6,6 +6,7 @@ import base64
 import html
 import json
 import shlex
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -100,60 +101,48 @@ def verdict_table(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     return head, body
 
 
-def _worst_table(
-    run_dir: Path, run: dict[str, Any], rows: list[dict[str, Any]]
-) -> tuple[list[str], list[list[str]]]:
-    head = [
-        "planner",
-        "k",
-        "overlap instants",
-        "first overlap [s]",
-        "sim crash",
-        "least clearance [m]",
-        "replay",
-    ]
+def _worst_table(episodes: list[tuple[Path, dict[str, Any], dict[str, Any]]]) -> Table:
+    """The five worst of ``episodes`` ((run folder, its run.json, row) each) with their replay commands."""
+    head = ["planner", "Δ", "k", "overlap instants", "first overlap [s]", "sim crash", "least clearance [m]",
+            "replay"]  # fmt: skip
+    where = {id(r): (d, run) for d, run, r in episodes}
     body = []
-    for r in worst_episodes(rows):
+    for r in worst_episodes([r for _, _, r in episodes]):
         gaps = [c for c in r["min_clearance"].values() if c is not None]
+        crash = f"{r['sim_collision_kind']} at {r['sim_collision_time']:.2f} s" if r["sim_collision"] else "-"
+        first = "-" if r["first_overlap_time"] is None else f"{r['first_overlap_time']:.2f}"
         body.append(
             [
-                r["planner"],
-                str(r["k"]),
-                str(r["overlap_steps"]),
-                "-" if r["first_overlap_time"] is None else f"{r['first_overlap_time']:.2f}",
-                "-"
-                if not r["sim_collision"]
-                else f"{r['sim_collision_kind']} at {r['sim_collision_time']:.2f} s",
-                "-" if not gaps else f"{min(gaps):.2f}",
-                replay_command(run_dir, run, r),
+                r["planner"], f"{r['delta']:g}", str(r["k"]), str(r["overlap_steps"]), first, crash,
+                "-" if not gaps else f"{min(gaps):.2f}", replay_command(*where[id(r)], r),
             ]
-        )
-    return head, body
+        )  # fmt: skip
+    return Table(head, body, "worst")
 
 
-def _figures(run_dir: Path, summary: dict[str, Any], run: dict[str, Any]) -> dict[str, Path]:
-    """The figures the report shows, made where missing: {title: PNG path}."""
+def _run_figures(run_dir: Path, summary: dict[str, Any], run: dict[str, Any]) -> list[Block]:
+    """The figures of one run, made where missing: the per-instant frequency and the plans."""
     from deltalane.figures.plans import plan_figure
     from deltalane.planning import as_scenario
     from deltalane.report.figures import frequency_figure
 
-    out = {
-        "Per-instant collision frequency against t": frequency_figure(
-            summary, run_dir / REPORT_FIGURES["frequency"]
-        )
-    }
+    out = [Figure("Per-instant collision frequency against t", frequency_figure(
+        summary, run_dir / REPORT_FIGURES["frequency"]))]  # fmt: skip
     plans_png = run_dir / REPORT_FIGURES["plans"]
     if not plans_png.exists() and run.get("plans"):
         plans = [Plan.from_json(json.dumps(p)) for p in run["plans"].values()]
         plan_figure(as_scenario(run["scenario_path"]), plans, plans_png)
     if plans_png.exists():
-        out["Plans over the Δ-risk contours"] = plans_png
-    for folder in (run_dir, run_dir.parent.parent):  # a sweep's run is <sweep>/runs/delta-<Δ>/
-        calibration = folder / REPORT_FIGURES["calibration"]
-        if calibration.exists() and (folder / "calibration.json").exists():
-            out["Calibration of the Δ sweep"] = calibration
-            break
+        out.append(Figure("Plans over the Δ-risk contours", plans_png))
     return out
+
+
+def _calibration(folder: Path) -> list[Block]:
+    """A sweep's calibration plot, if ``folder`` is a sweep's (``calibration.json`` beside it)."""
+    calibration = folder / REPORT_FIGURES["calibration"]
+    if calibration.exists() and (folder / "calibration.json").exists():
+        return [Figure("Calibration of the Δ sweep", calibration)]
+    return []
 
 
 def _md_table(head: list[str], body: list[list[str]]) -> str:
@@ -181,46 +170,112 @@ INTRO = (
 )
 
 
-def write_report(run_dir: str | Path) -> tuple[Path, Path]:
-    """Writes ``report.html`` and ``report.md`` (and the figures they show) into the run folder
-    ``run_dir``; returns their paths. A folder that is not a finished or running run is a
-    :class:`~deltalane.DeltalaneError` naming the file."""
-    run_dir = Path(run_dir)
+@dataclass(frozen=True)
+class Heading:
+    text: str
+
+
+@dataclass(frozen=True)
+class Text:
+    text: str
+
+
+@dataclass(frozen=True)
+class Table:
+    head: list[str]
+    body: list[list[str]]
+    cls: str
+
+
+@dataclass(frozen=True)
+class Figure:
+    title: str
+    path: Path
+
+
+Block = Heading | Text | Table | Figure
+
+
+def _load_run(run_dir: Path) -> tuple[dict[str, Any], dict[str, Any], list[dict[str, Any]]]:
     summary = _read_json(
         run_dir / "summary.json", "the run's summary (written by `deltalane run`)", "planners"
     )
     run = _read_json(run_dir / "run.json", "the run's settings (written by `deltalane run`)", "scenario_path")
     rows = read_jsonl(run_dir / "episodes.jsonl") if (run_dir / "episodes.jsonl").exists() else []
-    figures = _figures(run_dir, summary, run)
-    vhead, vbody = verdict_table(summary)
-    whead, wbody = _worst_table(run_dir, run, rows)
-    title = f"deltalane report: {summary['scenario']}, Δ = {summary['delta']:g}"
-    facts = (
+    return summary, run, rows
+
+
+def _facts(summary: dict[str, Any]) -> str:
+    return (
         f"{summary['episodes_done']} of {summary['episodes_total']} episodes "
         f"({summary['episodes_per_planner']} per planner), seed {summary['seed']}, "
         f"{summary['vehicles']} vehicles, {summary['tracking']} tracking, run-out {summary['run_out']:g} s"
     )
-    md = [f"# {title}", "", facts, "", "## Verdicts", "", INTRO, "", _md_table(vhead, vbody), ""]
-    for name, path in figures.items():
-        md += [
-            f"## {name}",
-            "",
-            f"![{name}]({path.relative_to(run_dir) if path.is_relative_to(run_dir) else path})",
-            "",
+
+
+def _run_blocks(run_dir: Path) -> tuple[str, list[Block]]:
+    """The title and content of one run's report."""
+    summary, run, rows = _load_run(run_dir)
+    title = f"deltalane report: {summary['scenario']}, Δ = {summary['delta']:g}"
+    blocks: list[Block] = [Text(_facts(summary)), Heading("Verdicts"), Text(INTRO)]
+    blocks.append(Table(*verdict_table(summary), "verdicts"))
+    blocks += _run_figures(run_dir, summary, run)
+    blocks += _calibration(run_dir.parent.parent)  # a sweep's run is <sweep>/runs/delta-<Δ>/
+    blocks += [Heading("The five worst episodes"), _worst_table([(run_dir, run, r) for r in rows])]
+    return title, blocks
+
+
+def _sweep_blocks(folder: Path, runs: list[Path]) -> tuple[str, list[Block]]:
+    """The title and content of a sweep's report: its calibration plot, then each Δ's run."""
+    blocks: list[Block] = [Heading("Verdicts"), Text(INTRO)]
+    worst: list[tuple[Path, dict[str, Any], dict[str, Any]]] = []
+    name = folder.name
+    for run_dir in runs:
+        summary, run, rows = _load_run(run_dir)
+        name = summary["scenario"]
+        blocks += [
+            Text(f"Δ = {summary['delta']:g}: {_facts(summary)}"),
+            Table(*verdict_table(summary), "verdicts"),
         ]
-    md += ["## The five worst episodes", "", _md_table(whead, wbody), ""]
-    md_path = write_text_atomic(run_dir / "report.md", "\n".join(md))
-    body = [f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(facts)}</p>", "<h2>Verdicts</h2>",
-            f"<p>{html.escape(INTRO)}</p>", _html_table(vhead, vbody, "verdicts")]  # fmt: skip
-    for name, path in figures.items():
-        data = base64.b64encode(path.read_bytes()).decode("ascii")
-        src = f"data:image/png;base64,{data}"
-        body += [
-            f"<h2>{html.escape(name)}</h2>",
-            f'<img class="figure" alt="{html.escape(name)}" src="{src}">',
-        ]
-    body += ["<h2>The five worst episodes</h2>", _html_table(whead, wbody, "worst")]
-    page = (
+        worst += [(run_dir, run, r) for r in rows]
+    blocks += _calibration(folder)
+    for run_dir in runs:
+        summary, run, _ = _load_run(run_dir)
+        figure = _run_figures(run_dir, summary, run)[0]
+        blocks.append(Figure(f"{figure.title}, Δ = {summary['delta']:g}", figure.path))
+    blocks += [Heading("The five worst episodes"), _worst_table(worst)]
+    return f"deltalane report: {name}, Δ sweep", blocks
+
+
+def _markdown(title: str, blocks: list[Block], folder: Path) -> str:
+    md = [f"# {title}", ""]
+    for b in blocks:
+        if isinstance(b, Heading):
+            md += [f"## {b.text}", ""]
+        elif isinstance(b, Text):
+            md += [b.text, ""]
+        elif isinstance(b, Table):
+            md += [_md_table(b.head, b.body), ""]
+        else:
+            link = b.path.relative_to(folder) if b.path.is_relative_to(folder) else b.path
+            md += [f"### {b.title}", "", f"![{b.title}]({link})", ""]
+    return "\n".join(md)
+
+
+def _html(title: str, blocks: list[Block]) -> str:
+    body = [f"<h1>{html.escape(title)}</h1>"]
+    for b in blocks:
+        if isinstance(b, Heading):
+            body.append(f"<h2>{html.escape(b.text)}</h2>")
+        elif isinstance(b, Text):
+            body.append(f"<p>{html.escape(b.text)}</p>")
+        elif isinstance(b, Table):
+            body.append(_html_table(b.head, b.body, b.cls))
+        else:
+            src = "data:image/png;base64," + base64.b64encode(b.path.read_bytes()).decode("ascii")
+            alt = html.escape(b.title)
+            body += [f"<h3>{alt}</h3>", f'<img class="figure" alt="{alt}" src="{src}">']
+    return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>{html.escape(title)}</title><style>"
         "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}"
@@ -228,5 +283,19 @@ def write_report(run_dir: str | Path) -> tuple[Path, Path]:
         "th{background:#eee}img{max-width:100%}td{font-family:monospace}"
         "</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
     )
-    html_path = write_text_atomic(run_dir / "report.html", page)
+
+
+def write_report(folder: str | Path) -> tuple[Path, Path]:
+    """Writes ``report.html`` and ``report.md`` (and the figures they show) into ``folder``, a run
+    folder of ``deltalane run`` or a sweep's folder (``deltalane sweep --sim``: its calibration plot
+    and every Δ's run); returns their paths. A folder that is neither is a
+    :class:`~deltalane.DeltalaneError` naming the file it lacks."""
+    folder = Path(folder)
+    runs = sorted(p.parent for p in (folder / "runs").glob("*/summary.json"))
+    if not (folder / "summary.json").exists() and (folder / "calibration.json").exists() and runs:
+        title, blocks = _sweep_blocks(folder, runs)
+    else:
+        title, blocks = _run_blocks(folder)
+    md_path = write_text_atomic(folder / "report.md", _markdown(title, blocks, folder))
+    html_path = write_text_atomic(folder / "report.html", _html(title, blocks))
     return html_path, md_path
