@@ -258,3 +258,14 @@ def test_the_episode_measures_progress_and_comfort(
         m["sim_collision_kind"] in {"predicted", "intersecting"}
         and m["sim_collision_time"] > scenario.tf - 0.1
     )
+
+
+def test_a_terminated_episode_has_no_run_out(scenario: deltalane.Scenario, mean_plan: deltalane.Plan) -> None:
+    """Sample 6 of seed 0 crashes the mean plan's ego at tf: with ``terminate_on_crash`` the episode
+    ends there, without the run-out that follows otherwise."""
+    ended = run_episode(scenario, mean_plan, seed=0, k=6, config={"terminate_on_crash": True})
+    assert ended["sim_collision"] and ended["sim_collision_time"] == pytest.approx(scenario.tf)
+    assert len(ended["trace"]) == ended["horizon_instants"] == 61 and ended["run_out"] == 0.0
+    going = run_episode(scenario, mean_plan, seed=0, k=6)
+    assert len(going["trace"]) == 61 + 45 and going["run_out"] == 3.0
+    assert going["trace"][:61] == ended["trace"]

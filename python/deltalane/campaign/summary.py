@@ -153,7 +153,7 @@ def planner_summary(
     ``deltas`` each vehicle's Δ_j (default: Δ for every vehicle), ``t0`` [s] the horizon's start."""
     n = len(rows)
     statuses = sorted({str(r["plan_status"]) for r in rows})
-    horizon = min((int(r["horizon_instants"]) for r in rows), default=0)
+    horizon = max((int(r["horizon_instants"]) for r in rows), default=0)
     dt = float(rows[0]["dt"]) if rows else 0.0
     inside = instant_counts(rows, 0, horizon)
     after = instant_counts(rows, horizon, None)

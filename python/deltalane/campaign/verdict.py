@@ -7,7 +7,9 @@ planner:
 
 * for each simulation instant i (trace row i, t = t0 + i·dt) and each vehicle
   j, the frequency ``hits[i, j] / n[i]`` of episodes whose footprints overlap
-  vehicle j's at instant i (``n[i]``: episodes that reached instant i);
+  vehicle j's at instant i (``n[i]``: episodes that reached instant i; an
+  episode that terminated early, as ``terminate_on_crash`` makes it, leaves
+  the later instants' denominators);
 * its maximum over the instants of the horizon and the vehicles, with a
   **simultaneous** confidence bound: a two-sided Clopper–Pearson interval for
   every (instant, vehicle) at level ``1 − α/m`` (Bonferroni over the m =

@@ -84,8 +84,9 @@ def run_episode(
     some step), ``model_collision_vehicle`` (the first such obstacle),
     ``model_collision_time`` [s] (its first step), ``model_collision_steps``,
     ``containment_violations`` (vehicle-steps with overlap outside the model
-    set); ``max_tracking_error`` [m]; ``run_out`` [s], ``horizon_instants`` (trace rows
-    in [t0, tf]), ``dt`` [s]; ``overlap_instants`` ({vehicle: trace rows with footprint overlap});
+    set); ``max_tracking_error`` [m]; ``run_out`` [s] (played after tf: 0 when the
+    episode terminated before), ``horizon_instants`` (the instants of [t0, tf]), ``dt`` [s];
+    ``overlap_instants`` ({vehicle: trace rows with footprint overlap});
     ``final_lane``, ``goal_reached``, ``x1_progress`` [m] (at tf), ``goal_lane_time`` [s];
     ``min_ttc`` [s], ``min_ttc_vehicle``, ``min_ttc_time`` [s];
     ``max_lateral_acceleration`` [m/s²], ``max_lateral_jerk`` [m/s³]; ``off_road``,
@@ -162,8 +163,8 @@ def episode_summary(
     :func:`run_episode` but ``trace``), for any :class:`LaneChangeEnv`, whatever drives its ego."""
     s = trace.summary()
     crashed = info["collision_time"] is not None
-    horizon = min(len(trace), env.n_steps + 1)  # trace rows in [t0, tf]
-    start, end = trace.row(0)["ego"], trace.row(horizon - 1)["ego"]
+    horizon = env.n_steps + 1  # the instants of [t0, tf]; fewer rows when it terminated before tf
+    start, end = trace.row(0)["ego"], trace.row(min(len(trace), horizon) - 1)["ego"]
     sc = env.scenario
     return {
         "scenario": env.scenario.name,
@@ -189,7 +190,7 @@ def episode_summary(
         "model_collision_steps": s["model_steps"],
         "containment_violations": s["violations"],
         "max_tracking_error": s["max_tracking_error"],
-        "run_out": float(run_out),
+        "run_out": float(run_out) if len(trace) > horizon else 0.0,
         "horizon_instants": horizon,
         "dt": env.dt,
         "overlap_instants": s["overlap_instants"],
