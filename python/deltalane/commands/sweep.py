@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 from deltalane._core import DeltalaneError, check_delta
@@ -159,9 +160,14 @@ def run_sim(args, sc, names: list[str]) -> int:
         address=args.address,
         run_out=args.run_out,
     )
+    from deltalane.campaign import format_table
+
+    for d in args.deltas:  # each Δ's verdicts beside the collision and goal rates
+        summary = json.loads((out / "runs" / f"delta-{d:g}" / "summary.json").read_text())
+        print(f"Δ = {d:g}:\n{format_table(summary['planners'], summary['confidence'])}\n")
     print(
         table(sweep)
-        .replace("pointwise max [CI]", "max per-instant [simult.]")
+        .replace("pointwise max [CI]", "max/instant [sim.]")
         .replace("trajectory risk [CI]", "per-episode [CI]    ")
     )
     write_outputs(
