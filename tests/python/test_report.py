@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import subprocess
@@ -97,3 +98,17 @@ def test_a_sweeps_report_shows_its_calibration_and_every_delta(tmp_path: Path) -
     assert main(["report", str(out / "runs" / "delta-0.2")]) == 0  # one of its runs: the plot too
     one = (out / "runs" / "delta-0.2" / "report.md").read_text()
     assert f"]({out / 'calibration.png'})" in one and "| sos | 4 | " in one
+
+
+def test_the_summary_of_an_older_run_is_named(run: Path, tmp_path: Path, capsys) -> None:
+    old = tmp_path / "old"
+    old.mkdir()
+    for name in ("run.json", "episodes.jsonl"):
+        (old / name).write_bytes((run / name).read_bytes())
+    summary = json.loads((run / "summary.json").read_text())
+    del summary["planners"]["mean"]["guarantee"]
+    (old / "summary.json").write_text(json.dumps(summary))
+    assert main(["report", str(old)]) == 2
+    assert "summary.json: planners.mean has no guarantee; expected the summary of a run with verdicts" in (
+        capsys.readouterr().err
+    )

@@ -19,6 +19,9 @@ __all__ = ["REPORT_FIGURES", "WORST", "worst_episodes", "write_report"]
 WORST = 5
 """How many of the worst episodes the report lists."""
 
+SUMMARY_KEYS = ("verdict", "guarantee", "run_out_instants", "episode_collision", "goal_reached", "sim_crash")
+"""What the report reads of each planner's summary."""
+
 REPORT_FIGURES = {"frequency": "report-frequency.png", "plans": "plans.png", "calibration": "calibration.png"}
 """The figures' files in the run folder (``calibration.png`` is the sweep's, in its folder)."""
 
@@ -200,6 +203,13 @@ def _load_run(run_dir: Path) -> tuple[dict[str, Any], dict[str, Any], list[dict[
     summary = _read_json(
         run_dir / "summary.json", "the run's summary (written by `deltalane run`)", "planners"
     )
+    for name, planner in summary["planners"].items():
+        missing = [k for k in SUMMARY_KEYS if not isinstance(planner, dict) or k not in planner]
+        if missing:
+            raise DeltalaneError(
+                f"{run_dir / 'summary.json'}: planners.{name} has no {', '.join(missing)}; expected the "
+                "summary of a run with verdicts (an older run: run it again)"
+            )
     run = _read_json(run_dir / "run.json", "the run's settings (written by `deltalane run`)", "scenario_path")
     rows = read_jsonl(run_dir / "episodes.jsonl") if (run_dir / "episodes.jsonl").exists() else []
     return summary, run, rows
