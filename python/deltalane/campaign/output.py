@@ -189,12 +189,15 @@ class JsonlAppender:
         self._file: TextIO | None = open(self.path, "a", encoding="utf-8")
         self.count = 0
 
-    def append(self, row: dict[str, Any]) -> None:
+    def append(self, row: dict[str, Any]) -> str:
+        """Appends ``row`` as one line and flushes it; returns the line written."""
         if self._file is None:
             raise DeltalaneError(f"{self.path}: appending to a closed episodes file")
-        self._file.write(dumps(row) + "\n")
+        line = dumps(row) + "\n"
+        self._file.write(line)
         self._file.flush()
         self.count += 1
+        return line
 
     def close(self) -> None:
         if self._file is not None:

@@ -11,12 +11,8 @@ from typing import Any
 from tqdm import tqdm
 
 from deltalane._core import clopper_pearson_interval
-from deltalane.campaign.output import (
-    JsonlAppender,
-    write_json_atomic,
-    write_jsonl_atomic,
-    write_parquet_atomic,
-)
+from deltalane.atomic import write_text_atomic
+from deltalane.campaign.output import JsonlAppender, dumps, write_json_atomic, write_parquet_atomic
 
 __all__ = ["SUMMARY_EVERY_S", "Progress", "Recorder"]
 
@@ -64,13 +60,14 @@ class Recorder:
     def __init__(self, run_dir: Path, summary_of: Callable[[list, bool], dict], progress: Progress) -> None:
         self.run_dir = run_dir
         self.rows: list[dict[str, Any]] = []
+        self._lines: dict[int, str] = {}  # the line appended for each row (by id): not dumped twice
         self.summary_of = summary_of
         self.progress = progress
         self.out = JsonlAppender(run_dir / "episodes.jsonl")
         self.last_summary = time.perf_counter()
 
     def __call__(self, row: dict[str, Any]) -> None:
-        self.out.append(row)
+        self._lines[id(row)] = self.out.append(row)
         self.rows.append(row)
         self.progress.update(row)
         if time.perf_counter() - self.last_summary >= SUMMARY_EVERY_S:
@@ -83,7 +80,8 @@ class Recorder:
         self.out.close()
         self.progress.close()
         self.rows.sort(key=lambda r: (order[r["planner"]], r["k"]))
-        write_jsonl_atomic(self.run_dir / "episodes.jsonl", self.rows)
+        lines = (self._lines.get(id(r)) or dumps(r) + "\n" for r in self.rows)  # rows of a resume: dumped
+        write_text_atomic(self.run_dir / "episodes.jsonl", "".join(lines))
         write_parquet_atomic(self.run_dir / "episodes.parquet", self.rows)
         summary = self.summary_of(self.rows, interrupted)
         write_json_atomic(self.run_dir / "summary.json", summary)
