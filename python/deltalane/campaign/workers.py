@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario, plans_made
+from deltalane._core import DeltalaneError, EpisodeTrace, Plan, load_scenario, plans_made
 from deltalane.campaign.episode_log import EpisodeLogger
 from deltalane.sim import LaneChangeEnv
 from deltalane.sim.mobil import MOBIL, MobilLaneChangeEnv
@@ -77,7 +77,6 @@ def has_events(episode: dict[str, Any]) -> bool:
 
 
 def episode_row(
-    scenario: Scenario,
     episode: dict[str, Any],
     trace: EpisodeTrace,
     delta: float,
@@ -164,7 +163,7 @@ class EpisodeRunner:
             log = self.log_path(planner, k)
             self.logger.write(self.run_dir / log, episode, trace, plan, spec.delta)
         wall = time.perf_counter() - start
-        return episode_row(self.scenario, episode, trace, spec.delta, planning_time, log, wall)
+        return episode_row(episode, trace, spec.delta, planning_time, log, wall)
 
 
 _RUNNER: EpisodeRunner | None = None
