@@ -17,6 +17,7 @@ from pathlib import Path
 
 import deltalane
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 from deltalane.campaign import Campaign, read_jsonl, run_campaign, summarise
 from deltalane.campaign.output import new_run_dir
@@ -344,3 +345,4 @@ def test_ctrl_c_keeps_the_finished_episodes(tmp_path: Path) -> None:
     assert f"interrupted: {len(kept)} of 5000 episodes done" in stdout
     assert "Traceback" not in stderr
     assert os.path.getsize(episodes) > 0
+    assert pq.read_table(out / "episodes.parquet").num_rows == len(kept)  # written when interrupted too

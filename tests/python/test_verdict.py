@@ -42,3 +42,19 @@ def test_episodes_to_decide_is_the_fewest_that_decide() -> None:
     c = guarantee_check(counts([[0, 0]] * 3, 60), [0.05, 0.05], 0.95, 0.1, 0.0)
     assert c["verdict"] == "INCONCLUSIVE"
     assert c["episodes_to_decide"] == episodes_to_decide(0.0, 0.05, c["interval_confidence"])
+
+
+def test_the_simultaneous_bound_fails_a_true_delta_rarely() -> None:
+    """Every instant's true frequency is exactly Δ: the guarantee holds, so a FAIL is a false alarm.
+    Over 400 campaigns of 200 episodes (8 instants × 2 vehicles with independent draws), the
+    false alarms must be consistent with a rate of at most 5 %, the simultaneous level's promise:
+    the 99 % Clopper–Pearson lower bound of their observed rate is ≤ 0.05."""
+    rng = np.random.default_rng(7)
+    trials, n, delta = 400, 200, 0.05
+    alarms = 0
+    for _ in range(trials):
+        hits = rng.binomial(n, delta, size=(8, 2))
+        c = InstantCounts(0, ("a", "b"), hits, np.full(8, n))
+        alarms += guarantee_check(c, [delta, delta], 0.95, 0.1, 0.0)["verdict"] == "FAIL"
+    lo, _ = clopper_pearson_interval(alarms, trials, 0.99)
+    assert lo <= 0.05, alarms  # a false-alarm rate above 5 % would be refuted here
