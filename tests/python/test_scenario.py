@@ -60,8 +60,10 @@ def test_risk_bound_is_cantelli_and_contour_agrees(scenarios_dir):
 def test_risk_bound_takes_one_time_per_point(scenarios_dir):
     """A moving obstacle's bound along a path in space and time equals the bound point by point;
     under Cantelli (Example B) it is ``Var/(Var + E²)`` of the moments there."""
-    for name, xs_of in [("highway_lane_change.toml", lambda ts: (22.0 * ts, np.clip(ts, 0.0, 4.0))),
-                        ("example_b.toml", lambda ts: (np.cos(ts), np.sin(ts)))]:
+    for name, xs_of in [
+        ("highway_lane_change.toml", lambda ts: (22.0 * ts, np.clip(ts, 0.0, 4.0))),
+        ("example_b.toml", lambda ts: (np.cos(ts), np.sin(ts))),
+    ]:
         sc = load_scenario(scenarios_dir / name)
         ts = np.linspace(sc.t0, sc.tf, 61)
         xs, ys = xs_of(ts)

@@ -11,7 +11,8 @@ from typing import Any
 from tqdm import tqdm
 
 from deltalane._core import clopper_pearson_interval
-from deltalane.campaign.output import JsonlAppender, write_json_atomic, write_jsonl_atomic
+from deltalane.atomic import write_text_atomic
+from deltalane.campaign.output import JsonlAppender, dumps, write_json_atomic, write_parquet_atomic
 
 __all__ = ["SUMMARY_EVERY_S", "Progress", "Recorder"]
 
@@ -20,7 +21,8 @@ SUMMARY_EVERY_S = 5.0
 
 
 class Progress:
-    """The progress bar: episodes done; per planner collisions so far and the rate with its interval."""
+    """The progress bar: episodes done; per planner the episodes with a collision (a footprint
+    overlap at some instant) so far, and their rate with its interval."""
 
     def __init__(self, total: int, names: list[str], label: str, confidence: float, enabled: bool) -> None:
         self.names = names
@@ -35,7 +37,7 @@ class Progress:
     def update(self, row: dict[str, Any]) -> None:
         p = row["planner"]
         self.n[p] += 1
-        self.hits[p] += bool(row["sim_collision"])
+        self.hits[p] += bool(row["footprint_overlap_any"])
         if not self.enabled:  # no bar: skip the intervals too
             return
         parts = []
@@ -58,13 +60,14 @@ class Recorder:
     def __init__(self, run_dir: Path, summary_of: Callable[[list, bool], dict], progress: Progress) -> None:
         self.run_dir = run_dir
         self.rows: list[dict[str, Any]] = []
+        self._lines: dict[int, str] = {}  # the line appended for each row (by id): not dumped twice
         self.summary_of = summary_of
         self.progress = progress
         self.out = JsonlAppender(run_dir / "episodes.jsonl")
         self.last_summary = time.perf_counter()
 
     def __call__(self, row: dict[str, Any]) -> None:
-        self.out.append(row)
+        self._lines[id(row)] = self.out.append(row)
         self.rows.append(row)
         self.progress.update(row)
         if time.perf_counter() - self.last_summary >= SUMMARY_EVERY_S:
@@ -72,11 +75,14 @@ class Recorder:
             self.last_summary = time.perf_counter()
 
     def finish(self, order: dict[str, int], interrupted: bool) -> tuple[list[dict[str, Any]], dict]:
-        """Rewrites ``episodes.jsonl`` in (planner, k) order and writes ``summary.json``."""
+        """Rewrites ``episodes.jsonl`` in (planner, k) order, writes the same rows to
+        ``episodes.parquet`` and writes ``summary.json``."""
         self.out.close()
         self.progress.close()
         self.rows.sort(key=lambda r: (order[r["planner"]], r["k"]))
-        write_jsonl_atomic(self.run_dir / "episodes.jsonl", self.rows)
+        lines = (self._lines.get(id(r)) or dumps(r) + "\n" for r in self.rows)  # rows of a resume: dumped
+        write_text_atomic(self.run_dir / "episodes.jsonl", "".join(lines))
+        write_parquet_atomic(self.run_dir / "episodes.parquet", self.rows)
         summary = self.summary_of(self.rows, interrupted)
         write_json_atomic(self.run_dir / "summary.json", summary)
         return self.rows, summary

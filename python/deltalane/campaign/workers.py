@@ -24,11 +24,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario, plans_made
+from deltalane._core import DeltalaneError, EpisodeTrace, Plan, load_scenario, plans_made
 from deltalane.campaign.episode_log import EpisodeLogger
 from deltalane.plugins import plugin
 from deltalane.sim import LaneChangeEnv
-from deltalane.sim.play import episode_summary, play
+from deltalane.sim.play import RUN_OUT_S, episode_summary, play
 from deltalane.sim.policy import PolicyLaneChangeEnv, play_policy
 
 __all__ = [
@@ -52,7 +52,7 @@ class RunSpec:
     the other planners (``mobil``, policies) are plugins each worker resolves by name
     (:func:`deltalane.plugins.plugin`);
     ``run_dir`` the run folder whose ``episodes/`` receives the MCAP logs
-    (None: no logs).
+    (None: no logs); ``run_out`` [s] how long each episode goes on after tf.
     """
 
     scenario_path: str
@@ -64,13 +64,7 @@ class RunSpec:
     plans: tuple[Plan, ...]
     run_dir: str | None = None
     logs: str = "all"
-
-
-def _final_lane_and_goal(scenario: Scenario, last: dict[str, Any]) -> tuple[int | None, bool]:
-    """The lane of the ego's centre at the end (``Scenario.lane_of``), and whether it ended at the
-    goal (``Scenario.goal_reached``)."""
-    x, y = last["x"], last["y"]
-    return scenario.lane_of(y), scenario.goal_reached((x, y))
+    run_out: float = RUN_OUT_S
 
 
 def has_events(episode: dict[str, Any]) -> bool:
@@ -86,7 +80,6 @@ def has_events(episode: dict[str, Any]) -> bool:
 
 
 def episode_row(
-    scenario: Scenario,
     episode: dict[str, Any],
     trace: EpisodeTrace,
     delta: float,
@@ -96,13 +89,11 @@ def episode_row(
 ) -> dict[str, Any]:
     """The ``episodes.jsonl`` row of an episode (its summary, and a few more fields).
 
-    Added: ``delta`` (the run's Δ), ``instants`` (trace rows, t0 included: the
-    denominator of the per-instant rate), ``final_lane``, ``goal_reached``,
-    ``log`` (the MCAP file, relative to the run folder, or None) and
+    Added: ``delta`` (the run's Δ), ``instants`` (trace rows, t0 included, run-out
+    included), ``log`` (the MCAP file, relative to the run folder, or None) and
     ``wall_time`` [s] (the episode's, logging included; the only field that
     differs between identical runs). ``planning_time`` [s] is the parent's.
     """
-    final_lane, goal_reached = _final_lane_and_goal(scenario, trace.row(-1)["ego"])
     row = {"scenario": episode["scenario"], "seed": episode["seed"], "k": episode["k"], "eta": episode["eta"]}
     row["planner"] = episode["planner"]
     row["delta"] = delta
@@ -111,8 +102,6 @@ def episode_row(
             row[key] = value
     row["planning_time"] = planning_time
     row["instants"] = len(trace)
-    row["final_lane"] = final_lane
-    row["goal_reached"] = goal_reached
     row["log"] = log
     row["wall_time"] = wall_time
     return row
@@ -173,10 +162,12 @@ class EpisodeRunner:
         start = time.perf_counter()
         env = self.env(planner)
         if isinstance(env, PolicyLaneChangeEnv):
+            # A policy drives to tf; it has no plan whose end a run-out would hold.
             trace, info = play_policy(env, plugin(planner).obj, spec.seed, k)
+            episode = episode_summary(env, trace, info, spec.seed, k, 0.0)
         else:
-            trace, info = play(env, spec.seed, k)
-        episode = episode_summary(env, trace, info, spec.seed, k)
+            trace, info = play(env, spec.seed, k, spec.run_out)
+            episode = episode_summary(env, trace, info, spec.seed, k, spec.run_out)
         plan = self.plans.get(planner)
         planning_time = plan.solve_time_s if plan is not None else None
         log = None
@@ -185,7 +176,7 @@ class EpisodeRunner:
             log = self.log_path(planner, k)
             self.logger.write(self.run_dir / log, episode, trace, plan, spec.delta)
         wall = time.perf_counter() - start
-        return episode_row(self.scenario, episode, trace, spec.delta, planning_time, log, wall)
+        return episode_row(episode, trace, spec.delta, planning_time, log, wall)
 
 
 _RUNNER: EpisodeRunner | None = None
