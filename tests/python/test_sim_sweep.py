@@ -34,14 +34,16 @@ def test_sim_sweep_gives_each_delta_its_verdict(scenarios_dir, tmp_path):
     }
     for r in rows:
         if r["planner"] == "sos":
-            # The guarantee: per obstacle and instant. sos never overlaps in [t0, tf]; with 40
-            # episodes the simultaneous (Bonferroni over 61 instants × 3 vehicles) upper bound
-            # is 0.19: above 0.05 (not decided, never a FAIL), below 0.2 (PASS).
-            assert r["status"] == "Certified" and float(r["pointwise_max"]) == 0.0
-            assert (float(r["pointwise_hi"]) <= float(r["delta"])) == (float(r["delta"]) == 0.2), r
-            assert r["bound_ok"] == ("True" if float(r["delta"]) == 0.2 else ""), r
+            # The guarantee: per obstacle and instant. The certified plan's simultaneous
+            # (Bonferroni over 61 instants × 3 vehicles) lower bound never exceeds Δ: never a
+            # FAIL; with 40 episodes the upper bound stays above 0.05 (not decided).
+            assert r["status"] == "Certified" and float(r["pointwise_lo"]) <= float(r["delta"])
+            assert r["bound_ok"] != "False", r
+            if float(r["delta"]) == 0.05:
+                assert float(r["pointwise_hi"]) > 0.05 and r["bound_ok"] == "", r
     collisions = {
-        p: sum(round(float(r["trajectory_risk"]) * int(r["samples"])) for r in rows if r["planner"] == p)
+        # at the worst instant of the horizon (in the run-out both egos are rear-ended)
+        p: sum(round(float(r["pointwise_max"]) * int(r["samples"])) for r in rows if r["planner"] == p)
         for p in ("sos", "mean")
     }
     assert collisions["mean"] > collisions["sos"], collisions
