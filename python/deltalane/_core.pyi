@@ -109,6 +109,7 @@ class Plan:
     delta: float
     accepted_by_planner: bool
     max_risk_bound: list[tuple[str, float]]
+    obstacles: list[ObstacleReport]
     certifies: bool  # the planner certifies (sos, rrt-sos) or is a baseline (mean, grid)
     def to_bytes(self) -> bytes: ...  # exact (CBOR): what pickling sends
     @staticmethod
@@ -166,6 +167,13 @@ def verify_plan(
 ) -> VerifyReport: ...
 def planners() -> list[str]: ...
 def plans_made() -> int: ...  # plans made by this process
+
+class ObstacleReport:
+    name: str
+    delta: float
+    bounds: list[str]  # per polynomial: "cantelli(2)" or "moments(2k)"
+    max_bound: float  # the largest bound along the path (the certified value when Certified)
+    max_bound_time: float
 
 class PlannerKind:
     name: str

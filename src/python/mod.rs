@@ -69,6 +69,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan_py::planners, m)?)?;
     m.add_function(wrap_pyfunction!(plan_py::plans_made, m)?)?;
     m.add_class::<plan_py::PyPlannerKind>()?;
+    m.add_class::<plan_py::PyObstacleReport>()?;
     m.add_function(wrap_pyfunction!(plan_py::planner_kinds, m)?)?;
     m.add_class::<verify_py::PyVerifyReport>()?;
     m.add_function(wrap_pyfunction!(verify_py::verify_plan, m)?)?;

@@ -97,7 +97,18 @@ impl PyPlan {
     fn accepted_by_planner(&self) -> bool {
         self.inner.accepted_by_planner
     }
-    /// Largest Cantelli bound along the path, per obstacle name.
+    /// Per obstacle, the bound it was planned with and the largest value
+    /// of that bound along the path.
+    #[getter]
+    fn obstacles(&self) -> Vec<PyObstacleReport> {
+        self.inner
+            .obstacles
+            .iter()
+            .map(|o| PyObstacleReport { inner: o.clone() })
+            .collect()
+    }
+    /// Largest bound on the collision probability along the path (the
+    /// certified value), per obstacle name.
     #[getter]
     fn max_risk_bound(&self) -> Vec<(String, f64)> {
         self.inner
@@ -276,6 +287,46 @@ pub(crate) fn eq_or_not_implemented<T: pyo3::PyClass>(
 #[pyfunction]
 pub fn plans_made() -> usize {
     crate::planner::plans_made()
+}
+
+/// One obstacle's risk figures in a plan: its Δ_j, the bound of each of
+/// its polynomials (`cantelli(2)`, `moments(2k)`) and the largest value of
+/// the obstacle's bound along the path, with its time.
+#[pyclass(name = "ObstacleReport", module = "deltalane._core", frozen)]
+pub struct PyObstacleReport {
+    inner: crate::planner::ObstacleReport,
+}
+
+#[pymethods]
+impl PyObstacleReport {
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+    #[getter]
+    fn delta(&self) -> f64 {
+        self.inner.delta
+    }
+    /// The bound of each polynomial of the obstacle, e.g. `["moments(24)", …]`.
+    #[getter]
+    fn bounds(&self) -> Vec<String> {
+        self.inner.bounds.clone()
+    }
+    /// The largest bound along the path (the certified value when `Certified`).
+    #[getter]
+    fn max_bound(&self) -> f64 {
+        self.inner.max_risk_bound
+    }
+    #[getter]
+    fn max_bound_time(&self) -> f64 {
+        self.inner.max_risk_time
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "ObstacleReport(name={:?}, delta={}, bounds={:?}, max_bound={:e})",
+            self.inner.name, self.inner.delta, self.inner.bounds, self.inner.max_risk_bound
+        )
+    }
 }
 
 /// The planner names.

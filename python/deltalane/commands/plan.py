@@ -30,11 +30,28 @@ def add(sub) -> None:
 
 
 def summary(p) -> str:
-    risks = ", ".join(f"{n} {b:.4f}" for n, b in p.max_risk_bound)
-    return (
+    """The plan's line, its message, and per obstacle the bound it was planned with (its
+    moment order per polynomial) and the bound's largest value along the path against Δ_j."""
+    lines = [
         f"{p.planner:5} {p.status:13} length {p.length:10.4f}  {p.solve_time_s * 1e3:8.1f} ms  "
-        f"{p.iterations:4d} it  max risk bound: {risks}\n      {p.message}"
-    )
+        f"{p.iterations:4d} it",
+        f"      {p.message}",
+    ]
+    for o in p.obstacles:
+        lines.append(
+            f"      {o.name:12} Δ_j = {o.delta:<8g} bound {_bounds(o.bounds):22} "
+            f"max along the path {o.max_bound:.3e} at t = {o.max_bound_time:.3g}"
+        )
+    return "\n".join(lines)
+
+
+def _bounds(bounds: list[str]) -> str:
+    """``moments(24) × 2, moments(16) × 2`` for a box's four half-planes."""
+    out: list[str] = []
+    for b in dict.fromkeys(bounds):
+        n = bounds.count(b)
+        out.append(b if n == 1 else f"{b} × {n}")
+    return ", ".join(out)
 
 
 def _plan(sc, name: str, args):
