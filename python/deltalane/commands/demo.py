@@ -22,7 +22,7 @@ def add(sub) -> None:
     p = sub.add_parser("demo", help="plans, figures and the Monte Carlo campaign on a scenario, into logs/")
     p.add_argument("scenario", help="scenario TOML file (with a [road] for the campaign)")
     p.add_argument("--episodes", type=positive_int, default=300, help="episodes per planner (default 300)")
-    p.add_argument("--delta", type=float, default=0.05, help="risk bound Δ (default 0.05)")
+    p.add_argument("--delta", type=float, default=0.01, help="risk bound Δ (default 0.01)")
     p.add_argument("--out", default=None, help="run folder (default logs/<scenario>-<timestamp>)")
     p.set_defaults(func=run)
 
