@@ -362,3 +362,104 @@ fn degree_four_and_six_obstacles_plan_certified_at_two_four_and_eight_pieces() {
         }
     }
 }
+
+#[test]
+fn the_gamma_central_moments_come_from_its_cumulants() {
+    let (k, th) = (2.5, 0.8);
+    let m = Distribution::Gamma {
+        shape: k,
+        scale: th,
+    }
+    .central_moments(4);
+    let want = [
+        1.0,
+        0.0,
+        k * th * th,
+        2.0 * k * th.powi(3),
+        (3.0 * k * k + 6.0 * k) * th.powi(4),
+    ];
+    for (a, b) in m.iter().zip(want) {
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+    }
+}
+
+/// A beta with large parameters has tiny central moments that the binomial
+/// sum over raw moments cannot resolve: the order is capped where the
+/// rounding would exceed 10⁻¹⁰ of a moment, and what is kept is consistent
+/// (Lyapunov: `μ_{2k}^{1/2k}` grows with k).
+#[test]
+fn central_moments_that_rounding_cannot_resolve_cap_the_order() {
+    let dist = Distribution::Beta { a: 400.0, b: 400.0 };
+    let mu = central_moments_in_time(&shifted(0.0), &[dist], 24, 20_000).unwrap();
+    let kept = mu.len() - 1;
+    assert!(kept < 24 && kept >= 2, "order {kept}");
+    let mut last = 0.0;
+    for j in (2..=kept).step_by(2) {
+        let v = mu[j].eval(0.0);
+        assert!(v > 0.0);
+        let root = v.powf(1.0 / j as f64);
+        assert!(root >= last * (1.0 - 1e-9), "order {j}: {root} < {last}");
+        last = root;
+    }
+    let uniform = Distribution::Uniform {
+        low: -1.0,
+        high: 1.0,
+    };
+    assert_eq!(
+        central_moments_in_time(&shifted(0.0), &[uniform], 24, 20_000)
+            .unwrap()
+            .len(),
+        25
+    );
+}
+
+/// Two scenarios the shipped ones do not cover, certified and checked by
+/// Monte Carlo (10⁶ samples, seed 21, upper 95 % bound of the largest
+/// per-instant frequency ≤ Δ): a follower with an uncertain speed (its
+/// central moments grow with t, so each piece takes the largest on its
+/// interval), and a static box written as a list of expressions.
+#[test]
+fn uncertain_speeds_and_expression_lists_are_certified_and_sound() {
+    let highway = std::fs::read_to_string("scenarios/highway_lane_change.toml").unwrap();
+    let fast = highway.replacen(
+        "speed = 26.0",
+        "speed = { dist = \"normal\", mean = 26.0, std = 0.5 }",
+        1,
+    );
+    assert_ne!(fast, highway);
+    let boxed = std::fs::read_to_string("scenarios/example_c.toml")
+        .unwrap()
+        .replace("bound = \"cantelli\"", "bound = \"moments\"");
+    let boxed = match boxed.find("[[obstacle]]") {
+        Some(i) => format!(
+            "{}[[obstacle]]\nname = \"block\"\nexpr = [\"x1 + eta1 - 0.1\", \"eta1 + 0.1 - x1\", \"x2 + 0.3\", \"0.3 - x2\"]\n",
+            &boxed[..i]
+        ),
+        None => panic!("example_c has an obstacle"),
+    };
+    for (name, text, delta) in [
+        ("fast follower", fast, 0.01),
+        ("expression box", boxed, 0.05),
+    ] {
+        let sc = Scenario::from_toml_str(&text, std::path::Path::new("test.toml"))
+            .unwrap()
+            .with_delta(delta)
+            .unwrap();
+        let p = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
+        assert_eq!(p.status, PlanStatus::Certified, "{name}: {}", p.message);
+        let settings = ValidationSettings {
+            samples: 1_000_000,
+            seed: 21,
+            ..ValidationSettings::default()
+        };
+        let r = validate_plan(&sc, &p, None, &settings).unwrap();
+        for o in &r.per_obstacle {
+            assert!(
+                o.pointwise_max.hi <= o.delta,
+                "{name}, {}: {:?}",
+                o.name,
+                o.pointwise_max
+            );
+        }
+    }
+}

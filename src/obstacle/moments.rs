@@ -45,17 +45,37 @@ pub fn moment_table(nvars: usize, dists: &[Distribution], poly: &Poly) -> Vec<Ve
 /// `P` only through terms free of x1, x2, as for a vehicle's half-planes or
 /// the seed's Example A); `None` otherwise.
 ///
-/// Computed without cancellation: every parameter is written as its mean
-/// plus a centred variable `ζ`, `Q = P − E[P]` is expanded in the `ζ`, and
-/// `E[Q^j]` takes the `ζ`'s central moments (closed forms for the uniform
-/// and the normal). The order `n` is the largest even order up to
-/// `max_order` whose power `Q^n` keeps at most `max_terms` terms and whose
-/// moments are finite.
+/// Computed without cancellation where possible: every parameter is written
+/// as its mean plus a centred variable `ζ`, `Q = P − E[P]` is expanded in
+/// the `ζ`, and `E[Q^j]` takes the `ζ`'s central moments. The order `n` is
+/// the largest even order up to `max_order` whose power `Q^n` keeps at most
+/// `max_terms` terms and whose moments are finite and accurate: the rounding
+/// of the expansion, bounded by a few ulps of the same expansion with every
+/// coefficient and moment taken by magnitude (plus the parameters' own
+/// moment errors), must stay below [`CENTRAL_ACCURACY`] of the smallest
+/// value of every even moment over `[t0, tf]`, so that the bound's
+/// allowance for rounding (`crate::contour::MomentBound`, 10⁻⁹) covers it
+/// ten times.
 pub fn central_moments_in_time(
     p: &Poly,
     dists: &[Distribution],
     max_order: usize,
     max_terms: usize,
+) -> Option<Vec<UPoly>> {
+    central_moments_over(p, dists, max_order, max_terms, (0.0, 1.0))
+}
+
+/// Relative accuracy required of every even central moment (see
+/// [`central_moments_in_time`]).
+pub const CENTRAL_ACCURACY: f64 = 1e-10;
+
+/// [`central_moments_in_time`] with the accuracy checked over `horizon`.
+pub fn central_moments_over(
+    p: &Poly,
+    dists: &[Distribution],
+    max_order: usize,
+    max_terms: usize,
+    horizon: (f64, f64),
 ) -> Option<Vec<UPoly>> {
     let nvars = p.nvars();
     let mut subs: Vec<Poly> = (0..nvars).map(|v| Poly::var(nvars, v)).collect();
@@ -66,26 +86,31 @@ pub fn central_moments_in_time(
         }
     }
     let centred = p.compose(&subs);
-    let table_to = |order: usize| -> Vec<Vec<f64>> {
-        let mut table = vec![Vec::new(); nvars];
-        for (i, d) in dists.iter().enumerate() {
-            let v = FIRST_PARAM + i;
-            if v < nvars {
-                table[v] = d.central_moments(centred.degree_in(v).max(1) * order);
-            }
+    // The ζ's central moments, and by magnitude (odd ones bounded by
+    // Cauchy–Schwarz, E|ζ|^k ≤ √(E ζ^{k−1} E ζ^{k+1})), with their errors.
+    let (mut table, mut abs_table) = (vec![Vec::new(); nvars], vec![Vec::new(); nvars]);
+    for (i, d) in dists.iter().enumerate() {
+        let v = FIRST_PARAM + i;
+        if v < nvars {
+            let order = centred.degree_in(v).max(1) * max_order.max(2);
+            let (m, e) = d.central_moments_with_error(order + 1);
+            let mag: Vec<f64> = (0..=order)
+                .map(|k| {
+                    if k % 2 == 0 {
+                        m[k].abs() + e[k]
+                    } else {
+                        ((m[k - 1].abs() + e[k - 1]) * (m[k + 1].abs() + e[k + 1])).sqrt() + e[k]
+                    }
+                })
+                .collect();
+            table[v] = m[..=order].to_vec();
+            abs_table[v] = mag;
         }
-        table
-    };
-    let table = table_to(max_order.max(2));
+    }
     let q = centred.sub(&centred.expectation(&table));
-    let mut out = vec![UPoly::new(vec![1.0]), UPoly::new(vec![0.0])];
-    let mut power = q.clone();
-    for _ in 2..=max_order {
-        power = power.mul(&q);
-        if power.n_terms() > max_terms {
-            break;
-        }
-        let mu = power.expectation(&table);
+    let q_abs = q.abs_coefficients();
+    let t_max = horizon.0.abs().max(horizon.1.abs());
+    let in_time = |mu: &Poly| -> Option<UPoly> {
         if mu.uses(X1) || mu.uses(X2) {
             return None;
         }
@@ -93,10 +118,32 @@ pub fn central_moments_in_time(
         for (e, k) in mu.terms() {
             c[e[T] as usize] += k;
         }
-        if !c.iter().all(|x| x.is_finite()) {
+        Some(UPoly::new(c))
+    };
+    let mut out = vec![UPoly::new(vec![1.0]), UPoly::new(vec![0.0])];
+    let (mut power, mut power_abs) = (q.clone(), q_abs.clone());
+    for j in 2..=max_order {
+        power = power.mul(&q);
+        power_abs = power_abs.mul(&q_abs);
+        if power.n_terms() > max_terms {
             break;
         }
-        out.push(UPoly::new(c));
+        let mu = in_time(&power.expectation(&table))?;
+        if !mu.c.iter().all(|x| x.is_finite()) {
+            break;
+        }
+        if j % 2 == 0 {
+            // Nonnegative coefficients: the magnitude expansion is largest at |t| = t_max.
+            let Some(mag) = in_time(&power_abs.expectation(&abs_table)) else {
+                break;
+            };
+            let rounding = (8.0 * (power.n_terms() + j) as f64) * f64::EPSILON * mag.eval(t_max);
+            let smallest = mu.min_on(horizon.0, horizon.1).0;
+            if !(rounding <= CENTRAL_ACCURACY * smallest) {
+                break;
+            }
+        }
+        out.push(mu);
     }
     // The highest order kept is even.
     if out.len() % 2 == 0 {
@@ -119,12 +166,19 @@ pub struct FactorMoments {
 pub const MAX_CENTRAL_TERMS: usize = crate::poly::limits::MAX_TERMS;
 
 impl FactorMoments {
-    /// The moments of `p`; the central ones up to `max_order` when `central`.
-    pub fn of(p: &Poly, dists: &[Distribution], central: bool, max_order: usize) -> Self {
+    /// The moments of `p`; the central ones up to `max_order` when
+    /// `central`, accurate over the time interval `horizon`.
+    pub fn of(
+        p: &Poly,
+        dists: &[Distribution],
+        central: bool,
+        max_order: usize,
+        horizon: (f64, f64),
+    ) -> Self {
         Self {
             polys: MomentPolys::of(p, dists),
             central: central
-                .then(|| central_moments_in_time(p, dists, max_order, MAX_CENTRAL_TERMS))
+                .then(|| central_moments_over(p, dists, max_order, MAX_CENTRAL_TERMS, horizon))
                 .flatten(),
         }
     }

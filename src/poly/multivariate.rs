@@ -296,6 +296,15 @@ impl Poly {
         out
     }
 
+    /// The same monomials with every coefficient replaced by its magnitude.
+    pub fn abs_coefficients(&self) -> Self {
+        let mut out = self.clone();
+        for c in out.terms.values_mut() {
+            *c = c.abs();
+        }
+        out
+    }
+
     /// Largest absolute coefficient (0 for the zero polynomial).
     pub fn max_abs_coef(&self) -> f64 {
         self.terms.values().fold(0.0, |m, c| m.max(c.abs()))

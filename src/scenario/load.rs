@@ -288,7 +288,15 @@ impl Scenario {
                     let central = o.bound == BoundKind::Moments;
                     o.polys
                         .iter()
-                        .map(|p| FactorMoments::of(p, &dists, central, crate::contour::MAX_ORDER))
+                        .map(|p| {
+                            FactorMoments::of(
+                                p,
+                                &dists,
+                                central,
+                                crate::contour::MAX_ORDER,
+                                (self.t0, self.tf),
+                            )
+                        })
                         .collect()
                 })
                 .collect()

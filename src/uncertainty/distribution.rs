@@ -106,19 +106,35 @@ impl Distribution {
 
     /// Central moments `E[(η − E[η])^k]` for `k = 0..=order`: closed forms
     /// for the uniform (`h^k/(k+1)` for even `k`, `h` the half-width) and the
-    /// normal (`σ^k (k−1)!!`), where the binomial sum over raw moments would
-    /// cancel catastrophically; that sum for beta and gamma.
+    /// normal (`σ^k (k−1)!!`), the cumulant recursion for the gamma (every
+    /// term ≥ 0), where the binomial sum over raw moments would cancel
+    /// catastrophically; that sum for the beta. See
+    /// [`Distribution::central_moments_with_error`].
     pub fn central_moments(&self, order: usize) -> Vec<f64> {
+        self.central_moments_with_error(order).0
+    }
+
+    /// [`Distribution::central_moments`] and a bound on the rounding error
+    /// of each (for the beta's binomial sum, a few ulps of the sum of the
+    /// terms' magnitudes, which is what its cancellation loses).
+    pub fn central_moments_with_error(&self, order: usize) -> (Vec<f64>, Vec<f64>) {
         let even = |k: usize, v: f64| if k % 2 == 0 { v } else { 0.0 };
+        let ulps = |k: usize, v: f64| 4.0 * (k as f64 + 1.0) * f64::EPSILON * v.abs();
+        let exact = |m: Vec<f64>| {
+            let e = m.iter().enumerate().map(|(k, &v)| ulps(k, v)).collect();
+            (m, e)
+        };
         match *self {
             Distribution::Constant { .. } => {
-                (0..=order).map(|k| even(k, f64::from(k == 0))).collect()
+                exact((0..=order).map(|k| even(k, f64::from(k == 0))).collect())
             }
             Distribution::Uniform { low, high } => {
                 let h = 0.5 * (high - low);
-                (0..=order)
-                    .map(|k| even(k, h.powi(k as i32) / (k as f64 + 1.0)))
-                    .collect()
+                exact(
+                    (0..=order)
+                        .map(|k| even(k, h.powi(k as i32) / (k as f64 + 1.0)))
+                        .collect(),
+                )
             }
             Distribution::Normal { std, .. } => {
                 let mut m = vec![1.0; order + 1];
@@ -126,26 +142,52 @@ impl Distribution {
                     let prev2 = if k >= 2 { m[k - 2] } else { 0.0 };
                     m[k] = (k as f64 - 1.0) * std * std * prev2;
                 }
-                m
+                exact(m)
             }
-            Distribution::Beta { .. } | Distribution::Gamma { .. } => {
+            Distribution::Gamma { shape, scale } => {
+                // Cumulants κ_n = shape · scale^n (n−1)!, and
+                // μ_n = Σ_{j ≤ n−2} C(n−1, j) κ_{n−j} μ_j (all terms ≥ 0).
+                let mut kappa = vec![0.0; order + 1];
+                let mut fact = 1.0;
+                for (n, k) in kappa.iter_mut().enumerate().skip(1) {
+                    if n > 1 {
+                        fact *= (n - 1) as f64;
+                    }
+                    *k = shape * scale.powi(n as i32) * fact;
+                }
+                let mut m = vec![0.0; order + 1];
+                m[0] = 1.0;
+                for n in 2..=order {
+                    let mut binom = 1.0;
+                    let mut sum = 0.0;
+                    for j in 0..=n - 2 {
+                        sum += binom * kappa[n - j] * m[j];
+                        binom = binom * (n - 1 - j) as f64 / (j + 1) as f64;
+                    }
+                    m[n] = sum;
+                }
+                let e = m.iter().enumerate().map(|(k, &v)| ulps(k * k, v)).collect();
+                (m, e)
+            }
+            Distribution::Beta { .. } => {
                 let raw = self.raw_moments(order);
                 let mu = raw[1];
                 (0..=order)
                     .map(|k| {
+                        if k == 1 {
+                            return (0.0, 0.0);
+                        }
                         let mut binom = 1.0;
-                        let mut s = 0.0;
+                        let (mut s, mut mag) = (0.0, 0.0);
                         for j in 0..=k {
-                            s += binom * raw[j] * (-mu).powi((k - j) as i32);
+                            let term = binom * raw[j] * (-mu).powi((k - j) as i32);
+                            s += term;
+                            mag += term.abs();
                             binom = binom * (k - j) as f64 / (j + 1) as f64;
                         }
-                        if k == 1 {
-                            0.0
-                        } else {
-                            s
-                        }
+                        (s, ulps(k, mag))
                     })
-                    .collect()
+                    .unzip()
             }
         }
     }
