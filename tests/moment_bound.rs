@@ -392,7 +392,7 @@ fn central_moments_that_rounding_cannot_resolve_cap_the_order() {
     let dist = Distribution::Beta { a: 400.0, b: 400.0 };
     let mu = central_moments_in_time(&shifted(0.0), &[dist], 24, 20_000).unwrap();
     let kept = mu.len() - 1;
-    assert!(kept < 24 && kept >= 2, "order {kept}");
+    assert!((2..24).contains(&kept), "order {kept}");
     let mut last = 0.0;
     for j in (2..=kept).step_by(2) {
         let v = mu[j].eval(0.0);
