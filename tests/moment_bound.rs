@@ -233,7 +233,7 @@ fn the_certified_highway_plan_at_delta_0_01_keeps_its_monte_carlo_risk_below_del
             o.delta
         );
         // The certified value bounds the truth as well.
-        assert!(o.pointwise_max.lo <= o.cantelli_max + 1e-12, "{}", o.name);
+        assert!(o.pointwise_max.lo <= o.bound_max + 1e-12, "{}", o.name);
     }
 }
 

@@ -413,9 +413,9 @@ fn straight_pass_at_closest_distance_d_has_risk_prob_r_at_least_d() {
             );
             // The Cantelli bound is an upper bound of the true pointwise risk.
             assert!(
-                r.cantelli[0][g] >= truth_t - 1e-12,
+                r.bound[0][g] >= truth_t - 1e-12,
                 "d = {d}, t = {t}: Cantelli {} < {truth_t}",
-                r.cantelli[0][g]
+                r.bound[0][g]
             );
         }
         let o = &r.per_obstacle[0];
@@ -1015,7 +1015,7 @@ fn report_serializes_with_its_documented_fields() {
         "per_obstacle",
         "grid_times",
         "pointwise",
-        "cantelli",
+        "bound",
         "stopped_by",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
@@ -1028,8 +1028,8 @@ fn report_serializes_with_its_documented_fields() {
         "trajectory_risk",
         "pointwise_max",
         "pointwise_max_time",
-        "cantelli_max",
-        "cantelli_max_time",
+        "bound_max",
+        "bound_max_time",
     ] {
         assert!(o.get(key).is_some(), "missing per_obstacle.{key}");
     }

@@ -206,8 +206,8 @@ class ObstacleRisk:
     trajectory_risk: Estimate
     pointwise_max: Estimate
     pointwise_max_time: float
-    cantelli_max: float
-    cantelli_max_time: float
+    bound_max: float
+    bound_max_time: float
     verdict: str  # "ok", "violated" or "inconclusive"
     def to_json(self, indent: int | None = None) -> str: ...
     @classmethod
@@ -248,7 +248,7 @@ class ValidationReport:
     pointwise: np.ndarray  # (obstacles, grid)
     pointwise_lo: np.ndarray
     pointwise_hi: np.ndarray
-    cantelli: np.ndarray
+    bound: np.ndarray  # (obstacles, grid): each obstacle's bound at the grid times
     stopped_by: str  # "max_samples", "below_target", "half_width" or "time_limit"
     scenario: str
     plan: PlanSummary | None

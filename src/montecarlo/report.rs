@@ -19,9 +19,9 @@ pub struct ObstacleRisk {
     /// The first grid time where the pointwise risk is largest.
     pub pointwise_max_time: f64,
     /// The largest Cantelli bound `Var[P] / (Var[P] + E[P]²)` over the grid.
-    pub cantelli_max: f64,
+    pub bound_max: f64,
     /// The first grid time where the Cantelli bound is largest.
-    pub cantelli_max_time: f64,
+    pub bound_max_time: f64,
 }
 
 /// Monte Carlo estimates for one trajectory.
@@ -41,8 +41,8 @@ pub struct ValidationReport {
     /// Clopper–Pearson bounds of `pointwise[j][g]`.
     pub pointwise_lo: Vec<Vec<f64>>,
     pub pointwise_hi: Vec<Vec<f64>>,
-    /// `cantelli[j][g]`: the Cantelli bound of obstacle j at `(x(t_g), t_g)`.
-    pub cantelli: Vec<Vec<f64>>,
+    /// `bound[j][g]`: obstacle j's bound (the one it is planned with) at `(x(t_g), t_g)`.
+    pub bound: Vec<Vec<f64>>,
     pub stopped_by: StoppedBy,
     /// The scenario's name.
     #[serde(default)]

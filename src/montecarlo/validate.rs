@@ -154,7 +154,7 @@ fn build_report(
     let n_grid = grid.len();
     let positions: Vec<[f64; 2]> = grid.times.iter().map(|&t| traj.position(t)).collect();
     let mut per_obstacle = Vec::with_capacity(scenario.obstacles.len());
-    let (mut pointwise, mut pointwise_lo, mut pointwise_hi, mut cantelli) =
+    let (mut pointwise, mut pointwise_lo, mut pointwise_hi, mut bounds) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (j, o) in scenario.obstacles.iter().enumerate() {
         let hits = &counts.pointwise[j * n_grid..(j + 1) * n_grid];
@@ -174,13 +174,13 @@ fn build_report(
             trajectory_risk: Estimate::new(counts.per_obstacle[j], n, conf),
             pointwise_max: curve[g_pw],
             pointwise_max_time: grid.times[g_pw],
-            cantelli_max: bound[g_ca],
-            cantelli_max_time: grid.times[g_ca],
+            bound_max: bound[g_ca],
+            bound_max_time: grid.times[g_ca],
         });
         pointwise.push(curve.iter().map(|e| e.p).collect());
         pointwise_lo.push(curve.iter().map(|e| e.lo).collect());
         pointwise_hi.push(curve.iter().map(|e| e.hi).collect());
-        cantelli.push(bound);
+        bounds.push(bound);
     }
     ValidationReport {
         settings: settings.clone(),
@@ -191,7 +191,7 @@ fn build_report(
         pointwise,
         pointwise_lo,
         pointwise_hi,
-        cantelli,
+        bound: bounds,
         stopped_by,
         scenario: scenario.name.clone(),
         plan: None,

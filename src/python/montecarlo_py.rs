@@ -184,12 +184,12 @@ report_class!(PyObstacleRisk, ObstacleRisk, "ObstacleRisk", {
     }
     /// The largest Cantelli bound over the grid.
     #[getter]
-    fn cantelli_max(&self) -> f64 {
-        self.inner.cantelli_max
+    fn bound_max(&self) -> f64 {
+        self.inner.bound_max
     }
     #[getter]
-    fn cantelli_max_time(&self) -> f64 {
-        self.inner.cantelli_max_time
+    fn bound_max_time(&self) -> f64 {
+        self.inner.bound_max_time
     }
     /// "ok" (pointwise upper bound ≤ Δ at every grid time), "violated"
     /// (lower bound > Δ somewhere) or "inconclusive".
@@ -344,8 +344,8 @@ report_class!(PyValidationReport, ValidationReport, "ValidationReport", {
     }
     /// The Cantelli bound of each obstacle at `(x(t_g), t_g)`.
     #[getter]
-    fn cantelli<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        curves(py, &self.inner.cantelli, self.inner.grid_times.len())
+    fn bound<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        curves(py, &self.inner.bound, self.inner.grid_times.len())
     }
     /// "max_samples", "below_target", "half_width" or "time_limit".
     #[getter]

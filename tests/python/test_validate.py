@@ -32,7 +32,7 @@ CSV_COLUMNS = [
     "delta",
     "status",
     "length",
-    "cantelli_max",
+    "bound_max",
     "pointwise_max",
     "pointwise_lo",
     "pointwise_hi",
@@ -107,7 +107,7 @@ def test_certified_sos_plan_has_pointwise_risk_below_delta(scenarios_dir, name, 
         assert result.pointwise_hi[j].max() <= delta, (o.name, o.pointwise_max)
         assert o.verdict == "ok"
         # The validator's Cantelli curve is the bound the planner certified.
-        assert o.cantelli_max <= delta * (1 + 1e-9)
+        assert o.bound_max <= delta * (1 + 1e-9)
     assert result.ok
     # The report states the trajectory-level risk beside the pointwise one.
     doc = json.loads(result.to_json())
@@ -210,7 +210,7 @@ def test_result_round_trips_and_has_attribute_access(scenarios_dir):
     again = ValidationReport.from_json(result.to_json())
     assert again == result and again.to_json() == result.to_json()
     assert [o.name for o in result.per_obstacle] == ["vehicle1", "vehicle2"]
-    assert result.pointwise.shape == (2, 101) and result.cantelli.shape == (2, 101)
+    assert result.pointwise.shape == (2, 101) and result.bound.shape == (2, 101)
     assert result.stopped_by == "max_samples" and result.settings.samples == 20_000
     with pytest.raises(deltalane.DeltalaneError, match="vehicle1, vehicle2"):
         result.obstacle("truck")
@@ -230,7 +230,7 @@ def test_a_report_survives_pickle_and_json_exactly(example_c_report):
         assert isinstance(back, ValidationReport) and back == r
         # Equality is on every float, bit for bit.
         np.testing.assert_array_equal(back.pointwise_hi, r.pointwise_hi)
-        np.testing.assert_array_equal(back.cantelli, r.cantelli)
+        np.testing.assert_array_equal(back.bound, r.bound)
         assert back.per_obstacle == r.per_obstacle and back.settings == r.settings
     # The parts are objects of their own, with the same guarantees.
     disk = r.obstacle("disk")
@@ -422,3 +422,19 @@ def test_sweep_marks_infeasible_plans(scenarios_dir):
     assert infeasible.status == "Infeasible" and not infeasible.validated and infeasible.bound_ok is None
     assert certified.status == "Certified" and certified.bound_ok
     assert sweep.to_csv().splitlines()[1].startswith("sos,0.05,Infeasible,,,,")
+
+
+def test_the_tightness_is_the_certified_bound_over_the_truths_upper_end(scenarios_dir):
+    """On the highway at Δ = 0.01 the follower is the only vehicle the samples hit: its bound is
+    several times the truth; the others have no ratio (the truth may be 0)."""
+    from deltalane.validation.tightness import tightness, tightness_text
+
+    highway = scenarios_dir / "highway_lane_change.toml"
+    r = deltalane.validate(deltalane.plan(highway, delta=0.01), highway, samples=200_000, seed=3)
+    ratios = {
+        o.name: tightness(o.bound_max, o.pointwise_max.hits, o.pointwise_max.hi) for o in r.per_obstacle
+    }
+    assert ratios["leader"] is None and ratios["ahead"] is None
+    follower = next(o for o in r.per_obstacle if o.name == "follower")
+    assert ratios["follower"] == follower.bound_max / follower.pointwise_max.hi > 2.0
+    assert tightness_text(1.0, 0, 0.5) == "-" and tightness_text(1.0, 3, 0.5) == "≥ 2"

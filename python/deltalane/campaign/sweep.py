@@ -11,7 +11,7 @@ columns of the model-level sweep with simulator meanings:
   obstacle and instant);
 - ``trajectory_*``: the **per-episode** collision rate (a footprint overlap at
   some instant, run-out included), with its interval;
-- ``cantelli_max``: the plan's largest Cantelli bound along its path;
+- ``bound_max``: the plan's largest Cantelli bound along its path;
 - ``bound_ok``: True for the verdict ``PASS``, False for ``FAIL``, None for
   ``INCONCLUSIVE``; ``samples``: episodes.
 """
@@ -85,7 +85,7 @@ def run_sim_sweep(
                     delta=d,
                     status=s["plan_status"],
                     length=length,
-                    cantelli_max=cantelli,
+                    bound_max=cantelli,
                     pointwise_max=worst["frequency"],
                     pointwise_lo=g["max_lower"],
                     pointwise_hi=g["max_upper"],

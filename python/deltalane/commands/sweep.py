@@ -13,6 +13,7 @@ from deltalane.figures.calibration import calibration_figure
 from deltalane.planning import as_scenario, planners
 from deltalane.validation.montecarlo import DEFAULT_TIME_LIMIT_S
 from deltalane.validation.sweep import DEFAULT_DELTAS, Sweep, run_sweep
+from deltalane.validation.tightness import tightness_text
 
 
 def deltas_arg(text: str) -> list[float]:
@@ -96,15 +97,19 @@ def _ci(p, lo, hi) -> str:
 def table(sweep: Sweep) -> str:
     """The calibration rows as a text table."""
     lines = [
-        f"{'planner':7} {'Δ':>6} {'status':13} {'length':>9} {'Cantelli':>8}  "
-        f"{'pointwise max [CI]':28} {'trajectory risk [CI]':28} ok"
+        f"{'planner':7} {'Δ':>6} {'status':13} {'length':>9} {'bound':>9}  "
+        f"{'pointwise max [CI]':28} {'bound/truth':>11}  {'trajectory risk [CI]':28} ok"
     ]
     for r in sweep.rows:
         pw = _ci(r.pointwise_max, r.pointwise_lo, r.pointwise_hi)
         tr = _ci(r.trajectory_risk, r.trajectory_lo, r.trajectory_hi)
         ok = "-" if r.bound_ok is None else "yes" if r.bound_ok else "NO"
-        length, cantelli = _num(r.length, "9.4f"), _num(r.cantelli_max, "8.4f")
-        lines.append(f"{r.planner:7} {r.delta:6g} {r.status:13} {length} {cantelli}  {pw:28} {tr:28} {ok}")
+        length, bound = _num(r.length, "9.4f"), _num(r.bound_max, "9.3e")
+        hits = None if r.pointwise_max is None else round(r.pointwise_max * r.samples)
+        ratio = tightness_text(r.bound_max, hits, r.pointwise_hi)
+        lines.append(
+            f"{r.planner:7} {r.delta:6g} {r.status:13} {length} {bound}  {pw:28} {ratio:>11}  {tr:28} {ok}"
+        )
     return "\n".join(lines)
 
 

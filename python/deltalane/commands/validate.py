@@ -15,6 +15,7 @@ from deltalane.commands.verify import describe
 from deltalane.figures.calibration import risk_over_time_figure
 from deltalane.planning import as_scenario, plan, planners
 from deltalane.validation.montecarlo import DEFAULT_TIME_LIMIT_S, NO_TRAJECTORY, ValidationReport, validate
+from deltalane.validation.tightness import tightness_text
 from deltalane.validation.verify import read_plan, verify
 
 
@@ -53,15 +54,18 @@ def table(result: ValidationReport) -> str:
     lines = [
         f"{result.samples} samples (seed {result.settings.seed}), Clopper–Pearson {conf} intervals, "
         f"stopped by {result.stopped_by}",
-        f"{'obstacle':14} {'Δ':>7} {'Cantelli max':>12}  {'pointwise max [CI]':30} {'at t':>8}  "
-        f"{'trajectory risk [CI]':30} verdict",
+        f"{'obstacle':14} {'Δ':>7} {'bound max':>10}  {'pointwise max [CI]':30} {'at t':>8}  "
+        f"{'bound/truth':>11}  {'trajectory risk [CI]':30} verdict",
     ]
     for o in result.per_obstacle:
+        ratio = tightness_text(o.bound_max, o.pointwise_max.hits, o.pointwise_max.hi)
         lines.append(
-            f"{o.name:14} {o.delta:7.4g} {o.cantelli_max:12.5f}  {str(o.pointwise_max):30} "
-            f"{o.pointwise_max_time:8.4g}  {str(o.trajectory_risk):30} {o.verdict}"
+            f"{o.name:14} {o.delta:7.4g} {o.bound_max:10.3e}  {str(o.pointwise_max):30} "
+            f"{o.pointwise_max_time:8.4g}  {ratio:>11}  {str(o.trajectory_risk):30} {o.verdict}"
         )
-    lines.append(f"{'any obstacle':14} {'':7} {'':12}  {'':30} {'':8}  {str(result.trajectory_risk):30}")
+    lines.append(
+        f"{'any obstacle':14} {'':7} {'':10}  {'':30} {'':8}  {'':11}  {str(result.trajectory_risk):30}"
+    )
     return "\n".join(lines)
 
 

@@ -17,7 +17,7 @@ __all__ = ["calibration_figure", "risk_over_time_figure"]
 SERIES = {
     "pointwise": dict(marker="o", ls="-", mfc=None, label="pointwise max (per obstacle, per instant)"),
     "trajectory": dict(marker="s", ls="--", mfc="none", label="trajectory level (any obstacle, any t)"),
-    "cantelli": dict(marker="^", ls=":", mfc="none", label="Cantelli max (certified bound)"),
+    "bound": dict(marker="^", ls=":", mfc="none", label="certified bound (largest along the path)"),
 }
 
 
@@ -38,7 +38,7 @@ def _floor(rows) -> float:
     """The bottom of the log axis: below every positive value shown, and below Δ / 10."""
     values = [r.delta / 10 for r in rows]
     for r in rows:
-        for v in (r.pointwise_lo, r.pointwise_hi, r.trajectory_lo, r.trajectory_hi, r.cantelli_max):
+        for v in (r.pointwise_lo, r.pointwise_hi, r.trajectory_lo, r.trajectory_hi, r.bound_max):
             if v is not None and v > 0:
                 values.append(v / 3)
     return min(values) if values else 1e-6
@@ -101,12 +101,12 @@ def calibration_figure(rows: Sequence, out: str | Path, title: str | None = None
             label = None if shown_upper else "no collision: upper confidence bound"
             _series(ax, xs, est, colour, SERIES[key], floor, label)
             shown_upper = shown_upper or any(e[0] == 0 for e in est)
-        bounded = [r for r in mine if r.cantelli_max is not None]
+        bounded = [r for r in mine if r.bound_max is not None]
         if bounded:
-            st = SERIES["cantelli"]
+            st = SERIES["bound"]
             ax.plot(
                 [r.delta for r in bounded],
-                [max(r.cantelli_max, floor) for r in bounded],
+                [max(r.bound_max, floor) for r in bounded],
                 color=colour,
                 marker=st["marker"],
                 mfc="none",
@@ -171,7 +171,12 @@ def risk_over_time_figure(result, out: str | Path, title: str | None = None) -> 
         )
         ax.plot(t, np.where(p > 0, p, np.nan), color="tab:blue", lw=1.6, label="pointwise risk (Monte Carlo)")
         ax.plot(
-            t, np.maximum(result.cantelli[j], floor), color="tab:orange", ls="--", lw=1.4, label="Cantelli"
+            t,
+            np.maximum(result.bound[j], floor),
+            color="tab:orange",
+            ls="--",
+            lw=1.4,
+            label="certified bound",
         )
         ax.axhline(o.delta, color="tab:red", ls=":", lw=1.4, label=f"Δ = {o.delta:g}")
         ax.set_yscale("log")

@@ -31,7 +31,7 @@ COLUMNS = (
     "delta",
     "status",
     "length",
-    "cantelli_max",
+    "bound_max",
     "pointwise_max",
     "pointwise_lo",
     "pointwise_hi",
@@ -50,7 +50,7 @@ COLUMNS = (
 class SweepRow:
     """One planner at one Δ. Risk fields are ``None`` when the plan holds no trajectory.
 
-    - ``cantelli_max``: the largest Cantelli bound along the path over all
+    - ``bound_max``: the largest Cantelli bound along the path over all
       obstacles (exact, from the planner) — what the plan is certified by;
     - ``pointwise_max`` [``pointwise_lo``, ``pointwise_hi``]: the largest
       estimated ``Prob(x(t) ∈ obstacle)`` over obstacles and grid times, with
@@ -67,7 +67,7 @@ class SweepRow:
     delta: float
     status: str
     length: float | None
-    cantelli_max: float | None
+    bound_max: float | None
     pointwise_max: float | None = None
     pointwise_lo: float | None = None
     pointwise_hi: float | None = None
@@ -111,7 +111,7 @@ def row_of(planner: str, delta: float, p, result: ValidationReport | None) -> Sw
         delta=float(delta),
         status=p.status,
         length=None if p.status in NO_TRAJECTORY else float(p.length),
-        cantelli_max=max(bounds) if bounds else None,
+        bound_max=max(bounds) if bounds else None,
     )
     if result is None:
         return SweepRow(**base)
@@ -120,7 +120,7 @@ def row_of(planner: str, delta: float, p, result: ValidationReport | None) -> Sw
         dict(
             name=o.name,
             delta=o.delta,
-            cantelli_max_grid=o.cantelli_max,
+            bound_max_grid=o.bound_max,
             pointwise_max=o.pointwise_max.p,
             pointwise_lo=o.pointwise_max.lo,
             pointwise_hi=o.pointwise_max.hi,
