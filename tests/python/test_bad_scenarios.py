@@ -3,6 +3,7 @@ before any planning or simulation. Each case is a shipped scenario with one line
 to be accepted (and ``deltalane run`` then failed inside highway-env with a TypeError, or hung)."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -135,7 +136,8 @@ def test_plan_delta_keeps_an_obstacles_own_delta(scenarios_dir, tmp_path):
     out = tmp_path / "plan.json"
     r = run_cli("plan", path, "--delta", "0.3", "--json", out)
     assert r.returncode == 0, r.stderr
-    assert "max risk bound: disk 0.0" in r.stdout  # at most 0.0100, printed with 4 decimals
+    assert re.search(r"disk +Δ_j = 0.01 .* max along the path (\S+)", r.stdout), r.stdout
+    assert float(re.search(r"max along the path (\S+)", r.stdout).group(1)) <= 0.01
     doc = json.loads(out.read_text())
     assert doc["status"] == "Certified" and doc["delta"] == 0.3
     disk = doc["obstacles"][0]
