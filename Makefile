@@ -3,7 +3,8 @@ SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
-APT_PACKAGES := libopenblas-dev libgfortran-12-dev pkg-config
+# xvfb, mesa-vulkan-drivers, libvulkan1: headless screenshots of the Rerun viewer (tests, docs/replay.png)
+APT_PACKAGES := libopenblas-dev libgfortran-12-dev pkg-config xvfb mesa-vulkan-drivers libvulkan1
 DEMO_SCENARIO ?= scenarios/highway_lane_change.toml
 
 .PHONY: setup system-deps venv build demo test lint fmt rust-test py-test bench clean

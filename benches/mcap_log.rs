@@ -31,6 +31,7 @@ fn meta() -> EpisodeMeta {
         certificate_summary_json: "{}".into(),
         eta: NAMES.iter().map(|n| (format!("{n}_offset"), 0.1)).collect(),
         obstacle_delta: Vec::new(),
+        time_origin_ns: 1_781_000_000_000_000_000,
     }
 }
 

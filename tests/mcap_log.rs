@@ -12,7 +12,7 @@ use deltalane::mcap_log::{
 };
 use deltalane::scenario::{DeltaError, Scenario};
 use deltalane::sim::{StepProbe, Trace};
-use foxglove::messages::{Log, PointCloud};
+use foxglove::messages::{FrameTransform, Log, PointCloud, SceneUpdate};
 use foxglove::Decode;
 
 mod episode_support;
@@ -43,8 +43,12 @@ fn meta() -> EpisodeMeta {
             ("leader_length".into(), 4.9),
         ],
         obstacle_delta: Vec::new(),
+        time_origin_ns: ORIGIN,
     }
 }
+
+/// Simulation time 0 as a log time \[ns since the Unix epoch\]: 2023-11-14.
+const ORIGIN: u64 = 1_700_000_000_000_000_000;
 
 fn ego_at(t: f64) -> Footprint {
     Footprint {
@@ -186,6 +190,10 @@ fn episode_round_trips_through_the_mcap_reader() {
         ("/world/road".into(), 1),
         ("/world/plan".into(), 1),
         ("/world/ego".into(), n),
+        ("/scene/road".into(), 1),
+        ("/scene/plan".into(), 1),
+        ("/scene/vehicles".into(), n),
+        ("/tf".into(), n),
         ("/metrics/delta".into(), n),
         ("/events".into(), 2),
     ]);
@@ -211,23 +219,55 @@ fn episode_round_trips_through_the_mcap_reader() {
             "foxglove.PointCloud"
         } else if topic.starts_with("/metrics/") {
             "std_msgs/msg/Float64MultiArray"
+        } else if topic.starts_with("/scene/") {
+            "foxglove.SceneUpdate"
+        } else if *topic == "/tf" {
+            "foxglove.FrameTransform"
         } else if *topic == "/events" {
             "foxglove.Log"
         } else {
-            "deltalane.EpisodeMeta"
+            "deltalane_msgs/msg/EpisodeMeta"
         };
         assert_eq!(*schema, want, "schema of {topic}");
     }
 
     // The ego outline at step 10 starts at the front-left corner, in "world".
     let (_, _, time, data) = rows.iter().filter(|r| r.0 == "/world/ego").nth(10).unwrap();
-    assert_eq!(*time, 1_000_000_000);
+    assert_eq!(*time, ORIGIN + 1_000_000_000);
     let cloud = PointCloud::decode(data.as_slice()).unwrap();
     assert_eq!(cloud.frame_id, "world");
     let corner = ego_at(1.0).corners()[0];
     let first = xy(&cloud)[0];
     assert!((first[0] - corner[0]).abs() < 1e-12 && (first[1] - corner[1]).abs() < 1e-12);
     assert_eq!(xy(&cloud).len(), ego_at(1.0).outline(OUTLINE_SPACING).len());
+
+    // The same step's cubes: the ego's rotated by its heading, a vehicle's
+    // sized as its footprint; the transform puts the ego frame on the ego.
+    let (_, _, time, data) = rows
+        .iter()
+        .filter(|r| r.0 == "/scene/vehicles")
+        .nth(10)
+        .unwrap();
+    assert_eq!(*time, ORIGIN + 1_000_000_000);
+    let update = SceneUpdate::decode(data.as_slice()).unwrap();
+    let ids: Vec<&str> = update.entities.iter().map(|e| e.id.as_str()).collect();
+    assert_eq!(ids, ["ego", "leader", "follower", "blocker"]);
+    let cube = update.entities[0].cubes[0];
+    let pose = cube.pose.unwrap();
+    let (p, q) = (pose.position.unwrap(), pose.orientation.unwrap());
+    assert!((p.x - ego_at(1.0).x).abs() < 1e-12 && (p.y - ego_at(1.0).y).abs() < 1e-12);
+    assert!((2.0 * q.z.atan2(q.w) - 0.05).abs() < 1e-12, "yaw of {q:?}");
+    let size = update.entities[2].cubes[0].size.unwrap();
+    assert_eq!((size.x, size.y), (5.0, 2.0));
+    let stamp = update.entities[0].timestamp.unwrap();
+    assert_eq!(stamp.sec() as u64, ORIGIN / 1_000_000_000 + 1);
+    let tf = rows.iter().filter(|r| r.0 == "/tf").nth(10).unwrap();
+    let tf = FrameTransform::decode(tf.3.as_slice()).unwrap();
+    assert_eq!(
+        (tf.parent_frame_id.as_str(), tf.child_frame_id.as_str()),
+        ("world", "ego")
+    );
+    assert_eq!(tf.translation.unwrap().x, ego_at(1.0).x);
 
     // The plan keeps its waypoints (knot = 1) with their times.
     let plan = rows.iter().find(|r| r.0 == "/world/plan").unwrap();
@@ -247,7 +287,7 @@ fn episode_round_trips_through_the_mcap_reader() {
         .filter(|r| r.0 == "/metrics/risk_bound/leader")
         .nth(30)
         .unwrap();
-    assert_eq!(risk.2, 3_000_000_000);
+    assert_eq!(risk.2, ORIGIN + 3_000_000_000);
     assert!((cdr_scalar(&risk.3) - 0.3).abs() < 1e-12);
     let delta = rows.iter().find(|r| r.0 == "/metrics/delta").unwrap();
     assert_eq!(cdr_scalar(&delta.3), 0.05);
@@ -257,12 +297,17 @@ fn episode_round_trips_through_the_mcap_reader() {
     let log = Log::decode(last.3.as_slice()).unwrap();
     assert_eq!(log.message, "collision at t = 4.20 s with leader");
     assert_eq!(log.level, foxglove::messages::log::Level::Error as i32);
-    assert_eq!(last.2, 4_200_000_000);
+    assert_eq!(last.2, ORIGIN + 4_200_000_000);
+    // The meta message (CDR) at the time origin: its strings, in order, and
+    // the time origin last.
     let meta_row = rows.iter().find(|r| r.0 == "/episode/meta").unwrap();
-    let json: serde_json::Value = serde_json::from_slice(&meta_row.3).unwrap();
-    assert_eq!(json["seed"], 7);
-    assert_eq!(json["eta"]["leader_offset"], 1.25);
-    assert_eq!(json["certificate_summary"]["pieces"], 6);
+    assert_eq!(meta_row.2, ORIGIN);
+    let text = String::from_utf8_lossy(&meta_row.3);
+    let at = |s: &str| text.find(s).unwrap_or_else(|| panic!("{s} in {text}"));
+    assert!(at("highway_lane_change") < at("abc123") && at("abc123") < at("Certified"));
+    assert!(at(r#""pieces":6"#) < at("leader_offset"));
+    let tail: [u8; 8] = meta_row.3[meta_row.3.len() - 8..].try_into().unwrap();
+    assert_eq!(u64::from_le_bytes(tail), ORIGIN);
 
     // The summary is complete: statistics, index and the metadata record.
     let bytes = std::fs::read(&path).unwrap();

@@ -6,11 +6,10 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use foxglove::messages::{Log, PointCloud};
+use foxglove::messages::{FrameTransform, Log, PointCloud, SceneUpdate};
 use foxglove::Encode;
 
 use super::cdr;
-use super::meta::META_JSON_SCHEMA;
 use super::topics::child;
 use super::McapLogError;
 
@@ -26,9 +25,11 @@ pub(super) enum Topic<'a> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(super) enum Kind {
     PointCloud,
+    Scene,
+    Transform,
     Log,
     Scalars,
-    Json,
+    Meta,
 }
 
 /// The channels and schemas written so far.
@@ -109,19 +110,11 @@ impl Channels {
 fn schema_of(kind: Kind) -> (String, String, Vec<u8>, String) {
     match kind {
         Kind::PointCloud => foxglove_schema::<PointCloud>(),
+        Kind::Scene => foxglove_schema::<SceneUpdate>(),
+        Kind::Transform => foxglove_schema::<FrameTransform>(),
         Kind::Log => foxglove_schema::<Log>(),
-        Kind::Scalars => (
-            cdr::SCHEMA_NAME.into(),
-            cdr::SCHEMA_ENCODING.into(),
-            cdr::SCHEMA_TEXT.as_bytes().to_vec(),
-            cdr::MESSAGE_ENCODING.into(),
-        ),
-        Kind::Json => (
-            "deltalane.EpisodeMeta".into(),
-            "jsonschema".into(),
-            META_JSON_SCHEMA.as_bytes().to_vec(),
-            "json".into(),
-        ),
+        Kind::Scalars => ros2_schema(cdr::SCALARS_SCHEMA_NAME, cdr::SCALARS_SCHEMA_TEXT),
+        Kind::Meta => ros2_schema(cdr::META_SCHEMA_NAME, cdr::META_SCHEMA_TEXT),
     }
 }
 
@@ -133,5 +126,15 @@ fn foxglove_schema<T: Encode>() -> (String, String, Vec<u8>, String) {
         s.encoding,
         s.data.into_owned(),
         T::get_message_encoding(),
+    )
+}
+
+/// Name, encoding and data of a ROS 2 `.msg` schema, and its message encoding.
+fn ros2_schema(name: &str, text: &str) -> (String, String, Vec<u8>, String) {
+    (
+        name.into(),
+        cdr::SCHEMA_ENCODING.into(),
+        text.as_bytes().to_vec(),
+        cdr::MESSAGE_ENCODING.into(),
     )
 }

@@ -78,6 +78,8 @@ pub struct RunLog {
     obstacles: Vec<String>,
     vehicles: Vec<Drawn>,
     of_distribution: Option<OfDistribution>,
+    /// Log time of simulation time 0 \[ns since the Unix epoch\].
+    time_origin_ns: u64,
 }
 
 impl RunLog {
@@ -112,7 +114,17 @@ impl RunLog {
             obstacles: scenario.obstacles.iter().map(|o| o.name.clone()).collect(),
             vehicles,
             of_distribution: None,
+            time_origin_ns: 0,
         })
+    }
+
+    /// The same logs with simulation time 0 at `ns` nanoseconds since the
+    /// Unix epoch (a campaign passes its run's start; 0 by default).
+    pub fn with_time_origin(self, ns: u64) -> Self {
+        Self {
+            time_origin_ns: ns,
+            ..self
+        }
     }
 
     /// The run's Δ.
@@ -168,6 +180,7 @@ impl RunLog {
             certificate_summary_json: plan.map(certificate_summary).unwrap_or_default(),
             eta: episode.eta.clone(),
             obstacle_delta: self.vehicle_deltas(),
+            time_origin_ns: self.time_origin_ns,
         };
         let mut w = EpisodeWriter::create(path, &meta)?;
         if let Some(road) = &self.road {

@@ -1,7 +1,10 @@
 use std::collections::BTreeMap;
 
+use super::cdr;
+
 /// What an episode is: written as the MCAP metadata record `episode` and as
-/// the one message of the JSON channel `/episode/meta`.
+/// the one message of `/episode/meta` (ROS 2 `deltalane_msgs/msg/EpisodeMeta`
+/// in CDR, so that every MCAP tool decodes it with its standard decoders).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeMeta {
     pub scenario_name: String,
@@ -25,6 +28,10 @@ pub struct EpisodeMeta {
     /// only when some Δ_j differs from `delta`, so that the logs of runs
     /// whose obstacles all have the run's Δ stay as they were.
     pub obstacle_delta: Vec<(String, f64)>,
+    /// Nanoseconds since the Unix epoch of simulation time 0 (a campaign
+    /// uses its run's start): every log time and message stamp is this
+    /// plus the simulation time, so that viewers show real dates.
+    pub time_origin_ns: u64,
 }
 
 impl EpisodeMeta {
@@ -39,28 +46,24 @@ impl EpisodeMeta {
         self.obstacle_deltas().map(number_map)
     }
 
-    /// The JSON message of `/episode/meta`: every field, with
-    /// `certificate_summary` embedded as JSON (or as a string when it is
-    /// not valid JSON) and `eta` as an object.
-    pub(crate) fn to_json(&self) -> Vec<u8> {
-        let certificate = self.certificate_json();
-        let eta = number_map(&self.eta);
-        let mut doc = serde_json::json!({
-            "scenario_name": self.scenario_name,
-            "scenario_hash": self.scenario_hash,
-            "seed": self.seed,
-            "sample": self.sample,
-            "planner": self.planner,
-            "delta": json_number(self.delta),
-            "plan_status": self.plan_status,
-            "certificate_summary": certificate,
-            "eta": eta,
-        });
-        if let (Some(own), serde_json::Value::Object(map)) = (self.obstacle_delta_json(), &mut doc)
-        {
-            map.insert("obstacle_delta".into(), own);
-        }
-        serde_json::to_vec(&doc).expect("a JSON value always serialises")
+    /// The CDR message of `/episode/meta` ([`cdr::META_SCHEMA_TEXT`]) into
+    /// `out`; `certificate_summary` is JSON text (`null` when there is none).
+    pub(crate) fn to_cdr(&self, out: &mut Vec<u8>) {
+        let mut w = cdr::Cdr::start(out);
+        w.string(&self.scenario_name);
+        w.string(&self.scenario_hash);
+        w.u64(self.seed);
+        w.u64(self.sample);
+        w.string(&self.planner);
+        w.f64(self.delta);
+        w.string(&self.plan_status);
+        w.string(&self.certificate_json().to_string());
+        w.strings(self.eta.iter().map(|(k, _)| k.as_str()));
+        w.f64s(&self.eta.iter().map(|(_, v)| *v).collect::<Vec<_>>());
+        let own = self.obstacle_deltas().unwrap_or_default();
+        w.strings(own.iter().map(|(k, _)| k.as_str()));
+        w.f64s(&own.iter().map(|(_, v)| *v).collect::<Vec<_>>());
+        w.u64(self.time_origin_ns);
     }
 
     /// The string map of the MCAP metadata record (numbers as decimal
@@ -80,6 +83,7 @@ impl EpisodeMeta {
                 self.certificate_json().to_string(),
             ),
             ("eta".into(), eta.to_string()),
+            ("time_origin_ns".into(), self.time_origin_ns.to_string()),
         ]);
         if let Some(own) = self.obstacle_delta_json() {
             record.insert("obstacle_delta".into(), own.to_string());
@@ -112,9 +116,6 @@ fn json_number(v: f64) -> serde_json::Value {
         .map(serde_json::Value::Number)
         .unwrap_or(serde_json::Value::Null)
 }
-
-/// JSON schema of the `/episode/meta` message, for tools that show it.
-pub(crate) const META_JSON_SCHEMA: &str = r#"{"title":"deltalane.EpisodeMeta","type":"object","properties":{"scenario_name":{"type":"string"},"scenario_hash":{"type":"string"},"seed":{"type":"integer"},"sample":{"type":"integer"},"planner":{"type":"string"},"delta":{"type":["number","null"]},"plan_status":{"type":"string"},"certificate_summary":{},"eta":{"type":"object","additionalProperties":{"type":["number","null"]}}}}"#;
 
 /// A straight road along `x`: `lanes` lanes centred at `y = lane_width·k`.
 #[derive(Debug, Clone, Copy, PartialEq)]

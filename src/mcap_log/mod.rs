@@ -38,6 +38,7 @@ mod error;
 mod level;
 mod meta;
 mod pointcloud;
+mod scene;
 pub mod topics;
 mod writer;
 
@@ -46,7 +47,10 @@ pub use episode::{EpisodeInfo, Event, RunLog, CONTOUR_RAYS};
 pub use error::McapLogError;
 pub use level::Level;
 pub use meta::{EpisodeMeta, RoadGeometry};
-pub use writer::{EpisodeWriter, OUTLINE_SPACING};
+pub use writer::{EpisodeWriter, OUTLINE_SPACING, VEHICLE_PALETTE};
 
-/// The single frame of reference of every spatial message.
+/// The frame of reference of every spatial message.
 pub const FRAME_ID: &str = "world";
+/// The ego's frame (`/tf` places it in [`FRAME_ID`] at every step), for
+/// views that follow the ego.
+pub const EGO_FRAME_ID: &str = "ego";

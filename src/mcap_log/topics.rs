@@ -1,7 +1,7 @@
 //! Channel topics of an episode log; the per-obstacle ones end in the
 //! obstacle's or vehicle's name.
 
-/// JSON episode metadata ([`super::EpisodeMeta`]), logged once at `t = 0`.
+/// Episode metadata ([`super::EpisodeMeta`]), logged once at `t = 0`.
 pub const META: &str = "/episode/meta";
 /// Lane boundaries, logged once at `t = 0`.
 pub const ROAD: &str = "/world/road";
@@ -22,6 +22,15 @@ pub const CLEARANCE: &str = "/metrics/clearance";
 /// The risk bound Δ, logged at every step as a reference series; also the
 /// prefix of each obstacle's Δ_j when some differ from Δ.
 pub const DELTA: &str = "/metrics/delta";
+/// The vehicles as `foxglove.SceneUpdate` cubes (entity ids `ego` and the
+/// vehicles' names), at every step.
+pub const SCENE_VEHICLES: &str = "/scene/vehicles";
+/// The lane lines as `foxglove.SceneUpdate` lines, at `t = 0`.
+pub const SCENE_ROAD: &str = "/scene/road";
+/// The plan as a `foxglove.SceneUpdate` line, when it is made.
+pub const SCENE_PLAN: &str = "/scene/plan";
+/// `foxglove.FrameTransform` from [`super::FRAME_ID`] to [`super::EGO_FRAME_ID`], at every step.
+pub const TF: &str = "/tf";
 /// Episode events.
 pub const EVENTS: &str = "/events";
 

@@ -5,6 +5,8 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use std::collections::HashMap;
+
 use foxglove::messages::{Log, PointCloud, Timestamp};
 use foxglove::Encode;
 use mcap::records::{MessageHeader, Metadata};
@@ -14,6 +16,7 @@ use super::cdr;
 use super::channels::{Channels, Kind, Topic};
 use super::chunks::Chunks;
 use super::pointcloud::{Cloud, Layout};
+use super::scene;
 use super::topics;
 use super::{EpisodeMeta, Footprint, Level, McapLogError, RoadGeometry};
 use crate::scenario::Delta;
@@ -27,18 +30,30 @@ const PLAN_SPACING: f64 = 1.0;
 /// Most points along one drawn lane boundary.
 const ROAD_POINTS: usize = 400;
 
-const EGO_RGBA: [u8; 4] = [0, 160, 255, 255];
-const VEHICLE_RGBA: [u8; 4] = [255, 120, 0, 255];
+const EGO_RGBA: [u8; 4] = [0, 120, 255, 255];
+/// The surrounding vehicles' colours, in the order they are first logged
+/// (then again from the first): a vehicle's outline, cube, expected path and
+/// contour share its colour, and `deltalane replay` reads it from the log.
+pub const VEHICLE_PALETTE: [[u8; 4]; 6] = [
+    [255, 127, 14, 255],
+    [214, 39, 40, 255],
+    [148, 103, 189, 255],
+    [140, 86, 75, 255],
+    [227, 119, 194, 255],
+    [188, 189, 34, 255],
+];
 const PLAN_RGBA: [u8; 4] = [40, 200, 80, 255];
-const PATH_RGBA: [u8; 4] = [150, 150, 150, 255];
-const CONTOUR_RGBA: [u8; 4] = [230, 40, 40, 160];
+/// Alpha of expected paths and contours (drawn in their vehicle's colour).
+const PATH_ALPHA: u8 = 200;
+const CONTOUR_ALPHA: u8 = 160;
 const ROAD_RGBA: [u8; 4] = [200, 200, 200, 255];
 
 /// Writes one episode to one MCAP file (zstd chunks, standard schemas; see
 /// the [module docs](super) for the channels).
 ///
-/// Times `t` are simulation seconds (finite, ≥ 0); the log time of each
-/// message is `t` in nanoseconds. [`EpisodeWriter::finish`] writes the
+/// Times `t` are simulation seconds (finite, ≥ 0); the log time and the
+/// stamp of each message are [`EpisodeMeta::time_origin_ns`] plus `t` in
+/// nanoseconds. [`EpisodeWriter::finish`] writes the
 /// summary and index; dropping an unfinished writer finishes it too
 /// (ignoring errors), so only a killed process leaves a truncated file.
 pub struct EpisodeWriter {
@@ -49,6 +64,9 @@ pub struct EpisodeWriter {
     delta: f64,
     /// Each obstacle's Δ_j, logged at every step when some differ from Δ.
     obstacle_delta: Vec<(String, f64)>,
+    time_origin_ns: u64,
+    /// Each surrounding vehicle's colour, by name, in the order first logged.
+    colors: HashMap<String, [u8; 4]>,
     buf: Vec<u8>,
     chunks: Chunks,
     /// The encoded layout of clouds without extra fields (footprints, contours …).
@@ -95,6 +113,8 @@ impl EpisodeWriter {
             sequence: 0,
             delta: meta.delta,
             obstacle_delta: meta.obstacle_deltas().unwrap_or_default().to_vec(),
+            time_origin_ns: meta.time_origin_ns,
+            colors: HashMap::new(),
             buf: Vec::with_capacity(4096),
             chunks: Chunks::default(),
             plain_cloud: Layout::of(&Cloud {
@@ -114,8 +134,16 @@ impl EpisodeWriter {
                 what: "create: writing the metadata record",
                 source: e,
             })?;
-        let json = meta.to_json();
-        w.write(Topic::Fixed(topics::META), Kind::Json, 0, &json, "create")?;
+        let mut cdr = Vec::new();
+        meta.to_cdr(&mut cdr);
+        let origin = w.time_origin_ns;
+        w.write(
+            Topic::Fixed(topics::META),
+            Kind::Meta,
+            origin,
+            &cdr,
+            "create",
+        )?;
         Ok(w)
     }
 
@@ -156,7 +184,21 @@ impl EpisodeWriter {
             rgba: ROAD_RGBA,
             extra: &[],
         };
-        self.write_cloud(Topic::Fixed(topics::ROAD), 0.0, &cloud, WHAT)
+        self.write_cloud(Topic::Fixed(topics::ROAD), 0.0, &cloud, WHAT)?;
+        let lines: Vec<Vec<[f64; 2]>> = road
+            .boundaries()
+            .into_iter()
+            .map(|y| vec![[road.x_min, y], [road.x_max, y]])
+            .collect();
+        let (ns, stamp) = self.stamp(0.0, WHAT)?;
+        let update = scene::lines(stamp, "lane lines", &lines, ROAD_RGBA, 0.15, false);
+        self.write_message(
+            Topic::Fixed(topics::SCENE_ROAD),
+            Kind::Scene,
+            ns,
+            &update,
+            WHAT,
+        )
     }
 
     /// Logs the planned trajectory made at time `t`: `waypoints[i]` is the
@@ -209,7 +251,16 @@ impl EpisodeWriter {
             rgba: PLAN_RGBA,
             extra: &extra,
         };
-        self.write_cloud(Topic::Fixed(topics::PLAN), t, &cloud, WHAT)
+        self.write_cloud(Topic::Fixed(topics::PLAN), t, &cloud, WHAT)?;
+        let (ns, stamp) = self.stamp(t, WHAT)?;
+        let update = scene::lines(stamp, "plan", &[waypoints.to_vec()], PLAN_RGBA, 0.3, false);
+        self.write_message(
+            Topic::Fixed(topics::SCENE_PLAN),
+            Kind::Scene,
+            ns,
+            &update,
+            WHAT,
+        )
     }
 
     /// Logs the expected centre path of each obstacle on
@@ -225,9 +276,10 @@ impl EpisodeWriter {
             if !all_finite(points.iter().flatten()) {
                 return Err(self.invalid(WHAT, format!("the path of {name:?} is not finite")));
             }
+            let rgba = self.color_of(name, PATH_ALPHA);
             let cloud = Cloud {
                 points,
-                rgba: PATH_RGBA,
+                rgba,
                 extra: &[],
             };
             self.write_cloud(
@@ -282,7 +334,7 @@ impl EpisodeWriter {
             let outline = f.outline(OUTLINE_SPACING);
             let cloud = Cloud {
                 points: &outline,
-                rgba: VEHICLE_RGBA,
+                rgba: self.color_of(name.as_ref(), 255),
                 extra: &[],
             };
             self.write_cloud(
@@ -292,6 +344,22 @@ impl EpisodeWriter {
                 WHAT,
             )?;
         }
+        let (ns, stamp) = self.stamp(t, WHAT)?;
+        let cubes = std::iter::once(("ego", ego, EGO_RGBA)).chain(
+            vehicles
+                .iter()
+                .map(|(n, f)| (n.as_ref(), *f, self.color_of(n.as_ref(), 255))),
+        );
+        let update = scene::vehicles(stamp, cubes);
+        self.write_message(
+            Topic::Fixed(topics::SCENE_VEHICLES),
+            Kind::Scene,
+            ns,
+            &update,
+            WHAT,
+        )?;
+        let tf = scene::ego_transform(stamp, ego);
+        self.write_message(Topic::Fixed(topics::TF), Kind::Transform, ns, &tf, WHAT)?;
         let name = |i: usize| {
             vehicles
                 .get(i)
@@ -327,7 +395,7 @@ impl EpisodeWriter {
         }
         let cloud = Cloud {
             points,
-            rgba: CONTOUR_RGBA,
+            rgba: self.color_of(obstacle, CONTOUR_ALPHA),
             extra: &[],
         };
         self.write_cloud(Topic::Child(topics::CONTOURS, obstacle), t, &cloud, WHAT)
@@ -404,12 +472,28 @@ impl EpisodeWriter {
         }
     }
 
-    /// Log time \[ns\] and message timestamp of simulation time `t`.
+    /// The colour of the surrounding vehicle `name` (the next of
+    /// [`VEHICLE_PALETTE`] when it is new) with alpha `alpha`.
+    fn color_of(&mut self, name: &str, alpha: u8) -> [u8; 4] {
+        let rgba = match self.colors.get(name) {
+            Some(&c) => c,
+            None => {
+                let c = VEHICLE_PALETTE[self.colors.len() % VEHICLE_PALETTE.len()];
+                self.colors.insert(name.to_string(), c);
+                c
+            }
+        };
+        [rgba[0], rgba[1], rgba[2], alpha]
+    }
+
+    /// Log time \[ns\] and message timestamp of simulation time `t`
+    /// (after the time origin).
     fn stamp(&self, t: f64, what: &'static str) -> Result<(u64, Timestamp), McapLogError> {
-        if !(t >= 0.0 && t < u32::MAX as f64) {
+        let end = u32::MAX as f64 - self.time_origin_ns as f64 * 1e-9;
+        if !(t >= 0.0 && t < end) {
             return Err(self.invalid(what, format!("time t = {t} must be finite and ≥ 0")));
         }
-        let ns = (t * 1e9).round() as u64;
+        let ns = self.time_origin_ns + (t * 1e9).round() as u64;
         let stamp = Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32);
         Ok((ns, stamp))
     }
@@ -431,6 +515,23 @@ impl EpisodeWriter {
             msg.encode(&mut buf).expect("a Vec grows as needed");
         }
         let r = self.write(topic, Kind::PointCloud, ns, &buf, what);
+        self.buf = buf;
+        r
+    }
+
+    /// Writes one protobuf message `msg` of `kind`.
+    fn write_message<M: Encode>(
+        &mut self,
+        topic: Topic,
+        kind: Kind,
+        ns: u64,
+        msg: &M,
+        what: &'static str,
+    ) -> Result<(), McapLogError> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        msg.encode(&mut buf).expect("a Vec grows as needed");
+        let r = self.write(topic, kind, ns, &buf, what);
         self.buf = buf;
         r
     }

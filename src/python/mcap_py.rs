@@ -14,6 +14,10 @@ use crate::mcap_log::{
     RunLog,
 };
 
+/// The latest time origin accepted \[ns since the Unix epoch\] (the year
+/// 2096): MCAP stamps count seconds in 32 bits.
+const MAX_TIME_ORIGIN_NS: u64 = 4_000_000_000 * 1_000_000_000;
+
 fn err(e: McapLogError) -> PyErr {
     DeltalaneError::new_err(e.to_string())
 }
@@ -55,7 +59,8 @@ fn pairs<'py, T: FromPyObjectOwned<'py>>(
 
 /// Writes one episode to an MCAP file (see `deltalane.replay` and the
 /// `mcap_log` module of the crate): standard Foxglove and ROS 2 schemas,
-/// zstd chunks, one frame `"world"`, log times = simulation seconds.
+/// zstd chunks, one frame `"world"`, log times = `time_origin_ns` (ns since
+/// the Unix epoch of simulation time 0; default 0) + simulation time.
 /// Footprints are `(x, y, heading, length, width)`. Use it as a context
 /// manager or call `finish()`; an unfinished writer is finished when
 /// garbage-collected.
@@ -69,7 +74,7 @@ impl PyEpisodeWriter {
     #[new]
     #[pyo3(signature = (
         path, *, scenario_name, scenario_hash, seed, sample, planner, delta, plan_status,
-        certificate_summary_json = None, eta = None
+        certificate_summary_json = None, eta = None, time_origin_ns = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -83,6 +88,7 @@ impl PyEpisodeWriter {
         plan_status: &Bound<'_, PyAny>,
         certificate_summary_json: Option<&Bound<'_, PyAny>>,
         eta: Option<Bound<'_, PyAny>>,
+        time_origin_ns: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         guard("EpisodeWriter", || {
             let path: PathBuf = args_py::arg("path", path, "a path (str or os.PathLike)")?;
@@ -104,6 +110,10 @@ impl PyEpisodeWriter {
                 Some(e) => pairs::<f64>(&e, "EpisodeWriter: eta")?,
                 None => Vec::new(),
             };
+            let time_origin_ns = opt(time_origin_ns, |t| {
+                arg_int("EpisodeWriter: time_origin_ns", t, 0..=MAX_TIME_ORIGIN_NS)
+            })?
+            .unwrap_or(0);
             let meta = EpisodeMeta {
                 scenario_name,
                 scenario_hash,
@@ -115,6 +125,7 @@ impl PyEpisodeWriter {
                 certificate_summary_json,
                 eta,
                 obstacle_delta: Vec::new(),
+                time_origin_ns,
             };
             let inner = EpisodeWriter::create(&path, &meta).map_err(err)?;
             Ok(Self { inner })
@@ -299,6 +310,8 @@ impl PyEpisodeWriter {
 /// allocation of `delta`, and an obstacle's own `delta`). Built once per
 /// worker: the expected paths and contours, which depend on the
 /// distribution only, are computed once and reused by every episode.
+/// `time_origin_ns` (ns since the Unix epoch, default 0) is the log time of
+/// simulation time 0: a campaign passes its run's start.
 #[pyclass(name = "EpisodeLog", module = "deltalane._core")]
 pub struct PyEpisodeLog {
     inner: RunLog,
@@ -307,10 +320,12 @@ pub struct PyEpisodeLog {
 #[pymethods]
 impl PyEpisodeLog {
     #[new]
+    #[pyo3(signature = (scenario, delta, road_x, *, time_origin_ns = None))]
     fn new(
         scenario: &Bound<'_, PyAny>,
         delta: &Bound<'_, PyAny>,
         road_x: &Bound<'_, PyAny>,
+        time_origin_ns: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         guard("EpisodeLog", || {
             let scenario = PyScenario::arg("EpisodeLog: scenario", scenario)?;
@@ -318,7 +333,13 @@ impl PyEpisodeLog {
             let delta = arg_f64("EpisodeLog: delta", delta)?;
             let road_x: (f64, f64) =
                 args_py::arg("EpisodeLog: road_x", road_x, "an (x_min, x_max) pair")?;
-            let inner = RunLog::new(&sc.inner, delta, road_x).map_err(scenario_err)?;
+            let origin = opt(time_origin_ns, |t| {
+                arg_int("EpisodeLog: time_origin_ns", t, 0..=MAX_TIME_ORIGIN_NS)
+            })?
+            .unwrap_or(0);
+            let inner = RunLog::new(&sc.inner, delta, road_x)
+                .map_err(scenario_err)?
+                .with_time_origin(origin);
             Ok(Self { inner })
         })
     }

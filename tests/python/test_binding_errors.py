@@ -335,6 +335,16 @@ CASES = {
     ),
     "EpisodeLog delta": (lambda b: core.EpisodeLog(b.hw, 1.5, (0.0, 100.0)), VALUE, "delta = 1.5"),
     "EpisodeLog road_x": (lambda b: core.EpisodeLog(b.hw, 0.05, 3), TYPE, "EpisodeLog: road_x = 3"),
+    "EpisodeLog time_origin_ns": (
+        lambda b: core.EpisodeLog(b.hw, 0.05, (0.0, 100.0), time_origin_ns=-1),
+        VALUE,
+        "EpisodeLog: time_origin_ns = -1 is out",
+    ),
+    "EpisodeWriter time_origin_ns": (
+        lambda b: core.EpisodeWriter(b.tmp / "c.mcap", **(META | {"time_origin_ns": 1.5})),
+        TYPE,
+        "EpisodeWriter: time_origin_ns = 1.5",
+    ),
     "write_episode trace": (lambda b: write_episode(b, trace=None), TYPE, "write_episode: trace = None"),
     "write_episode events level": (
         lambda b: write_episode(b, events=[(0.0, "loud", "x")]),

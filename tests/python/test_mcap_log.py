@@ -78,6 +78,7 @@ def write_episode(path: Path, **kw) -> Path:
 
 def expected_counts(steps: int = STEPS, events: int = 1) -> dict[str, int]:
     counts = {"/episode/meta": 1, "/world/road": 1, "/world/plan": 1, "/world/ego": steps}
+    counts |= {"/scene/road": 1, "/scene/plan": 1, "/scene/vehicles": steps, "/tf": steps}
     counts |= {"/metrics/delta": steps, "/events": events}
     for v in VEHICLES:
         counts |= {f"/world/vehicles/{v}": steps, f"/world/contours/{v}": steps}
@@ -129,7 +130,9 @@ def test_round_trip_through_the_mcap_reader(tmp_path):
                 "/world": ("foxglove.PointCloud", "protobuf", "protobuf"),
                 "/metri": ("std_msgs/msg/Float64MultiArray", "ros2msg", "cdr"),
                 "/event": ("foxglove.Log", "protobuf", "protobuf"),
-                "/episo": ("deltalane.EpisodeMeta", "jsonschema", "json"),
+                "/scene": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
+                "/tf": ("foxglove.FrameTransform", "protobuf", "protobuf"),
+                "/episo": ("deltalane_msgs/msg/EpisodeMeta", "ros2msg", "cdr"),
             }[topic[:6]]
             assert (schema.name, schema.encoding, c.message_encoding) == want, topic
         (meta_record,) = list(reader.iter_metadata())
@@ -167,8 +170,9 @@ def test_round_trip_through_the_mcap_reader(tmp_path):
     assert cdr_value(message.data) == pytest.approx(0.03)
     assert cdr_value(by_topic["/metrics/clearance/blocker"][0][1].data) == 20.0
     assert cdr_value(by_topic["/metrics/delta"][0][1].data) == 0.05
-    meta = json.loads(by_topic["/episode/meta"][0][1].data)
+    meta = wire.episode_meta(by_topic["/episode/meta"][0][1].data)
     assert meta["plan_status"] == "Certified" and meta["certificate_summary"] == {"pieces": 6}
+    assert meta["eta"] == {"leader_offset": 0.5, "leader_length": 4.8} and meta["time_origin_ns"] == 0
 
     ep = read_episode(path)
     assert ep.complete and ep.undecoded == 0 and len(ep.ego) == STEPS
@@ -197,7 +201,7 @@ def test_the_schemas_in_the_file_decode_its_messages(tmp_path):
         ("alpha", 23, 1),
     ]  # float64, float32, uint8
     assert struct.unpack_from("<dd", cloud.data, 0) == pytest.approx(front_left(NS["ego"](2.0)), abs=1e-12)
-    assert cloud.data[16:24] == bytes([0, 0, 0, 0, 0, 160, 255, 255])  # z = 0.0f, then the ego's colour
+    assert cloud.data[16:24] == bytes([0, 0, 0, 0, 0, 120, 255, 255])  # z = 0.0f, then the ego's colour
     schema, message = first["/events"][1]
     log = protobuf_class(schema).FromString(message.data)
     assert log.message == "collision at t = 4.20 s with leader" and log.level == 4  # ERROR

@@ -4,9 +4,10 @@ A fixed small campaign through the real CLI (the default highway scenario,
 seed 3, 4 episodes of each of sos, mean and mobil, with logs) is reduced to
 two SHA-256 digests: one of its episode rows without their wall-clock fields,
 serialised canonically, and one of the bytes of every MCAP log, in the order
-of the rows. The logs hold no wall clock (the metadata and the certificate
-summary carry no planning time or run start; two identical runs give
-``cmp``-identical files), so they are digested as written.
+of the rows. The only wall clock in the logs is the run's start, their time
+origin (log times are the run's start plus the simulation time); the runs
+here fix it with ``SOURCE_DATE_EPOCH``, so two identical runs give
+``cmp``-identical files, digested as written.
 
 The expected digests below were computed on ``main`` before the Rust/Python
 seam was reworked. They may change only with a deliberate change of
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import tempfile
 from pathlib import Path
 
@@ -34,12 +36,20 @@ SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
 ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
-LOGS_SHA256 = "12ccf82fefc4b55d1b37262a796785101317c7fb793c5fbcd2090bed1a5951cd"
+LOGS_SHA256 = "578b1c55c6b73a420e04979cdc755e21d65e69e4661dbd0aa8445faaa0d187a3"
+
+
+#: The runs' start [s since the Unix epoch], the logs' time origin.
+SOURCE_DATE_EPOCH = "1781000000"
 
 
 def run(out: Path, workers: int) -> None:
+    os.environ["SOURCE_DATE_EPOCH"] = SOURCE_DATE_EPOCH
     argv = ["run", str(HIGHWAY), "--seed", str(SEED), "--episodes", str(EPISODES), "--planner", *PLANNERS]
-    assert main([*argv, "--workers", str(workers), "--out", str(out), "--no-progress"]) == 0
+    try:
+        assert main([*argv, "--workers", str(workers), "--out", str(out), "--no-progress"]) == 0
+    finally:
+        del os.environ["SOURCE_DATE_EPOCH"]
 
 
 def digests(out: Path) -> tuple[str, str]:

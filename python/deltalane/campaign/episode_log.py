@@ -5,7 +5,9 @@ step the footprints of the ego and of every vehicle with the Cantelli risk
 bound of each vehicle obstacle at the ego's centre, the footprint clearance
 [m] and the obstacle's Δ_j-contour (at the Δ_j the planner enforced), and the
 episode's events (plan, fallback, collisions, overlaps, containment
-violations). Times are simulation seconds (must be ≥ 0). The whole log is
+violations). Times are simulation seconds (must be ≥ 0); a log's times are
+stamped after its run's start (``run.json``'s ``started``, see
+:func:`run_started`), so that viewers show when the run was made. The whole log is
 written by one call into Rust, which computes the risk bounds and contours
 from the scenario and the trace; ``deltalane replay`` and ``deltalane logs``
 read it back.
@@ -13,12 +15,51 @@ read it back.
 
 from __future__ import annotations
 
+import json
+import os
+import time
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from deltalane._core import EpisodeLog, EpisodeTrace, Plan, Scenario
+from deltalane._core import DeltalaneError, EpisodeLog, EpisodeTrace, Plan, Scenario
 
-__all__ = ["EpisodeLogger"]
+__all__ = ["EpisodeLogger", "run_started", "started_of", "time_origin_ns"]
+
+#: The format of ``run.json``'s ``started`` (local time with its UTC offset, to the second).
+STARTED_FORMAT = "%Y-%m-%dT%H:%M:%S%z"
+
+
+def run_started() -> str:
+    """A run's start, now, as ``run.json`` records it; ``SOURCE_DATE_EPOCH`` (seconds since the
+    Unix epoch, the reproducible-builds convention) replaces the clock when it is set, so that two
+    runs of a seed write identical logs."""
+    fixed = os.environ.get("SOURCE_DATE_EPOCH")
+    if fixed is None:
+        return time.strftime(STARTED_FORMAT)
+    try:
+        when = int(fixed)
+    except ValueError:
+        raise DeltalaneError(
+            f"SOURCE_DATE_EPOCH = {fixed!r}: expected an integer number of seconds since 1970"
+        ) from None
+    if not 0 <= when < 4_000_000_000:
+        raise DeltalaneError(f"SOURCE_DATE_EPOCH = {fixed!r}: expected seconds between 0 and 4e9")
+    return time.strftime(STARTED_FORMAT, time.localtime(when))
+
+
+def started_of(run_dir: str | Path) -> str:
+    """The start of the run in ``run_dir``, as its ``run.json`` records it."""
+    path = Path(run_dir) / "run.json"
+    try:
+        return str(json.loads(path.read_text())["started"])
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise DeltalaneError(f"{path}: cannot read the run's start (field 'started'): {e}") from None
+
+
+def time_origin_ns(started: str) -> int:
+    """The log time of simulation time 0 [ns since the Unix epoch] of a run ``started`` then."""
+    return int(datetime.strptime(started, STARTED_FORMAT).timestamp()) * 1_000_000_000
 
 
 class EpisodeLogger:
@@ -30,11 +71,13 @@ class EpisodeLogger:
 
     :param scenario: the scenario the episodes play.
     :param road_x: the x1 range [m] over which the lanes are drawn.
+    :param started: the run's start (``run.json``'s ``started``): simulation time 0 of every log.
     """
 
-    def __init__(self, scenario: Scenario, road_x: tuple[float, float]) -> None:
+    def __init__(self, scenario: Scenario, road_x: tuple[float, float], started: str) -> None:
         self.scenario = scenario
         self.road_x = (float(road_x[0]), float(road_x[1]))
+        self.time_origin_ns = time_origin_ns(started)
         self._logs: dict[float, EpisodeLog] = {}
 
     def write(
@@ -50,7 +93,9 @@ class EpisodeLogger:
         path = Path(path)
         log = self._logs.get(float(delta))
         if log is None:
-            log = self._logs[float(delta)] = EpisodeLog(self.scenario, float(delta), self.road_x)
+            log = self._logs[float(delta)] = EpisodeLog(
+                self.scenario, float(delta), self.road_x, time_origin_ns=self.time_origin_ns
+            )
         log.write_episode(
             path,
             trace=trace,

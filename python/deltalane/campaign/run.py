@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError, Plan, __version__
+from deltalane.campaign.episode_log import run_started
 from deltalane.campaign.local import run_in_pool, run_in_process
 from deltalane.campaign.output import new_run_dir, write_json_atomic
 from deltalane.campaign.recorder import Progress, Recorder
@@ -63,7 +64,7 @@ def run_doc(
     """The ``run.json`` document: the run's settings and its plans (without certificates)."""
     return {
         "deltalane_version": __version__,
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "started": run_started(),
         "command": sys.argv,
         "scenario": scenario.name,
         "scenario_path": str(scenario.path),

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, load_scenario, plans_made
-from deltalane.campaign.episode_log import EpisodeLogger
+from deltalane.campaign.episode_log import EpisodeLogger, started_of
 from deltalane.sim import LaneChangeEnv
 from deltalane.sim.mobil import MOBIL, MobilLaneChangeEnv
 from deltalane.sim.play import episode_summary, play
@@ -137,7 +137,8 @@ class EpisodeRunner:
             cfg = LaneChangeEnv.default_config()
             road = self.scenario.road()
             start = float(cfg["road_start"])
-            self.logger = EpisodeLogger(self.scenario, (start, start + (road.length if road else 400.0)))
+            road_x = (start, start + (road.length if road else 400.0))
+            self.logger = EpisodeLogger(self.scenario, road_x, started_of(self.run_dir))
 
     def env(self, planner: str) -> LaneChangeEnv:
         """This process's environment for ``planner``, made once and reused by its episodes."""

@@ -1,8 +1,11 @@
-"""An episode log read back into arrays (see ``src/mcap_log/`` for what is written where)."""
+"""An episode log read back into arrays (see ``src/mcap_log/`` for what is written where).
+
+Log times are nanoseconds since the Unix epoch (the run's start is simulation time 0); they are read
+back as simulation seconds, counted from the first message (``/episode/meta``, written at time 0).
+"""
 
 from __future__ import annotations
 
-import json
 import math
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
@@ -97,6 +100,8 @@ class Episode:
     clearance: dict[str, Series] = field(default_factory=lambda: defaultdict(Series))
     delta: Series = field(default_factory=Series)
     events: list[Event] = field(default_factory=list)
+    #: The RGB colour each vehicle is logged in (``ego`` and the vehicles' names).
+    colors: dict[str, tuple[int, int, int]] = field(default_factory=dict)
     counts: Counter = field(default_factory=Counter)
     status: str = OK
     complete: bool = True
@@ -125,7 +130,7 @@ def _road_lines(xy: np.ndarray) -> list[np.ndarray]:
 
 def _add(ep: Episode, topic: str, t: float, data: bytes) -> None:
     if topic == META:
-        ep.meta = json.loads(data)
+        ep.meta = wire.episode_meta(data)
     elif topic == EVENTS:
         m = wire.log_message(data)
         ep.events.append(Event(t, m.level, m.text))
@@ -146,8 +151,11 @@ def _add(ep: Episode, topic: str, t: float, data: bytes) -> None:
         cloud = wire.point_cloud(data)
         if topic == EGO:
             ep.ego.append((t, Footprint.from_outline(cloud.xy)))
+            _keep_color(ep, "ego", cloud)
         elif topic.startswith(VEHICLES):
-            ep.vehicles[topic[len(VEHICLES) :]].append((t, Footprint.from_outline(cloud.xy)))
+            name = topic[len(VEHICLES) :]
+            ep.vehicles[name].append((t, Footprint.from_outline(cloud.xy)))
+            _keep_color(ep, name, cloud)
         elif topic.startswith(CONTOURS):
             ep.contours[topic[len(CONTOURS) :]].append((t, cloud.xy))
         elif topic.startswith(EXPECTED_PATHS):
@@ -156,6 +164,23 @@ def _add(ep: Episode, topic: str, t: float, data: bytes) -> None:
             ep.plans.append(Plan(t, cloud.xy, cloud.fields.get("t"), cloud.fields.get("knot")))
         elif topic == ROAD:
             ep.road = _road_lines(cloud.xy)
+
+
+def _keep_color(ep: Episode, name: str, cloud: wire.PointCloud) -> None:
+    if name not in ep.colors and len(cloud.xy) and all(c in cloud.fields for c in ("red", "green", "blue")):
+        ep.colors[name] = tuple(int(cloud.fields[c][0]) for c in ("red", "green", "blue"))
+
+
+class _Clock:
+    """Simulation seconds of log times: nanoseconds after the first message's."""
+
+    def __init__(self) -> None:
+        self.origin: int | None = None
+
+    def __call__(self, log_time: int) -> float:
+        if self.origin is None:
+            self.origin = log_time
+        return (log_time - self.origin) * 1e-9
 
 
 def _episode_messages(counts: Counter) -> int:
@@ -182,10 +207,12 @@ def read_episode(path: str | Path) -> Episode:
     no episode message, raises ``DeltalaneError`` naming it."""
     path = Path(path)
     ep = Episode(path)
+    clock = _Clock()
 
     def add(channel, message) -> None:
+        t = clock(message.log_time)
         try:
-            _add(ep, channel.topic, message.log_time * 1e-9, message.data)
+            _add(ep, channel.topic, t, message.data)
         except (wire.DecodeError, ValueError, KeyError, UnicodeDecodeError) as e:
             ep.undecoded += 1
             ep.decode_error = ep.decode_error or f"{channel.topic}: {e}"
@@ -206,14 +233,16 @@ def read_events(path: str | Path) -> list[Event]:
     """Only the events of a log (recovering what a file cut short or damaged holds); a file that
     is not an MCAP file raises ``DeltalaneError`` naming it."""
     events = []
+    clock = _Clock()
 
     def add(channel, message) -> None:
+        t = clock(message.log_time)
         if channel.topic == EVENTS:
             try:
                 log = wire.log_message(message.data)
             except ValueError:  # wire.DecodeError, or text that is not UTF-8: not an event
                 return
-            events.append(Event(message.log_time * 1e-9, log.level, log.text))
+            events.append(Event(t, log.level, log.text))
 
     _read(Path(path), add)
     events.sort(key=lambda e: e.t)

@@ -1,11 +1,14 @@
 """Decoders for the standard messages of an episode log, without generated code.
 
 ``foxglove.PointCloud`` and ``foxglove.Log`` are protobuf; the scalar series are ROS 2
-``std_msgs/msg/Float64MultiArray`` in CDR. Only the fields the episode log uses are read.
+``std_msgs/msg/Float64MultiArray`` and the metadata ``deltalane_msgs/msg/EpisodeMeta`` in CDR (the
+schema is in the file; ``src/mcap_log/cdr.rs`` writes it). Only the fields the episode log uses are
+read. Any MCAP tool decodes the same messages with its standard protobuf and ROS 2 decoders.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import struct
 from collections.abc import Iterator
@@ -160,29 +163,71 @@ def log_message(buf: bytes) -> LogMessage:
     return LogMessage(stamp, level, f.get(3, b"").decode(), f.get(4, b"").decode())
 
 
-def float64_multi_array(buf: bytes) -> np.ndarray:
-    """The ``data`` of a CDR-encoded ROS 2 ``std_msgs/msg/Float64MultiArray``."""
-    if len(buf) < 4 or buf[0] != 0 or buf[1] not in (0, 1):
-        raise DecodeError("not a plain CDR message (bad encapsulation header)")
-    end = "<" if buf[1] == 1 else ">"
-    body, i = memoryview(buf)[4:], 0
+class _Cdr:
+    """Reads a CDR message (XCDR1, either byte order) field by field."""
 
-    def take(fmt: str, align: int) -> int | float:
-        nonlocal i
-        i += -i % align
-        (v,) = struct.unpack_from(end + fmt, body, i)
-        i += struct.calcsize(fmt)
+    def __init__(self, buf: bytes) -> None:
+        if len(buf) < 4 or buf[0] != 0 or buf[1] not in (0, 1):
+            raise DecodeError("not a plain CDR message (bad encapsulation header)")
+        self.end = "<" if buf[1] == 1 else ">"
+        self.body, self.i = memoryview(buf)[4:], 0
+
+    def take(self, fmt: str) -> int | float:
+        size = struct.calcsize(fmt)
+        self.i += -self.i % size
+        (v,) = struct.unpack_from(self.end + fmt, self.body, self.i)
+        self.i += size
         return v
 
+    def string(self) -> str:
+        n = self.take("I")
+        if n < 1 or self.i + n > len(self.body):
+            raise DecodeError("bad CDR string length")
+        s = bytes(self.body[self.i : self.i + n - 1]).decode()
+        self.i += n
+        return s
+
+    def strings(self) -> list[str]:
+        return [self.string() for _ in range(self.take("I"))]
+
+    def float64s(self) -> np.ndarray:
+        n = self.take("I")
+        self.i += -self.i % 8
+        values = np.frombuffer(self.body, dtype=self.end + "f8", count=n, offset=self.i).copy()
+        self.i += 8 * n
+        return values
+
+
+def float64_multi_array(buf: bytes) -> np.ndarray:
+    """The ``data`` of a CDR-encoded ROS 2 ``std_msgs/msg/Float64MultiArray``."""
+    r = _Cdr(buf)
     try:
-        for _ in range(take("I", 4)):  # layout.dim
-            n = take("I", 4)
-            i += n  # label
-            take("I", 4)  # size
-            take("I", 4)  # stride
-        take("I", 4)  # layout.data_offset
-        n = take("I", 4)
-        i += -i % 8
-        return np.frombuffer(body, dtype=end + "f8", count=n, offset=i).copy()
+        for _ in range(r.take("I")):  # layout.dim
+            r.string()  # label
+            r.take("I")  # size
+            r.take("I")  # stride
+        r.take("I")  # layout.data_offset
+        return r.float64s()
     except (struct.error, ValueError) as e:
         raise DecodeError(f"truncated Float64MultiArray: {e}") from e
+
+
+def episode_meta(buf: bytes) -> dict:
+    """A CDR-encoded ``deltalane_msgs/msg/EpisodeMeta`` as a dict: its fields, with
+    ``certificate_summary`` parsed from its JSON text, ``eta`` (and ``obstacle_delta``, present only
+    when the log has it) as ``{name: value}``."""
+    r = _Cdr(buf)
+    try:
+        meta: dict = {"scenario_name": r.string(), "scenario_hash": r.string()}
+        meta["seed"], meta["sample"] = r.take("Q"), r.take("Q")
+        meta["planner"], meta["delta"], meta["plan_status"] = r.string(), r.take("d"), r.string()
+        meta["certificate_summary"] = json.loads(r.string())
+        names, values = r.strings(), r.float64s()
+        meta["eta"] = dict(zip(names, map(float, values), strict=True))
+        names, values = r.strings(), r.float64s()
+        if names:
+            meta["obstacle_delta"] = dict(zip(names, map(float, values), strict=True))
+        meta["time_origin_ns"] = r.take("Q")
+    except (struct.error, ValueError) as e:
+        raise DecodeError(f"bad EpisodeMeta: {e}") from e
+    return meta

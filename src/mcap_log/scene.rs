@@ -1,0 +1,139 @@
+//! `foxglove.SceneUpdate` and `foxglove.FrameTransform` messages: the
+//! vehicles as cubes with their pose and size, lines (lane lines, the plan),
+//! and the transform from the world frame to the ego's.
+
+use foxglove::messages::line_primitive::Type as LineType;
+use foxglove::messages::{
+    Color, CubePrimitive, FrameTransform, LinePrimitive, Point3, Pose, Quaternion, SceneEntity,
+    SceneUpdate, Timestamp, Vector3,
+};
+
+use super::{Footprint, EGO_FRAME_ID, FRAME_ID};
+
+/// Height of the drawn vehicle cubes \[m\] (footprints are 2-D).
+pub(crate) const VEHICLE_HEIGHT: f64 = 1.5;
+
+fn color(rgba: [u8; 4]) -> Color {
+    let c = |v: u8| v as f64 / 255.0;
+    Color {
+        r: c(rgba[0]),
+        g: c(rgba[1]),
+        b: c(rgba[2]),
+        a: c(rgba[3]),
+    }
+}
+
+/// The rotation by `heading` about `z`.
+fn yaw(heading: f64) -> Quaternion {
+    let (s, c) = (0.5 * heading).sin_cos();
+    Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: s,
+        w: c,
+    }
+}
+
+fn entity(stamp: Timestamp, id: &str) -> SceneEntity {
+    SceneEntity {
+        timestamp: Some(stamp),
+        frame_id: FRAME_ID.to_string(),
+        id: id.to_string(),
+        ..Default::default()
+    }
+}
+
+/// One cube per vehicle, `(entity id, footprint, colour)`: centred on the
+/// footprint at half [`VEHICLE_HEIGHT`], rotated by its heading.
+pub(crate) fn vehicles<'a>(
+    stamp: Timestamp,
+    items: impl Iterator<Item = (&'a str, Footprint, [u8; 4])>,
+) -> SceneUpdate {
+    let entities = items
+        .map(|(id, f, rgba)| SceneEntity {
+            cubes: vec![CubePrimitive {
+                pose: Some(Pose {
+                    position: Some(Vector3 {
+                        x: f.x,
+                        y: f.y,
+                        z: 0.5 * VEHICLE_HEIGHT,
+                    }),
+                    orientation: Some(yaw(f.heading)),
+                }),
+                size: Some(Vector3 {
+                    x: f.length,
+                    y: f.width,
+                    z: VEHICLE_HEIGHT,
+                }),
+                color: Some(color(rgba)),
+            }],
+            ..entity(stamp, id)
+        })
+        .collect();
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
+/// One entity `id` of polylines at `z = 0` (closed when `closed`).
+pub(crate) fn lines(
+    stamp: Timestamp,
+    id: &str,
+    polylines: &[Vec<[f64; 2]>],
+    rgba: [u8; 4],
+    thickness: f64,
+    closed: bool,
+) -> SceneUpdate {
+    let kind = if closed {
+        LineType::LineLoop
+    } else {
+        LineType::LineStrip
+    };
+    let lines = polylines
+        .iter()
+        .map(|points| LinePrimitive {
+            r#type: kind as i32,
+            pose: Some(Pose {
+                position: Some(Vector3::default()),
+                orientation: Some(yaw(0.0)),
+            }),
+            thickness,
+            scale_invariant: false,
+            points: points
+                .iter()
+                .map(|p| Point3 {
+                    x: p[0],
+                    y: p[1],
+                    z: 0.0,
+                })
+                .collect(),
+            color: Some(color(rgba)),
+            colors: Vec::new(),
+            indices: Vec::new(),
+        })
+        .collect();
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![SceneEntity {
+            lines,
+            ..entity(stamp, id)
+        }],
+    }
+}
+
+/// The pose of the ego frame in the world frame: the ego's centre, rotated
+/// by its heading.
+pub(crate) fn ego_transform(stamp: Timestamp, ego: Footprint) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(stamp),
+        parent_frame_id: FRAME_ID.to_string(),
+        child_frame_id: EGO_FRAME_ID.to_string(),
+        translation: Some(Vector3 {
+            x: ego.x,
+            y: ego.y,
+            z: 0.0,
+        }),
+        rotation: Some(yaw(ego.heading)),
+    }
+}
