@@ -12,6 +12,7 @@ use deltalane::mcap_log::{
 };
 use deltalane::scenario::{DeltaError, Scenario};
 use deltalane::sim::{StepProbe, Trace};
+use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{FrameTransform, Log, PointCloud, SceneUpdate};
 use foxglove::Decode;
 
@@ -154,11 +155,19 @@ fn read_all(path: &Path) -> Vec<Row> {
 }
 
 /// The `(x, y)` of every point of a decoded point cloud.
+/// The `x`, `y` of a cloud's points, float64 or float32 as its fields say.
 fn xy(cloud: &PointCloud) -> Vec<[f64; 2]> {
     let stride = cloud.point_stride as usize;
-    let offset = |name: &str| cloud.fields.iter().find(|f| f.name == name).unwrap().offset as usize;
-    let (ox, oy) = (offset("x"), offset("y"));
-    let f = |b: &[u8], o: usize| f64::from_le_bytes(b[o..o + 8].try_into().unwrap());
+    let field = |name: &str| cloud.fields.iter().find(|f| f.name == name).unwrap();
+    let (ox, oy) = (field("x").offset as usize, field("y").offset as usize);
+    let single = field("x").r#type == NumericType::Float32 as i32;
+    let f = |b: &[u8], o: usize| {
+        if single {
+            f32::from_le_bytes(b[o..o + 4].try_into().unwrap()) as f64
+        } else {
+            f64::from_le_bytes(b[o..o + 8].try_into().unwrap())
+        }
+    };
     cloud
         .data
         .chunks(stride)
@@ -454,7 +463,8 @@ const EPISODE: EpisodeInfo<'static> = EpisodeInfo {
 fn a_run_log_draws_each_contour_at_its_obstacles_delta_j() {
     let sc = total_allocation();
     let expected = [("leader", 0.02), ("follower", 0.01), ("ahead", 0.02)];
-    let (mut log, trace) = run_log_and_trace(&sc, 61);
+    let (log, trace) = run_log_and_trace(&sc, 61);
+    let mut log = log.with_time_origin(ORIGIN);
     for ((name, d), (want, dj)) in log.vehicle_deltas().iter().zip(expected) {
         assert_eq!(name, want);
         assert!((d - dj).abs() < 1e-12, "{name}: Δ_j = {d}");
@@ -470,7 +480,7 @@ fn a_run_log_draws_each_contour_at_its_obstacles_delta_j() {
             .collect();
         assert_eq!(clouds.len(), 61);
         for row in clouds {
-            let t = row.2 as f64 * 1e-9;
+            let t = (row.2 - ORIGIN) as f64 * 1e-9;
             let points = xy(&PointCloud::decode(row.3.as_slice()).unwrap());
             assert!(!points.is_empty(), "{name} at t = {t}");
             for p in points {

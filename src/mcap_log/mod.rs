@@ -10,20 +10,29 @@
 //! which is left truncated: an MCAP reader recovers its complete chunks
 //! (`deltalane logs check`, `rerun mcap convert --recover`).
 //!
-//! Everything spatial is in one frame, [`FRAME_ID`] (`"world"`, metres, `x`
-//! along the road, `y` across it, `z = 0`), and every log time is the
-//! episode's simulation time `t` in nanoseconds. Point clouds carry `x`, `y`
-//! as float64, `z` as float32 (Rerun draws a cloud only with all three) and
-//! an RGBA colour per point. The channels (see [`topics`]):
+//! Everything spatial is in the frame [`FRAME_ID`] (`"world"`, metres, `x`
+//! along the road, `y` across it, `z = 0`); `/tf` places the ego's frame
+//! [`EGO_FRAME_ID`] in it at every step. Every log time (and message stamp)
+//! is [`EpisodeMeta::time_origin_ns`] (nanoseconds since the Unix epoch; a
+//! campaign uses its run's start) plus the simulation time `t`. Point clouds
+//! carry `x`, `y` as float64 (float32 for contours), `z` as float32 (Rerun
+//! draws a cloud only with all three) and an RGBA colour per point; each
+//! surrounding vehicle has one colour ([`VEHICLE_PALETTE`]) in every channel.
+//! Every schema is protobuf (Foxglove's) or ROS 2 `.msg` with CDR, so the
+//! standard decoders of Foxglove and of the `mcap` packages read every
+//! message. The channels (see [`topics`]):
 //!
 //! | topic | schema | content |
 //! |---|---|---|
-//! | `/episode/meta` | JSON (`deltalane.EpisodeMeta`) | [`EpisodeMeta`], also the MCAP metadata record `episode` |
+//! | `/episode/meta` | `deltalane_msgs/msg/EpisodeMeta` (ROS 2, CDR) | [`EpisodeMeta`], also the MCAP metadata record `episode` |
 //! | `/world/road` | `foxglove.PointCloud` | lane boundaries (optional, [`EpisodeWriter::log_road`]) |
 //! | `/world/plan` | `foxglove.PointCloud` | the planned trajectory, sampled, fields `t` and `knot` |
 //! | `/world/expected_paths/<obstacle>` | `foxglove.PointCloud` | expected obstacle centre path |
 //! | `/world/ego`, `/world/vehicles/<name>` | `foxglove.PointCloud` | footprint outlines at every step (points at most [`OUTLINE_SPACING`] apart) |
 //! | `/world/contours/<obstacle>` | `foxglove.PointCloud` | samples of the obstacle's Δ_j-contour at the current time |
+//! | `/scene/vehicles` | `foxglove.SceneUpdate` | a cube per vehicle (ids `ego` and the names), rotated by its heading, at every step |
+//! | `/scene/road`, `/scene/plan` | `foxglove.SceneUpdate` | lane lines and the plan as lines |
+//! | `/tf` | `foxglove.FrameTransform` | `world` → `ego` at every step |
 //! | `/metrics/risk_bound/<obstacle>` | `std_msgs/msg/Float64MultiArray` | Cantelli risk bound |
 //! | `/metrics/clearance/<obstacle>` | `std_msgs/msg/Float64MultiArray` | footprint clearance \[m\] |
 //! | `/metrics/delta` | `std_msgs/msg/Float64MultiArray` | the risk bound Δ (reference series) |

@@ -1,7 +1,8 @@
-//! `foxglove.PointCloud` messages in the world frame: `x`, `y` (float64),
-//! `z` (float32, always 0: Rerun draws a cloud only when it has all three
-//! coordinates), optional per-point float64 fields, then `red`, `green`,
-//! `blue`, `alpha` (uint8), packed little-endian.
+//! `foxglove.PointCloud` messages in the world frame: `x`, `y` (float64, or
+//! float32 for drawings that need no more, [`Cloud::single`]), `z` (float32,
+//! always 0: Rerun draws a cloud only when it has all three coordinates),
+//! optional per-point float64 fields, then `red`, `green`, `blue`, `alpha`
+//! (uint8), packed little-endian.
 
 use foxglove::bytes::Bytes;
 use foxglove::messages::packed_element_field::NumericType;
@@ -37,6 +38,9 @@ pub(crate) struct Cloud<'a> {
     pub rgba: [u8; 4],
     /// `(field name, one value per point)`.
     pub extra: &'a [(&'a str, &'a [f64])],
+    /// `x`, `y` as float32 (about 30 µm at 500 m: enough to draw, not to
+    /// recover a footprint exactly).
+    pub single: bool,
 }
 
 impl Cloud<'_> {
@@ -74,8 +78,13 @@ impl Cloud<'_> {
             });
             offset += size;
         };
-        field("x", NumericType::Float64, 8);
-        field("y", NumericType::Float64, 8);
+        let (xy, size) = if self.single {
+            (NumericType::Float32, 4)
+        } else {
+            (NumericType::Float64, 8)
+        };
+        field("x", xy, size);
+        field("y", xy, size);
         field("z", NumericType::Float32, 4);
         for (name, _) in self.extra {
             field(name, NumericType::Float64, 8);
@@ -110,8 +119,13 @@ impl Cloud<'_> {
     fn data(&self, stride: u32) -> Vec<u8> {
         let mut data = Vec::with_capacity(stride as usize * self.points.len());
         for (i, p) in self.points.iter().enumerate() {
-            data.extend_from_slice(&p[0].to_le_bytes());
-            data.extend_from_slice(&p[1].to_le_bytes());
+            if self.single {
+                data.extend_from_slice(&(p[0] as f32).to_le_bytes());
+                data.extend_from_slice(&(p[1] as f32).to_le_bytes());
+            } else {
+                data.extend_from_slice(&p[0].to_le_bytes());
+                data.extend_from_slice(&p[1].to_le_bytes());
+            }
             data.extend_from_slice(&0f32.to_le_bytes());
             for (_, values) in self.extra {
                 data.extend_from_slice(&values[i].to_le_bytes());

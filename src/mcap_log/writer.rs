@@ -22,9 +22,11 @@ use super::{EpisodeMeta, Footprint, Level, McapLogError, RoadGeometry};
 use crate::scenario::Delta;
 
 /// Largest spacing of the points along vehicle outlines \[m\]: a 5 m × 2 m
-/// car is drawn with 14 points. The outlines are most of a log's bytes, and
-/// the time to write a log is mostly compressing them.
-pub const OUTLINE_SPACING: f64 = 1.0;
+/// car is drawn with 6 points (its corners and the middle of its long
+/// edges). The outlines are for viewers that draw point clouds only (Rerun
+/// opening the raw file); Foxglove draws the `/scene/vehicles` cubes. The
+/// time to write a log is mostly compressing its bytes.
+pub const OUTLINE_SPACING: f64 = 2.5;
 /// Largest spacing of the samples along the plan \[m\].
 const PLAN_SPACING: f64 = 1.0;
 /// Most points along one drawn lane boundary.
@@ -69,8 +71,10 @@ pub struct EpisodeWriter {
     colors: HashMap<String, [u8; 4]>,
     buf: Vec<u8>,
     chunks: Chunks,
-    /// The encoded layout of clouds without extra fields (footprints, contours …).
+    /// The encoded layouts of clouds without extra fields, float64 (footprints, road, paths) and
+    /// float32 (contours).
     plain_cloud: Layout,
+    single_cloud: Layout,
 }
 
 impl EpisodeWriter {
@@ -121,6 +125,13 @@ impl EpisodeWriter {
                 points: &[],
                 rgba: [0; 4],
                 extra: &[],
+                single: false,
+            }),
+            single_cloud: Layout::of(&Cloud {
+                points: &[],
+                rgba: [0; 4],
+                extra: &[],
+                single: true,
             }),
         };
         let record = Metadata {
@@ -183,6 +194,7 @@ impl EpisodeWriter {
             points: &points,
             rgba: ROAD_RGBA,
             extra: &[],
+            single: false,
         };
         self.write_cloud(Topic::Fixed(topics::ROAD), 0.0, &cloud, WHAT)?;
         let lines: Vec<Vec<[f64; 2]>> = road
@@ -250,6 +262,7 @@ impl EpisodeWriter {
             points: &points,
             rgba: PLAN_RGBA,
             extra: &extra,
+            single: false,
         };
         self.write_cloud(Topic::Fixed(topics::PLAN), t, &cloud, WHAT)?;
         let (ns, stamp) = self.stamp(t, WHAT)?;
@@ -281,6 +294,7 @@ impl EpisodeWriter {
                 points,
                 rgba,
                 extra: &[],
+                single: false,
             };
             self.write_cloud(
                 Topic::Child(topics::EXPECTED_PATHS, name),
@@ -328,6 +342,7 @@ impl EpisodeWriter {
             points: &outline,
             rgba: EGO_RGBA,
             extra: &[],
+            single: false,
         };
         self.write_cloud(Topic::Fixed(topics::EGO), t, &cloud, WHAT)?;
         for (name, f) in vehicles {
@@ -336,6 +351,7 @@ impl EpisodeWriter {
                 points: &outline,
                 rgba: self.color_of(name.as_ref(), 255),
                 extra: &[],
+                single: false,
             };
             self.write_cloud(
                 Topic::Child(topics::VEHICLES, name.as_ref()),
@@ -382,7 +398,7 @@ impl EpisodeWriter {
     }
 
     /// Logs samples of the Δ-contour of `obstacle` at time `t` on
-    /// `/world/contours/<obstacle>`.
+    /// `/world/contours/<obstacle>` (`x`, `y` as float32: a drawing).
     pub fn log_contour(
         &mut self,
         t: f64,
@@ -397,6 +413,7 @@ impl EpisodeWriter {
             points,
             rgba: self.color_of(obstacle, CONTOUR_ALPHA),
             extra: &[],
+            single: true,
         };
         self.write_cloud(Topic::Child(topics::CONTOURS, obstacle), t, &cloud, WHAT)
     }
@@ -509,7 +526,12 @@ impl EpisodeWriter {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
         if cloud.extra.is_empty() {
-            cloud.encode_with(&self.plain_cloud, stamp, &mut buf);
+            let layout = if cloud.single {
+                &self.single_cloud
+            } else {
+                &self.plain_cloud
+            };
+            cloud.encode_with(layout, stamp, &mut buf);
         } else {
             let msg: PointCloud = cloud.message(stamp);
             msg.encode(&mut buf).expect("a Vec grows as needed");

@@ -250,7 +250,7 @@ def test_no_single_byte_flip_is_ok(tmp_path, log, layout):
         status = check_file(flipped).status
         assert status == ("unreadable" if at < len(MAGIC) else "corrupt"), (at, status)
         seen[status] += 1
-    assert seen["corrupt"] > 1000
+    assert seen["corrupt"] == len(range(0, len(data), 97)) - 1 and seen["corrupt"] > 500
 
 
 def replay(*args: str) -> subprocess.CompletedProcess:

@@ -81,8 +81,8 @@ class PointCloud:
 
     @property
     def xy(self) -> np.ndarray:
-        """``(n, 2)`` array of the points' ``x, y``."""
-        return np.column_stack([self.fields["x"], self.fields["y"]])
+        """``(n, 2)`` float64 array of the points' ``x, y`` (whatever their stored type)."""
+        return np.column_stack([self.fields["x"], self.fields["y"]]).astype(float)
 
 
 def _pose_2d(buf: bytes) -> tuple[float, float, float]:
