@@ -104,7 +104,7 @@ def write_outputs(sweep: Sweep, out: Path, title: str) -> None:
     """Writes ``calibration.{csv,json,png}`` into ``out`` (each atomically)."""
     write_text_atomic(out / "calibration.csv", sweep.to_csv())
     write_text_atomic(out / "calibration.json", sweep.to_json())
-    calibration_figure(sweep.rows, out / "calibration.png", title=title)
+    calibration_figure(sweep.rows, out / "calibration.png", title=title, settings=sweep.settings)
     print(f"wrote {out / 'calibration.csv'}, {out / 'calibration.json'}, {out / 'calibration.png'}")
 
 

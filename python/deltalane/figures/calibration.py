@@ -7,18 +7,26 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.lines import Line2D
+from matplotlib.ticker import NullFormatter
 
 from deltalane.figures.plans import PLANNER_STYLE
 from deltalane.figures.style import plt, save
 
-__all__ = ["calibration_figure", "risk_over_time_figure"]
+__all__ = ["calibration_figure", "calibration_plot", "risk_over_time_figure"]
 
-# The two measured series (and the certified bound) told apart by marker and line.
+# One glyph per quantity: filled circle, open square, open diamond.
 SERIES = {
     "pointwise": dict(marker="o", ls="-", mfc=None, label="pointwise max (per obstacle, per instant)"),
     "trajectory": dict(marker="s", ls="--", mfc="none", label="trajectory level (any obstacle, any t)"),
-    "cantelli": dict(marker="^", ls=":", mfc="none", label="Cantelli max (certified bound)"),
+    "cantelli": dict(marker="D", ls=":", mfc="none", label="Cantelli max along the plan (certified bound)"),
 }
+#: What the measured series are in a sweep through the simulator (``Sweep.settings["mode"] == "sim"``).
+SIM_LABELS = {
+    "pointwise": "per-instant footprint-overlap rate (all steps of all episodes)",
+    "trajectory": "per-episode collision rate (highway-env)",
+}
+UPPER_BOUND = dict(marker="_", ms=14, mew=2.0)
+"""The glyph of a zero count: a bar at the upper confidence bound, with an arrow down from it."""
 
 
 def _colour(planner: str, k: int) -> str:
@@ -44,8 +52,9 @@ def _floor(rows) -> float:
     return min(values) if values else 1e-6
 
 
-def _series(ax, xs, est, colour, style, floor, label_upper):
-    """One series: points with Clopper–Pearson error bars; zero counts as upper limits (▼)."""
+def _series(ax, xs, est, colour, style, floor) -> None:
+    """One series: counted points with Clopper–Pearson error bars, joined by a line; a zero count
+    as its upper confidence bound only (a bar with an arrow down, not joined: no value was seen)."""
     if not est:
         return
     xs = np.asarray(xs, dtype=float)
@@ -66,30 +75,52 @@ def _series(ax, xs, est, colour, style, floor, label_upper):
             ms=6,
             lw=1.2,
         )
-    if (~seen).any():
-        ax.plot(xs[~seen], hi[~seen], "v", color=colour, mfc="none", ms=7, label=label_upper)
-    y = np.where(seen, p, hi)
-    ax.plot(xs, y, color=colour, ls=style["ls"], lw=1.0, alpha=0.8)
+        ax.plot(xs[seen], p[seen], color=colour, ls=style["ls"], lw=1.0, alpha=0.8)
+    for x, h in zip(xs[~seen], hi[~seen], strict=True):
+        ax.plot([x], [h], color=colour, ls="none", **UPPER_BOUND)
+        ax.annotate(
+            "",
+            xy=(x, max(h / 4, floor)),
+            xytext=(x, h),
+            arrowprops=dict(arrowstyle="-|>", color=colour, lw=1.2, ls=style["ls"], shrinkA=0, shrinkB=0),
+        )
 
 
-def calibration_figure(rows: Sequence, out: str | Path, title: str | None = None) -> Path:
-    """Empirical risk against Δ on log–log axes, one colour per planner.
+def _not_certified(row, certifying: set[str]) -> bool:
+    return row.planner in certifying and not row.certified
 
-    ``rows`` are :class:`deltalane.validation.sweep.SweepRow`. Filled circles are the
-    pointwise-risk maximum (what the planner bounds by Δ), open squares the
-    trajectory-level risk, open triangles the Cantelli bound the plan is
-    certified by; bars are Clopper–Pearson intervals, ▼ marks an upper
-    confidence bound where no sample collided. Points above the y = x line
-    exceed Δ. Rows without a trajectory (infeasible) are marked × on the Δ
-    axis. Series of several planners are dodged slightly along x.
+
+def calibration_figure(
+    rows: Sequence, out: str | Path, title: str | None = None, settings: dict | None = None
+) -> Path:
+    """:func:`calibration_plot`, written to ``out``."""
+    return save(calibration_plot(rows, title, settings), out)
+
+
+def calibration_plot(rows: Sequence, title: str | None = None, settings: dict | None = None):
+    """Empirical risk against Δ on log–log axes, one colour per planner, one glyph per quantity.
+
+    ``rows`` are :class:`deltalane.validation.sweep.SweepRow`, ``settings`` the sweep's (for a
+    sweep through the simulator, ``mode = "sim"``, the measured series are the simulator's rates).
+    Filled circles are the pointwise maximum (what the planner bounds by Δ), open squares the
+    trajectory level, open diamonds the Cantelli bound the plan is certified by; bars are
+    Clopper–Pearson intervals. A zero count is drawn as its upper confidence bound only: a bar with
+    an arrow down (the value is below it), which is no violation even above y = Δ. Points above the
+    y = Δ line with a count exceed Δ. A ringed point is a plan its certifying planner did not
+    certify (in the simulator: the fallback, the ego keeps its lane); a plan without a trajectory
+    (infeasible, model sweep) is × at the bottom. Several planners' series are dodged along x.
     """
-    fig, ax = plt.subplots(figsize=(9.5, 6))
+    import deltalane
+
+    sim = (settings or {}).get("mode") == "sim"
+    labels = {k: SIM_LABELS.get(k, v["label"]) if sim else v["label"] for k, v in SERIES.items()}
+    certifying = {k.name for k in deltalane.planner_kinds() if k.certifies}
+    fig, ax = plt.subplots(figsize=(10, 6), layout="constrained")
     floor = _floor(rows)
     planners = list(dict.fromkeys(r.planner for r in rows))
     deltas = sorted({r.delta for r in rows})
     n_series = 2 * len(planners)
-    shown_upper = False
-    shown_none = False
+    shown = {"upper": False, "ring": False, "none": False}
     for k, name in enumerate(planners):
         colour = _colour(name, k)
         mine = sorted((r for r in rows if r.planner == name), key=lambda r: r.delta)
@@ -98,9 +129,13 @@ def calibration_figure(rows: Sequence, out: str | Path, title: str | None = None
             dodge = 1.0 + 0.025 * (2 * k + s - (n_series - 1) / 2)
             xs = [r.delta * dodge for r in done]
             est = [_estimate(r, key) for r in done]
-            label = None if shown_upper else "no collision: upper confidence bound"
-            _series(ax, xs, est, colour, SERIES[key], floor, label)
-            shown_upper = shown_upper or any(e[0] == 0 for e in est)
+            _series(ax, xs, est, colour, SERIES[key], floor)
+            shown["upper"] = shown["upper"] or any(e[0] == 0 for e in est)
+            for x, r, e in zip(xs, done, est, strict=True):
+                if _not_certified(r, certifying):
+                    y = e[0] if e[0] > 0 else e[2]
+                    ax.plot([x], [y], "o", ms=15, mfc="none", mec="k", mew=1.2)
+                    shown["ring"] = True
         bounded = [r for r in mine if r.cantelli_max is not None]
         if bounded:
             st = SERIES["cantelli"]
@@ -117,31 +152,44 @@ def calibration_figure(rows: Sequence, out: str | Path, title: str | None = None
             )
         missing = [r.delta for r in mine if not r.validated]
         if missing:
-            label = None if shown_none else "no trajectory (infeasible)"
-            ax.plot(missing, [floor * 1.3] * len(missing), "x", color=colour, ms=8, mew=2, label=label)
-            shown_none = True
+            ax.plot(missing, [floor * 1.3] * len(missing), "x", color=colour, ms=8, mew=2)
+            shown["none"] = True
     if deltas:
         lo, hi = deltas[0] / 1.6, deltas[-1] * 1.6
-        ax.plot([lo, hi], [lo, hi], color="0.3", lw=1.2, label="y = Δ")
+        ax.plot([lo, hi], [lo, hi], color="0.3", lw=1.2)
         ax.set_xlim(lo, hi)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    if deltas:  # a tick at each Δ swept, no crowded minor labels
+        ax.set_xticks(deltas, labels=[f"{d:g}" for d in deltas])
+        ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_ylim(floor, 1.3)
     ax.set_xlabel("risk bound Δ")
-    ax.set_ylabel("empirical collision probability")
+    ax.set_ylabel("empirical collision probability" if not sim else "empirical rate in the simulator")
     conf = next((r for r in rows if r.validated), None)
-    n_text = f", {conf.samples} samples" if conf else ""
+    what = "episodes" if sim else "samples"
+    n_text = f", {conf.samples} {what}" if conf else ""
     ax.set_title(title or f"calibration{n_text}")
     ax.grid(True, which="major", alpha=0.3)
-    handles, labels = ax.get_legend_handles_labels()
+    handles: list = [Line2D([], [], color="0.3", lw=1.2)]
+    names = ["y = Δ"]
     for k, name in enumerate(planners):
         handles.append(Line2D([], [], color=_colour(name, k), lw=6))
-        labels.append(name)
-    for st in SERIES.values():
+        names.append(name)
+    for key, st in SERIES.items():
         handles.append(Line2D([], [], color="0.2", marker=st["marker"], ls=st["ls"], mfc=st["mfc"] or "0.2"))
-        labels.append(st["label"])
-    ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
-    return save(fig, out)
+        names.append(labels[key])
+    if shown["upper"]:
+        handles.append(Line2D([], [], color="0.2", ls="none", **UPPER_BOUND))
+        names.append("no collision: upper confidence bound (value below it; not a violation)")
+    if shown["ring"]:
+        handles.append(Line2D([], [], marker="o", ms=12, mfc="none", mec="k", ls="none"))
+        names.append("not certified: fallback, the ego keeps its lane" if sim else "plan not certified")
+    if shown["none"]:
+        handles.append(Line2D([], [], marker="x", color="0.2", ms=8, mew=2, ls="none"))
+        names.append("no trajectory (infeasible)")
+    ax.legend(handles, names, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
+    return fig
 
 
 def risk_over_time_figure(result, out: str | Path, title: str | None = None) -> Path:

@@ -22,6 +22,11 @@ def obstacle_points(scenario, times) -> list[tuple[float, float]]:
     return pts
 
 
+def level_colours(n: int):
+    """The colours of ``n`` contour levels (Δs, or times), shared by the markers that refer to them."""
+    return plt.cm.viridis(np.linspace(0.0, 0.9, max(n, 1)))
+
+
 def contour_map(
     scenario,
     out: str | Path,
@@ -48,13 +53,13 @@ def contour_map(
     (x_lo, x_hi), (y_lo, y_hi) = plot_extent(scenario, pts, margin=0.25)
     road = scenario.road()
     if road is not None:  # show the road, not the whole margin around it
-        y_lo, y_hi = -road.lane_width, road.lane_width * road.lanes
+        y_lo, y_hi = -0.5 * road.lane_width - 1.0, road.lane_width * (road.lanes - 0.5) + 1.0
     gx, gy = np.meshgrid(np.linspace(x_lo, x_hi, resolution), np.linspace(y_lo, y_hi, resolution))
     fx, fy = gx.ravel().copy(), gy.ravel().copy()
 
     own = ax is None
     if own:
-        fig, ax = plt.subplots(figsize=(7, 6))
+        fig, ax = plt.subplots(figsize=(11, 4.5) if road is not None else (7, 6), layout="constrained")
     risk = np.zeros_like(fx)
     for j in range(len(obstacles)):
         risk = np.maximum(risk, scenario.risk_bound(j, fx, fy, float(times[0])))
@@ -62,26 +67,32 @@ def contour_map(
         gx, gy, np.clip(risk, 1e-4, 1).reshape(gx.shape), cmap="Greys", shading="auto", norm="log", alpha=0.6
     )
     if own:
-        fig.colorbar(im, ax=ax, label=f"Cantelli risk bound at t = {times[0]:g}")
-    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(deltas), len(times))))
+        fig.colorbar(
+            im,
+            ax=ax,
+            orientation="horizontal",
+            location="bottom",
+            pad=0.12,
+            fraction=0.05,
+            label=f"shading: largest Cantelli risk bound at t = {times[0]:g}",
+        )
+    colours = level_colours(max(len(deltas), len(times)))
     handles, labels = [], []
     for j, o in enumerate(obstacles):
         if o["static"]:
+            bound = scenario.risk_bound(j, fx, fy, float(times[0])).reshape(gx.shape)
             for k, d in enumerate(deltas):
-                inside = scenario.in_contour(j, fx, fy, float(times[0]), d).reshape(gx.shape)
-                cs = ax.contour(
-                    gx, gy, inside.astype(float), levels=[0.5], colors=[colours[k]], linewidths=1.6
-                )
+                # The contour is where the bound crosses Δ (``in_contour`` is ``bound ≤ Δ``),
+                # interpolated between grid points: smooth where a mask would be jagged.
+                cs = ax.contour(gx, gy, bound, levels=[d], colors=[colours[k]], linewidths=1.6)
                 if j == 0:
                     handles.append(cs.legend_elements()[0][0])
                     labels.append(f"Δ = {d:g}")
         else:
             d = deltas[0]
             for k, t in enumerate(times):
-                inside = scenario.in_contour(j, fx, fy, float(t), d).reshape(gx.shape)
-                cs = ax.contour(
-                    gx, gy, inside.astype(float), levels=[0.5], colors=[colours[k]], linewidths=1.6
-                )
+                bound = scenario.risk_bound(j, fx, fy, float(t)).reshape(gx.shape)
+                cs = ax.contour(gx, gy, bound, levels=[d], colors=[colours[k]], linewidths=1.6)
                 if j == 0:
                     handles.append(cs.legend_elements()[0][0])
                     labels.append(f"Δ = {d:g}, t = {t:g}")
@@ -90,14 +101,26 @@ def contour_map(
             if j == 0:
                 handles.append(line)
                 labels.append("expected obstacle path")
-    ax.plot(*scenario.start, "s", color="tab:blue", ms=7)
-    ax.plot(*scenario.goal, "^", color="tab:red", ms=8)
+    (start,) = ax.plot(*scenario.start, "s", color="tab:blue", ms=7)
+    (goal,) = ax.plot(*scenario.goal, "*", color="tab:red", ms=11)
+    handles += [start, goal]
+    labels += ["start", "goal"]
     ax.set_xlim(x_lo, x_hi)
     ax.set_ylim(y_lo, y_hi)
-    ax.set_aspect("equal" if scenario.road() is None else "auto")
-    ax.set_xlabel("x1")
-    ax.set_ylabel("x2")
-    ax.set_title(f"{scenario.name}: inner Δ-risk contours (outside the curves: risk ≤ Δ)")
+    title = f"{scenario.name}: inner Δ-risk contours\n(outside the curves: risk ≤ Δ)"
+    if road is None:
+        ax.set_aspect("equal")
+        ax.set_xlabel("x1")
+        ax.set_ylabel("x2")
+    else:  # a road is long and narrow: lanes as lanes, with a stated vertical exaggeration
+        from deltalane.figures.highway import VERTICAL_EXAGGERATION, draw_road
+
+        draw_road(ax, road, (x_lo, x_hi))
+        ax.set_aspect(VERTICAL_EXAGGERATION)
+        ax.set_xlabel("x1 [m]")
+        ax.set_ylabel("x2 [m]")
+        title = title[:-1] + f", vertical exaggeration ×{VERTICAL_EXAGGERATION:g})"
+    ax.set_title(title, fontsize=10)
     ax.legend(handles, labels, loc="best", fontsize=8)
     if own:
         return save(fig, out)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deltalane.figures.contours import contour_map
+from deltalane.figures.contours import contour_map, level_colours
 from deltalane.figures.style import plt, save
 
 PLANNER_STYLE = {
@@ -22,7 +22,13 @@ def plan_figure(scenario, plans, out: str | Path) -> Path:
 
     Moving obstacles are drawn at t0, the middle and tf; each plan's position
     at those times is marked so the reader can match it with the contour.
+    A scenario with a road gets :func:`deltalane.figures.highway.highway_figure`
+    (lanes, one panel per time, the plans' timing).
     """
+    if scenario.road() is not None:
+        from deltalane.figures.highway import highway_figure
+
+        return highway_figure(scenario, plans, out)
     fig, ax = plt.subplots(figsize=(8, 6))
     moving = any(not o["static"] for o in scenario.obstacles())
     times = [scenario.t0, 0.5 * (scenario.t0 + scenario.tf), scenario.tf]
@@ -41,9 +47,18 @@ def plan_figure(scenario, plans, out: str | Path) -> Path:
             **style,
         )
         if moving:
-            for t in times:
+            # Ringed in the colour of the contour of the same time.
+            for t, c in zip(times, level_colours(len(times)), strict=True):
                 x = p.position(t)
-                ax.plot(*x, "o", mfc="none", color=style["color"], ms=9)
-    ax.legend(loc="best", fontsize=8)
+                ax.plot(*x, "o", mfc="none", mec=c, mew=2, ms=10)
+    handles, labels = ax.get_legend_handles_labels()
+    old = ax.get_legend()
+    if old is not None:  # the contour map's entries (levels, start, goal) first
+        handles, labels = list(old.legend_handles) + handles, [t.get_text() for t in old.get_texts()] + labels
+    if moving and plans:
+        for t, c in zip(times, level_colours(len(times)), strict=True):
+            handles.append(plt.Line2D([], [], marker="o", mfc="none", mec=c, mew=2, ms=9, ls="none"))
+            labels.append(f"plan position at t = {t:g}")
+    ax.legend(handles, labels, loc="best", fontsize=8)
     ax.set_title(f"{scenario.name}: plans at Δ = {plans[0].delta:g}" if plans else scenario.name)
     return save(fig, out)
