@@ -352,30 +352,30 @@ def test_replay_saves_an_rrd_with_the_expected_entities(tmp_path):
     for name in VEHICLES:
         assert (
             rows[f"/world/vehicles/{name}"] == STEPS
-            and "Boxes2D:centers" in columns[f"/world/vehicles/{name}"]
+            and "LineStrips2D:strips" in columns[f"/world/vehicles/{name}"]
         )
         assert (
             rows[f"/world/contours/{name}"] == STEPS
-            and "Points2D:positions" in columns[f"/world/contours/{name}"]
+            and "LineStrips2D:strips" in columns[f"/world/contours/{name}"]
         )
         assert (
             rows[f"/metrics/risk/{name}"] >= STEPS and "Scalars:scalars" in columns[f"/metrics/risk/{name}"]
         )
         assert rows[f"/metrics/clearance/{name}"] >= STEPS
         assert "LineStrips2D:strips" in columns[f"/world/expected_paths/{name}"]
-    assert rows["/world/ego"] == STEPS and "Boxes2D:half_sizes" in columns["/world/ego"]
-    assert "LineStrips2D:strips" in columns["/world/plan"] and "LineStrips2D:strips" in columns["/world/road"]
+    assert rows["/world/ego"] == STEPS and "LineStrips2D:strips" in columns["/world/ego"]
+    assert rows["/world/ego_trail"] == STEPS - 1
+    assert "LineStrips2D:strips" in columns["/world/plan"]
+    assert "LineStrips2D:strips" in columns["/world/road/edges"] and "/world/road/lanes" in columns
     assert rows["/metrics/risk/delta"] >= STEPS
     assert rows["/events"] == 2 and "TextLog:text" in columns["/events"]
-    # The values: the ego's box at step 20, the collision event, the leader's risk bound.
-    ex, ey, _, length, width = NS["ego"](2.0)
-    centre, half = (
-        rrd_values(out, "/world/ego", "Boxes2D:centers")[20],
-        rrd_values(out, "/world/ego", "Boxes2D:half_sizes")[20],
-    )
-    assert centre[0] == pytest.approx([ex, ey], abs=1e-4) and half[0] == pytest.approx(
-        [length / 2, width / 2], abs=1e-4
-    )
+    # The values: the ego's outline at step 20 (rotated by its heading), the collision event, the
+    # leader's risk bound; a contour is closed.
+    ego = NS["ego"](2.0)
+    (strip,) = rrd_values(out, "/world/ego", "LineStrips2D:strips")[20]
+    assert strip[0] == pytest.approx(front_left(ego), abs=1e-4) and strip[-1] == pytest.approx(strip[0])
+    (ring,) = rrd_values(out, "/world/contours/leader", "LineStrips2D:strips")[0]
+    assert len(ring) == 51 and ring[-1] == pytest.approx(ring[0])
     assert rrd_values(out, "/events", "TextLog:text")[1] == ["collision at t = 4.20 s with leader"]
     assert rrd_values(out, "/metrics/risk/leader", "Scalars:scalars")[30] == pytest.approx([0.03])
 
@@ -432,12 +432,14 @@ def test_a_run_folder_replays_its_collisions_or_the_chosen_episode(tmp_path):
     assert [p.name for p in select_episodes(tmp_path)] == ["episode_0000.mcap"]
     assert main(["replay", str(tmp_path), "--episode", "2"]) == 0
     assert (tmp_path / "episode_0002.rrd").stat().st_size > 0
-    # A run with one folder per planner: episode K of each, saved under distinct names.
+    # A run with one folder per planner: episode K of each, side by side in one recording.
     for planner in ("mean", "sos"):
         write_episode(tmp_path / "run" / planner / "episode_0000.mcap", steps=3)
     assert len(select_episodes(tmp_path / "run", episode=0)) == 2
     assert main(["replay", str(tmp_path / "run"), "--episode", "0", "--save", str(tmp_path / "k0.rrd")]) == 0
-    assert sorted(p.name for p in tmp_path.glob("k0*")) == [
-        "k0-mean-episode_0000.rrd",
-        "k0-sos-episode_0000.rrd",
-    ]
+    assert sorted(p.name for p in tmp_path.glob("k0*")) == ["k0.rrd"]
+    rows, _ = rrd_rows(tmp_path / "k0.rrd")
+    for planner in ("mean", "sos"):
+        assert rows[f"/{planner}/world/ego"] == 3 and rows[f"/{planner}/events"] == 1
+    assert main(["replay", str(tmp_path / "run"), "--episode", "0"]) == 0
+    assert (tmp_path / "run" / "episode_0.rrd").stat().st_size > 0

@@ -16,9 +16,10 @@ def add(sub) -> None:
     p = sub.add_parser(
         "replay",
         help="replay MCAP episode logs in Rerun (top view, risk vs Δ, clearances, events)",
-        description="Replays one episode log, or from a run folder the episode --episode K, else every "
-        "episode with a collision (else the first). Without --spawn or --serve-web the recording is "
-        "saved as an .rrd beside each log.",
+        description="Replays one episode log, or from a run folder the episode --episode K (every "
+        "planner's run of it in one recording, side by side), else every episode with a collision (else "
+        "the first). Without --spawn or --serve-web the recording is saved as an .rrd beside each log "
+        "(for --episode K of several planners: RUN/episode_K.rrd).",
     )
     p.add_argument("target", help="an episode .mcap file or a run folder")
     p.add_argument("--save", help="write the recording to this .rrd (several episodes: OUT-<episode>.rrd)")
@@ -66,6 +67,18 @@ def _note(ep) -> str:
     return f" ({ep.status}: {ep.error}; replayed the {n} messages read)"
 
 
+def _recordings(target, episode: int | None, logs: list[Path], episodes: list) -> list[tuple]:
+    """``(label, log beside which it is saved, [(prefix, episode), …])`` of each recording: with
+    ``--episode K`` and several logs (one per planner folder), one recording of all of them, each
+    below its folder's name; otherwise one recording per log."""
+    if episode is not None and len(logs) > 1:
+        common = Path(os.path.commonpath([p.parent for p in logs]))
+        prefixes = [f"{'-'.join(p.parent.relative_to(common).parts) or p.stem}/" for p in logs]
+        beside = Path(target) / f"episode_{episode}.mcap"
+        return [(f"episode_{episode}", beside, list(zip(prefixes, episodes, strict=True)))]
+    return [(label, log, [("", ep)]) for log, label, ep in zip(logs, _labels(logs), episodes, strict=True)]
+
+
 def run(args) -> int:
     import rerun as rr
 
@@ -74,15 +87,17 @@ def run(args) -> int:
     logs = select_episodes(args.target, args.episode)
     # Every log is read (and refused if it is not an episode log) before any recording is made.
     episodes = [read_episode(log) for log in logs]
-    several = len(logs) > 1
+    groups = _recordings(args.target, args.episode, logs, episodes)
+    several = len(groups) > 1
     save = args.save is not None or not (args.spawn or args.serve_web)
     server_uri = None
     saved = []
     recordings = []
     try:
-        for log, label, ep in zip(logs, _labels(logs), episodes, strict=True):
-            bp = rerun_log.blueprint(ep)
-            rec = rerun_log.recording(ep, label)
+        for label, log, members in groups:
+            prefixes, eps = [p for p, _ in members], [e for _, e in members]
+            bp = rerun_log.blueprint(eps, prefixes)
+            rec = rerun_log.recording(eps[0], label)
             if args.spawn and not recordings:  # one viewer for every episode
                 rr.spawn(connect=False, executable_path=_rerun_cli(), recording=rec)
             sinks = []
@@ -103,9 +118,11 @@ def run(args) -> int:
                     sinks.append(rr.GrpcSink(server_uri))
             rec.set_sinks(*sinks, default_blueprint=bp)
             rec.send_recording_name(label)
-            rerun_log.log_episode(rec, ep)
+            for prefix, ep in members:
+                rerun_log.log_episode(rec, ep, prefix)
+                where = f" as {prefix.rstrip('/')}" if prefix else ""
+                print(f"replayed {ep.path}{where}: {len(ep.ego)} steps, {len(ep.events)} events{_note(ep)}")
             recordings.append(rec)
-            print(f"replayed {log}: {len(ep.ego)} steps, {len(ep.events)} events{_note(ep)}")
         for rec in recordings:
             rec.flush()
         for rec in recordings if not args.serve_web else []:

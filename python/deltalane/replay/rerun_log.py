@@ -1,14 +1,21 @@
-"""Logging an episode to Rerun: a top view of the road, vehicles, plan and contours over
-``sim_time``, the risk bounds against Δ and the clearances, and the events.
+"""Logging episodes to Rerun, on the ``sim_time`` timeline, with a blueprint that answers "what
+happened, and was the risk bounded?": a top view (road edges and lane lines, the plan, the ego's
+trail, every vehicle's footprint rotated by its heading, each obstacle's Δ_j-contour as a closed
+line), the risk bound of each obstacle against Δ, the clearances and the events. Each vehicle has
+the colour its log gives it, in every view. Several episodes (one per planner, of the same sample)
+go into one recording side by side, each under its own prefix, sharing the timeline.
 
-Entity paths: ``world/road``, ``world/plan``, ``world/expected_paths/<obstacle>``, ``world/ego``,
-``world/vehicles/<name>``, ``world/contours/<obstacle>``, ``metrics/risk/<obstacle>`` (with
-``metrics/risk/delta`` = Δ), ``metrics/clearance/<obstacle>``, ``events``, ``episode`` (the metadata).
+Entity paths, below an episode's prefix (none for a single episode): ``world/road/edges``,
+``world/road/lanes``, ``world/plan``, ``world/expected_paths/<obstacle>``, ``world/ego``,
+``world/ego_trail``, ``world/vehicles/<name>``, ``world/contours/<obstacle>``,
+``metrics/risk/<obstacle>`` (with ``metrics/risk/delta`` = Δ), ``metrics/clearance/<obstacle>``,
+``events``, ``episode`` (the metadata).
 """
 
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import rerun as rr
@@ -19,50 +26,114 @@ from deltalane.replay.episode import Episode, Footprint, Series
 TIMELINE = "sim_time"
 APPLICATION_ID = "deltalane_replay"
 
-EGO_COLOR = [0, 160, 255]
-VEHICLE_COLOR = [255, 120, 0]
+EGO_COLOR = [0, 120, 255]
+FALLBACK_COLOR = [255, 127, 14]
 PLAN_COLOR = [40, 200, 80]
-PATH_COLOR = [150, 150, 150]
-CONTOUR_COLOR = [230, 40, 40, 170]
-ROAD_COLOR = [200, 200, 200]
-DELTA_COLOR = [120, 120, 120]
+ROAD_EDGE_COLOR = [90, 90, 90]
+LANE_LINE_COLOR = [170, 170, 170]
+DELTA_COLOR = [40, 40, 40]
+RISK_AXIS = 4.0
+"""The risk plots show 0 to this many times the largest Δ_j, so that Δ and the bound near it show."""
+AROUND_EVENT = 1.0
+"""The timeline's selection starts this long [s] before the first event and ends as long after it."""
 LEVEL = {"DEBUG": rr.TextLogLevel.DEBUG, "INFO": rr.TextLogLevel.INFO, "WARN": rr.TextLogLevel.WARN}
 LEVEL |= {"ERROR": rr.TextLogLevel.ERROR, "FATAL": rr.TextLogLevel.CRITICAL}
 
 
-def blueprint(ep: Episode | None = None) -> rrb.Blueprint:
-    """Top view above; the risk bounds (with Δ), the clearances and the event log below it."""
-    bounds = None
-    if ep is not None:
-        # Frame what moves (the road may be drawn much longer), with every lane across.
-        xy = [np.array([[f.x, f.y] for _, f in ep.ego])] if ep.ego else []
-        xy += [np.array([[f.x, f.y] for _, f in steps]) for steps in ep.vehicles.values() if steps]
-        if xy:
-            pts = np.vstack(xy)
-            lo, hi = pts.min(axis=0) - 5.0, pts.max(axis=0) + 5.0
-            if ep.road:
-                ys = np.concatenate([line[:, 1] for line in ep.road])
-                lo[1], hi[1] = min(lo[1], ys.min() - 1.0), max(hi[1], ys.max() + 1.0)
-            bounds = rrb.VisualBounds2D(x_range=[lo[0], hi[0]], y_range=[lo[1], hi[1]])
-    # A highway is long and narrow: the top view gets the full width, the plots share the row below.
+def _color(ep: Episode, name: str) -> list[int]:
+    if name == "ego":
+        return list(ep.colors.get("ego", EGO_COLOR))
+    return list(ep.colors.get(name, FALLBACK_COLOR))
+
+
+def _bounds(ep: Episode) -> rrb.VisualBounds2D | None:
+    """Frame what moves (the road may be drawn much longer), with every lane across."""
+    xy = [np.array([[f.x, f.y] for _, f in ep.ego])] if ep.ego else []
+    xy += [np.array([[f.x, f.y] for _, f in steps]) for steps in ep.vehicles.values() if steps]
+    if not xy:
+        return None
+    pts = np.vstack(xy)
+    lo, hi = pts.min(axis=0) - 8.0, pts.max(axis=0) + 8.0
+    if ep.road:
+        ys = np.concatenate([line[:, 1] for line in ep.road])
+        lo[1], hi[1] = min(lo[1], ys.min() - 1.0), max(hi[1], ys.max() + 1.0)
+    return rrb.VisualBounds2D(x_range=[lo[0], hi[0]], y_range=[lo[1], hi[1]])
+
+
+def first_event_time(ep: Episode) -> float | None:
+    """The time of the first event worth looking at: a collision, else a warning or an error."""
+    for wanted in (lambda e: "collision" in e.text.lower(), lambda e: e.level in ("WARN", "ERROR", "FATAL")):
+        times = [e.t for e in ep.events if wanted(e)]
+        if times:
+            return min(times)
+    return None
+
+
+def _largest_delta(ep: Episode) -> float:
+    deltas = [v for v in ep.delta.value if math.isfinite(v)]
+    deltas += [float(v) for v in ep.meta.get("obstacle_delta", {}).values()]
+    return max(deltas, default=float(ep.meta.get("delta", 0.05)))
+
+
+def blueprint(
+    episodes: Episode | list[Episode] | None = None, prefixes: list[str] | None = None
+) -> rrb.Blueprint:
+    """One top view per episode (stacked: a highway is long and narrow), then per episode its risk
+    bounds against Δ and its clearances, and the events; the time panel selects the second around
+    the first event (a collision, else a warning) of any episode and plays it in a loop."""
+    if episodes is None:
+        episodes = []
+    if isinstance(episodes, Episode):
+        episodes = [episodes]
+    prefixes = prefixes or [""] * len(episodes)
+    if not episodes:
+        return rrb.Blueprint(rrb.Spatial2DView(origin="/world", name="top view"), collapse_panels=True)
+    tops, plots = [], []
+    for ep, prefix in zip(episodes, prefixes, strict=True):
+        who = f"{prefix.strip('/')}: " if prefix else ""
+        tops.append(
+            rrb.Spatial2DView(origin=f"/{prefix}world", name=f"{who}top view", visual_bounds=_bounds(ep))
+        )
+        risk_axis = rrb.ScalarAxis(range=(0.0, RISK_AXIS * _largest_delta(ep)), zoom_lock=False)
+        plots.append(
+            rrb.TimeSeriesView(
+                origin=f"/{prefix}metrics/risk", name=f"{who}risk bound vs Δ", axis_y=risk_axis
+            )
+        )
+        plots.append(rrb.TimeSeriesView(origin=f"/{prefix}metrics/clearance", name=f"{who}clearance [m]"))
+    events = [
+        rrb.TextLogView(origin=f"/{p}events", name=f"{p.strip('/') + ': ' if p else ''}events")
+        for p in prefixes
+    ]
+    times = [t for t in map(first_event_time, episodes) if t is not None]
+    panel = None
+    if times:
+        t = min(times)
+        selection = rr.encodings.AbsoluteTimeRange(
+            int(max(t - AROUND_EVENT, 0.0) * 1e9), int((t + AROUND_EVENT) * 1e9)
+        )
+        panel = rrb.TimePanel(
+            timeline=TIMELINE, time_selection=selection, loop_mode="selection", play_state="paused"
+        )
+    bottom = rrb.Horizontal(*plots, rrb.Vertical(*events), column_shares=[2] * len(plots) + [3])
     return rrb.Blueprint(
-        rrb.Vertical(
-            rrb.Spatial2DView(origin="/world", name="top view", visual_bounds=bounds),
-            rrb.Horizontal(
-                rrb.TimeSeriesView(origin="/metrics/risk", name="risk bound vs Δ"),
-                rrb.TimeSeriesView(origin="/metrics/clearance", name="clearance [m]"),
-                rrb.TextLogView(origin="/events", name="events"),
-                column_shares=[2, 2, 3],
-            ),
-            row_shares=[2, 3],
-        ),
-        collapse_panels=True,
+        rrb.Vertical(*tops, bottom, row_shares=[2] * len(tops) + [3]),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        panel or rrb.TimePanel(state="collapsed", timeline=TIMELINE),
     )
 
 
-def _box(f: Footprint, color: list[int], label: str) -> rr.Boxes2D:
-    # Boxes2D are axis-aligned: the heading (≤ a few degrees in a lane change) is not drawn.
-    return rr.Boxes2D(centers=[[f.x, f.y]], sizes=[[f.length, f.width]], colors=[color], labels=[label])
+def outline(f: Footprint) -> np.ndarray:
+    """The footprint's closed outline (its four corners, the first repeated)."""
+    c, s = math.cos(f.heading), math.sin(f.heading)
+    hl, hw = f.length / 2, f.width / 2
+    corners = [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw), (hl, hw)]
+    return np.array([[f.x + a * c - b * s, f.y + a * s + b * c] for a, b in corners])
+
+
+def _closed(xy: np.ndarray) -> np.ndarray:
+    return np.vstack([xy, xy[:1]]) if len(xy) > 2 else xy
 
 
 def _series(rec: rr.RecordingStream, path: str, s: Series) -> None:
@@ -74,50 +145,96 @@ def _series(rec: rr.RecordingStream, path: str, s: Series) -> None:
         )
 
 
-def log_episode(rec: rr.RecordingStream, ep: Episode) -> None:
-    """Logs everything of ``ep`` to ``rec``."""
+def _road(rec: rr.RecordingStream, ep: Episode, prefix: str) -> None:
+    if not ep.road:
+        return
+    ys = [line[0, 1] for line in ep.road]
+    edges = [line for line, y in zip(ep.road, ys, strict=True) if y in (min(ys), max(ys))]
+    lanes = [line for line, y in zip(ep.road, ys, strict=True) if y not in (min(ys), max(ys))]
+    rec.log(
+        f"{prefix}world/road/edges",
+        rr.LineStrips2D(edges, colors=[ROAD_EDGE_COLOR], radii=[0.15]),
+        static=True,
+    )
+    if lanes:
+        rec.log(
+            f"{prefix}world/road/lanes",
+            rr.LineStrips2D(lanes, colors=[LANE_LINE_COLOR], radii=[0.06]),
+            static=True,
+        )
+
+
+def log_episode(rec: rr.RecordingStream, ep: Episode, prefix: str = "") -> None:
+    """Logs everything of ``ep`` to ``rec``, below ``prefix`` (``""``, or e.g. ``"sos/"``)."""
     doc = f"```json\n{json.dumps(ep.meta, indent=1)}\n```"
-    rec.log("episode", rr.TextDocument(doc, media_type=rr.MediaType.MARKDOWN), static=True)
-    if ep.road:
-        rec.log("world/road", rr.LineStrips2D(ep.road, colors=[ROAD_COLOR], radii=[0.05]), static=True)
+    rec.log(f"{prefix}episode", rr.TextDocument(doc, media_type=rr.MediaType.MARKDOWN), static=True)
+    _road(rec, ep, prefix)
     for name, xy in ep.expected_paths.items():
         rec.log(
-            f"world/expected_paths/{name}",
-            rr.LineStrips2D([xy], colors=[PATH_COLOR], radii=[0.08]),
+            f"{prefix}world/expected_paths/{name}",
+            rr.LineStrips2D([xy], colors=[_color(ep, name) + [140]], radii=[0.08]),
             static=True,
         )
     for plan in ep.plans:
-        strip = rr.LineStrips2D([plan.xy], colors=[PLAN_COLOR], radii=[0.15])
+        strip = rr.LineStrips2D([plan.xy], colors=[PLAN_COLOR], radii=[0.2], draw_order=20.0)
         if len(ep.plans) == 1:
-            rec.log("world/plan", strip, static=True)
+            rec.log(f"{prefix}world/plan", strip, static=True)
         else:
             rec.set_time(TIMELINE, duration=plan.t)
-            rec.log("world/plan", strip)
-    for t, f in ep.ego:
+            rec.log(f"{prefix}world/plan", strip)
+    ego = _color(ep, "ego")
+    trail = np.array([[f.x, f.y] for _, f in ep.ego])
+    for k, (t, f) in enumerate(ep.ego):
         rec.set_time(TIMELINE, duration=t)
-        rec.log("world/ego", _box(f, EGO_COLOR, "ego"))
+        rec.log(
+            f"{prefix}world/ego",
+            rr.LineStrips2D([outline(f)], colors=[ego], radii=[0.12], labels=["ego"], draw_order=40.0),
+        )
+        if k:
+            rec.log(
+                f"{prefix}world/ego_trail",
+                rr.LineStrips2D([trail[: k + 1]], colors=[ego + [200]], radii=[0.1], draw_order=30.0),
+            )
     for name, steps in ep.vehicles.items():
+        color = _color(ep, name)
         for t, f in steps:
             rec.set_time(TIMELINE, duration=t)
-            rec.log(f"world/vehicles/{name}", _box(f, VEHICLE_COLOR, name))
+            rec.log(
+                f"{prefix}world/vehicles/{name}",
+                rr.LineStrips2D([outline(f)], colors=[color], radii=[0.12], labels=[name], draw_order=40.0),
+            )
     for name, steps in ep.contours.items():
+        color = _color(ep, name) + [190]
         for t, xy in steps:
             rec.set_time(TIMELINE, duration=t)
-            rec.log(f"world/contours/{name}", rr.Points2D(xy, colors=[CONTOUR_COLOR], radii=[0.1]))
+            rec.log(
+                f"{prefix}world/contours/{name}",
+                rr.LineStrips2D([_closed(xy)], colors=[color], radii=[0.08], draw_order=10.0),
+            )
     for name, s in ep.risk_bound.items():
-        rec.log(f"metrics/risk/{name}", rr.SeriesLines(names=[name]), static=True)
-        _series(rec, f"metrics/risk/{name}", s)
+        rec.log(
+            f"{prefix}metrics/risk/{name}",
+            rr.SeriesLines(names=[name], colors=[_color(ep, name)], widths=[2.0]),
+            static=True,
+        )
+        _series(rec, f"{prefix}metrics/risk/{name}", s)
     if ep.delta.t:
         rec.log(
-            "metrics/risk/delta", rr.SeriesLines(names=["Δ"], colors=[DELTA_COLOR], widths=[2.0]), static=True
+            f"{prefix}metrics/risk/delta",
+            rr.SeriesLines(names=["Δ"], colors=[DELTA_COLOR], widths=[2.5]),
+            static=True,
         )
-        _series(rec, "metrics/risk/delta", ep.delta)
+        _series(rec, f"{prefix}metrics/risk/delta", ep.delta)
     for name, s in ep.clearance.items():
-        rec.log(f"metrics/clearance/{name}", rr.SeriesLines(names=[name]), static=True)
-        _series(rec, f"metrics/clearance/{name}", s)
+        rec.log(
+            f"{prefix}metrics/clearance/{name}",
+            rr.SeriesLines(names=[name], colors=[_color(ep, name)], widths=[2.0]),
+            static=True,
+        )
+        _series(rec, f"{prefix}metrics/clearance/{name}", s)
     for e in ep.events:
         rec.set_time(TIMELINE, duration=e.t)
-        rec.log("events", rr.TextLog(e.text, level=LEVEL.get(e.level, rr.TextLogLevel.INFO)))
+        rec.log(f"{prefix}events", rr.TextLog(e.text, level=LEVEL.get(e.level, rr.TextLogLevel.INFO)))
     rec.flush()
 
 
