@@ -124,3 +124,13 @@ def test_the_foxglove_layout_names_channels_of_a_log(run_dir: Path) -> None:
         return {node} if isinstance(node, str) else leaves(node["first"]) | leaves(node["second"])
 
     assert leaves(layout["layout"]) == set(panels)
+
+
+@pytest.mark.parametrize("value", ["abc", "-5", "99999999999"])
+def test_a_bad_source_date_epoch_is_refused_before_anything_is_written(tmp_path, monkeypatch, capsys, value):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", value)
+    out = tmp_path / "run"
+    argv = ["run", str(HIGHWAY), "--episodes", "1", "--planner", "mobil", "--out", str(out), "--no-progress"]
+    assert main(argv) == 2
+    assert f"SOURCE_DATE_EPOCH = {value!r}: expected" in capsys.readouterr().err
+    assert not out.exists()

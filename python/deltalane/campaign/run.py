@@ -59,12 +59,18 @@ def plan_all(scenario: Any, names: list[str], delta: float) -> dict[str, Plan]:
 
 
 def run_doc(
-    c: Campaign, scenario: Any, names: list[str], delta: float, plans: dict[str, Plan], workers: int
+    c: Campaign,
+    scenario: Any,
+    names: list[str],
+    delta: float,
+    plans: dict[str, Plan],
+    workers: int,
+    started: str,
 ) -> dict:
     """The ``run.json`` document: the run's settings and its plans (without certificates)."""
     return {
         "deltalane_version": __version__,
-        "started": run_started(),
+        "started": started,
         "command": sys.argv,
         "scenario": scenario.name,
         "scenario_path": str(scenario.path),
@@ -112,9 +118,10 @@ def run_campaign(c: Campaign, echo: Callable[[str], Any] = print) -> CampaignRes
     if MOBIL in names:
         echo(f"plan {MOBIL:7} {MOBIL_STATUS:13} highway-env's IDM/MOBIL ego, deciding while driving")
 
+    started = run_started()  # before the run folder is made: SOURCE_DATE_EPOCH may be refused
     run_dir = new_run_dir(c.out, scenario.name)
     echo(f"run folder {run_dir}")
-    write_json_atomic(run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers))
+    write_json_atomic(run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers, started))
     spec = run_spec(c, scenario, delta, plans, run_dir)
     summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks))
     record = Recorder(

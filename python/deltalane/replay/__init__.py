@@ -1,9 +1,12 @@
 """Episode logs: reading the MCAP files written by ``deltalane._core.EpisodeWriter``, checking
 them, and replaying them into Rerun.
 
-One MCAP file per episode (standard schemas: ``foxglove.PointCloud`` outlines, plan, paths and
-contours in the frame ``world``; ``std_msgs/msg/Float64MultiArray`` scalar series; ``foxglove.Log``
-events; a JSON ``/episode/meta``), so ``rerun LOG.mcap`` and Foxglove open them as they are.
+One MCAP file per episode (standard schemas: ``foxglove.SceneUpdate`` vehicle cubes and lines,
+``foxglove.FrameTransform`` world → ego, ``foxglove.PointCloud`` outlines, plan, paths and contours
+in the frame ``world``; ``std_msgs/msg/Float64MultiArray`` scalar series; ``foxglove.Log`` events;
+the ROS 2 ``deltalane_msgs/msg/EpisodeMeta`` on ``/episode/meta``), so ``rerun LOG.mcap``, Foxglove
+(with ``docs/foxglove-layout.json``) and the ``mcap`` packages' standard decoders read them as
+they are.
 """
 
 from __future__ import annotations
