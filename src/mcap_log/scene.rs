@@ -43,37 +43,47 @@ fn entity(stamp: Timestamp, id: &str) -> SceneEntity {
     }
 }
 
-/// One cube per vehicle, `(entity id, footprint, colour)`: centred on the
-/// footprint at half [`VEHICLE_HEIGHT`], rotated by its heading.
-pub(crate) fn vehicles<'a>(
+/// Sets `update` to one cube per vehicle, `(entity id, footprint, colour)`:
+/// centred on the footprint at half [`VEHICLE_HEIGHT`], rotated by its
+/// heading. The entities of the previous step are reused (the ids, frames and
+/// vectors stay allocated): this runs at every step.
+pub(crate) fn set_vehicles<'a>(
+    update: &mut SceneUpdate,
     stamp: Timestamp,
     items: impl Iterator<Item = (&'a str, Footprint, [u8; 4])>,
-) -> SceneUpdate {
-    let entities = items
-        .map(|(id, f, rgba)| SceneEntity {
-            cubes: vec![CubePrimitive {
-                pose: Some(Pose {
-                    position: Some(Vector3 {
-                        x: f.x,
-                        y: f.y,
-                        z: 0.5 * VEHICLE_HEIGHT,
-                    }),
-                    orientation: Some(yaw(f.heading)),
+) {
+    let mut n = 0;
+    for (id, f, rgba) in items {
+        if update.entities.len() == n {
+            update.entities.push(entity(stamp, id));
+        }
+        let e = &mut update.entities[n];
+        if e.id != id {
+            e.id.clear();
+            e.id.push_str(id);
+        }
+        e.timestamp = Some(stamp);
+        let cube = CubePrimitive {
+            pose: Some(Pose {
+                position: Some(Vector3 {
+                    x: f.x,
+                    y: f.y,
+                    z: 0.5 * VEHICLE_HEIGHT,
                 }),
-                size: Some(Vector3 {
-                    x: f.length,
-                    y: f.width,
-                    z: VEHICLE_HEIGHT,
-                }),
-                color: Some(color(rgba)),
-            }],
-            ..entity(stamp, id)
-        })
-        .collect();
-    SceneUpdate {
-        deletions: Vec::new(),
-        entities,
+                orientation: Some(yaw(f.heading)),
+            }),
+            size: Some(Vector3 {
+                x: f.length,
+                y: f.width,
+                z: VEHICLE_HEIGHT,
+            }),
+            color: Some(color(rgba)),
+        };
+        e.cubes.clear();
+        e.cubes.push(cube);
+        n += 1;
     }
+    update.entities.truncate(n);
 }
 
 /// One entity `id` of polylines at `z = 0` (closed when `closed`).

@@ -1,13 +1,12 @@
 //! [`EpisodeWriter`]: the domain messages of an episode (road, plan,
 //! steps, contours, events) and the file they are written to.
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use std::collections::HashMap;
-
-use foxglove::messages::{Log, PointCloud, Timestamp};
+use foxglove::messages::{Log, PointCloud, SceneUpdate, Timestamp};
 use foxglove::Encode;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions};
@@ -29,8 +28,9 @@ use crate::scenario::Delta;
 pub const OUTLINE_SPACING: f64 = 2.5;
 /// Largest spacing of the samples along the plan \[m\].
 const PLAN_SPACING: f64 = 1.0;
-/// Most points along one drawn lane boundary.
-const ROAD_POINTS: usize = 400;
+/// Points along one drawn lane boundary (4 m apart on a 400 m road: a
+/// line at the road's scale; the `/scene/road` lines are exact).
+const ROAD_POINTS: usize = 100;
 
 const EGO_RGBA: [u8; 4] = [0, 120, 255, 255];
 /// The surrounding vehicles' colours, in the order they are first logged
@@ -75,6 +75,8 @@ pub struct EpisodeWriter {
     /// float32 (contours).
     plain_cloud: Layout,
     single_cloud: Layout,
+    /// The vehicles' cubes of the last step, updated in place at every step.
+    scene: SceneUpdate,
 }
 
 impl EpisodeWriter {
@@ -133,6 +135,7 @@ impl EpisodeWriter {
                 extra: &[],
                 single: true,
             }),
+            scene: SceneUpdate::default(),
         };
         let record = Metadata {
             name: "episode".into(),
@@ -361,19 +364,22 @@ impl EpisodeWriter {
             )?;
         }
         let (ns, stamp) = self.stamp(t, WHAT)?;
+        let mut update = std::mem::take(&mut self.scene);
         let cubes = std::iter::once(("ego", ego, EGO_RGBA)).chain(
             vehicles
                 .iter()
                 .map(|(n, f)| (n.as_ref(), *f, self.color_of(n.as_ref(), 255))),
         );
-        let update = scene::vehicles(stamp, cubes);
-        self.write_message(
+        scene::set_vehicles(&mut update, stamp, cubes);
+        let written = self.write_message(
             Topic::Fixed(topics::SCENE_VEHICLES),
             Kind::Scene,
             ns,
             &update,
             WHAT,
-        )?;
+        );
+        self.scene = update;
+        written?;
         let tf = scene::ego_transform(stamp, ego);
         self.write_message(Topic::Fixed(topics::TF), Kind::Transform, ns, &tf, WHAT)?;
         let name = |i: usize| {

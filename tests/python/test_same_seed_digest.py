@@ -36,7 +36,7 @@ SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
 ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
-LOGS_SHA256 = "97c6d902c33d7805b609592421fc5ec047159fa3b0c3c00667a070129ddb9d9f"
+LOGS_SHA256 = "f45bccb7db2e50f143a4ff42cd1c9c916814fc349c595a70ade41430a24ece81"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
