@@ -201,6 +201,7 @@ fn episode_round_trips_through_the_mcap_reader() {
         ("/world/ego".into(), n),
         ("/scene/road".into(), 1),
         ("/scene/plan".into(), 1),
+        ("/plan/poses".into(), 1),
         ("/scene/vehicles".into(), n),
         ("/tf".into(), n),
         ("/metrics/delta".into(), n),
@@ -230,6 +231,8 @@ fn episode_round_trips_through_the_mcap_reader() {
             "std_msgs/msg/Float64MultiArray"
         } else if topic.starts_with("/scene/") {
             "foxglove.SceneUpdate"
+        } else if *topic == "/plan/poses" {
+            "foxglove.PosesInFrame"
         } else if *topic == "/tf" {
             "foxglove.FrameTransform"
         } else if *topic == "/events" {

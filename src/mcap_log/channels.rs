@@ -6,7 +6,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use foxglove::messages::{FrameTransform, Log, PointCloud, SceneUpdate};
+use foxglove::messages::{FrameTransform, Log, PointCloud, PosesInFrame, SceneUpdate};
 use foxglove::Encode;
 
 use super::cdr;
@@ -26,6 +26,7 @@ pub(super) enum Topic<'a> {
 pub(super) enum Kind {
     PointCloud,
     Scene,
+    Poses,
     Transform,
     Log,
     Scalars,
@@ -111,6 +112,7 @@ fn schema_of(kind: Kind) -> (String, String, Vec<u8>, String) {
     match kind {
         Kind::PointCloud => foxglove_schema::<PointCloud>(),
         Kind::Scene => foxglove_schema::<SceneUpdate>(),
+        Kind::Poses => foxglove_schema::<PosesInFrame>(),
         Kind::Transform => foxglove_schema::<FrameTransform>(),
         Kind::Log => foxglove_schema::<Log>(),
         Kind::Scalars => ros2_schema(cdr::SCALARS_SCHEMA_NAME, cdr::SCALARS_SCHEMA_TEXT),

@@ -32,6 +32,7 @@
 //! | `/world/contours/<obstacle>` | `foxglove.PointCloud` | samples of the obstacle's Δ_j-contour at the current time |
 //! | `/scene/vehicles` | `foxglove.SceneUpdate` | a cube per vehicle (ids `ego` and the names), rotated by its heading, at every step |
 //! | `/scene/road`, `/scene/plan` | `foxglove.SceneUpdate` | lane lines and the plan as lines |
+//! | `/plan/poses` | `foxglove.PosesInFrame` | the plan's waypoints, each heading along its piece |
 //! | `/tf` | `foxglove.FrameTransform` | `world` → `ego` at every step |
 //! | `/metrics/risk_bound/<obstacle>` | `std_msgs/msg/Float64MultiArray` | Cantelli risk bound |
 //! | `/metrics/clearance/<obstacle>` | `std_msgs/msg/Float64MultiArray` | footprint clearance \[m\] |

@@ -1,11 +1,12 @@
-//! `foxglove.SceneUpdate` and `foxglove.FrameTransform` messages: the
-//! vehicles as cubes with their pose and size, lines (lane lines, the plan),
-//! and the transform from the world frame to the ego's.
+//! `foxglove.SceneUpdate`, `foxglove.PosesInFrame` and
+//! `foxglove.FrameTransform` messages: the vehicles as cubes with their pose
+//! and size, lines (lane lines, the plan), the plan's waypoints as poses, and
+//! the transform from the world frame to the ego's.
 
 use foxglove::messages::line_primitive::Type as LineType;
 use foxglove::messages::{
-    Color, CubePrimitive, FrameTransform, LinePrimitive, Point3, Pose, Quaternion, SceneEntity,
-    SceneUpdate, Timestamp, Vector3,
+    Color, CubePrimitive, FrameTransform, LinePrimitive, Point3, Pose, PosesInFrame, Quaternion,
+    SceneEntity, SceneUpdate, Timestamp, Vector3,
 };
 
 use super::{Footprint, EGO_FRAME_ID, FRAME_ID};
@@ -145,5 +146,35 @@ pub(crate) fn ego_transform(stamp: Timestamp, ego: Footprint) -> FrameTransform 
             z: 0.0,
         }),
         rotation: Some(yaw(ego.heading)),
+    }
+}
+
+/// The waypoints as poses in the world frame, each heading along the piece
+/// it starts (the last along the piece it ends).
+pub(crate) fn waypoint_poses(stamp: Timestamp, waypoints: &[[f64; 2]]) -> PosesInFrame {
+    let heading = |a: [f64; 2], b: [f64; 2]| (b[1] - a[1]).atan2(b[0] - a[0]);
+    let poses = waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let h = match (waypoints.get(i + 1), i.checked_sub(1)) {
+                (Some(&b), _) => heading(*w, b),
+                (None, Some(j)) => heading(waypoints[j], *w),
+                (None, None) => 0.0,
+            };
+            Pose {
+                position: Some(Vector3 {
+                    x: w[0],
+                    y: w[1],
+                    z: 0.0,
+                }),
+                orientation: Some(yaw(h)),
+            }
+        })
+        .collect();
+    PosesInFrame {
+        timestamp: Some(stamp),
+        frame_id: FRAME_ID.to_string(),
+        poses,
     }
 }

@@ -276,6 +276,14 @@ impl EpisodeWriter {
             ns,
             &update,
             WHAT,
+        )?;
+        let poses = scene::waypoint_poses(stamp, waypoints);
+        self.write_message(
+            Topic::Fixed(topics::PLAN_POSES),
+            Kind::Poses,
+            ns,
+            &poses,
+            WHAT,
         )
     }
 

@@ -11,6 +11,7 @@ import math
 from collections import Counter, defaultdict
 from pathlib import Path
 
+import numpy as np
 import pytest
 from deltalane.campaign.episode_log import time_origin_ns
 from deltalane.cli import main
@@ -98,6 +99,10 @@ def test_every_message_decodes_with_the_standard_decoders(run_dir: Path) -> None
     (_, road), (_, plan) = by_topic["/scene/road"][0], by_topic["/scene/plan"][0]
     assert len(road.entities[0].lines) == 3  # two lanes: three lines
     assert len(plan.entities[0].lines[0].points) >= 2
+    ((_, poses),) = by_topic["/plan/poses"]
+    assert schemas["/plan/poses"] == ("foxglove.PosesInFrame", "protobuf")
+    xy = np.array([(p.position.x, p.position.y) for p in poses.poses])
+    assert np.allclose(xy, ep.plans[0].waypoints, atol=1e-12)
     _, risk = by_topic["/metrics/risk_bound/leader"][0]
     assert len(risk.data) == 1
     # The replay reads simulation seconds back from the epoch log times.

@@ -78,7 +78,7 @@ def write_episode(path: Path, **kw) -> Path:
 
 def expected_counts(steps: int = STEPS, events: int = 1) -> dict[str, int]:
     counts = {"/episode/meta": 1, "/world/road": 1, "/world/plan": 1, "/world/ego": steps}
-    counts |= {"/scene/road": 1, "/scene/plan": 1, "/scene/vehicles": steps, "/tf": steps}
+    counts |= {"/scene/road": 1, "/scene/plan": 1, "/scene/vehicles": steps, "/tf": steps, "/plan/poses": 1}
     counts |= {"/metrics/delta": steps, "/events": events}
     for v in VEHICLES:
         counts |= {f"/world/vehicles/{v}": steps, f"/world/contours/{v}": steps}
@@ -132,6 +132,7 @@ def test_round_trip_through_the_mcap_reader(tmp_path):
                 "/event": ("foxglove.Log", "protobuf", "protobuf"),
                 "/scene": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
                 "/tf": ("foxglove.FrameTransform", "protobuf", "protobuf"),
+                "/plan/": ("foxglove.PosesInFrame", "protobuf", "protobuf"),
                 "/episo": ("deltalane_msgs/msg/EpisodeMeta", "ros2msg", "cdr"),
             }[topic[:6]]
             assert (schema.name, schema.encoding, c.message_encoding) == want, topic

@@ -36,7 +36,7 @@ SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
 ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
-LOGS_SHA256 = "f45bccb7db2e50f143a4ff42cd1c9c916814fc349c595a70ade41430a24ece81"
+LOGS_SHA256 = "f9d8e3c4fbd493e8189a269a8344829ec4a0543995c429f565c532bb52573861"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
