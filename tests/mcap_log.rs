@@ -538,3 +538,44 @@ fn a_run_log_refuses_a_trace_of_another_scenario_naming_the_file() {
     let e = log.write(&path, &EPISODE, None, &empty, &[]).unwrap_err();
     assert!(e.to_string().contains("the trace has no steps"), "{e}");
 }
+
+/// With a run-level file, an episode's log leaves out what the run shares
+/// (road, expected paths, contours), and the run-level file holds it once,
+/// with a contour per vehicle obstacle at every step time.
+#[test]
+fn a_run_level_file_holds_what_the_episodes_share() {
+    let sc = Scenario::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/highway_lane_change.toml"
+    ))
+    .unwrap();
+    let (log, trace) = run_log_and_trace(&sc, 61);
+    let mut log = log.with_run_file(true);
+    let episode = tmp("episode_run_file.mcap");
+    log.write(&episode, &EPISODE, None, &trace, &[]).unwrap();
+    let topics: BTreeMap<String, usize> =
+        read_all(&episode)
+            .into_iter()
+            .fold(BTreeMap::new(), |mut m, r| {
+                *m.entry(r.0).or_default() += 1;
+                m
+            });
+    assert!(topics.keys().all(|t| !t.starts_with("/world/contours")
+        && !t.starts_with("/world/expected_paths")
+        && t != "/world/road"
+        && t != "/scene/road"));
+    assert_eq!(topics["/world/ego"], 61);
+    let run = tmp("run_log.mcap");
+    log.write_run(&run, 5, trace.times()).unwrap();
+    let rows = read_all(&run);
+    let count = |topic: &str| rows.iter().filter(|r| r.0 == topic).count();
+    for name in ["leader", "follower", "ahead"] {
+        assert_eq!(count(&format!("/world/contours/{name}")), 61, "{name}");
+        assert_eq!(count(&format!("/world/expected_paths/{name}")), 1, "{name}");
+    }
+    assert_eq!((count("/world/road"), count("/scene/road")), (1, 1));
+    assert_eq!(count("/world/ego"), 0);
+    let meta = rows.iter().find(|r| r.0 == "/episode/meta").unwrap();
+    assert!(String::from_utf8_lossy(&meta.3).contains("run"));
+    assert!(log.write_run(&run, 5, &[]).is_err());
+}

@@ -6,7 +6,9 @@
 //! scenario's allocation rule, [`Scenario::with_delta`]) and its risk
 //! contour, and the drawings that depend on the distribution only (the
 //! expected centre paths and the Δ_j-contours at the steps' times), computed
-//! once and reused by every episode whose times they cover.
+//! once and reused by every episode whose times they cover. With
+//! [`RunLog::with_run_file`] they go once into the run-level file
+//! ([`RunLog::write_run`]) and the episodes' files leave them out.
 //! [`RunLog::write`] computes the rest per step from the trace: the Cantelli
 //! risk bound of every vehicle obstacle at the ego's centre, the footprints
 //! and clearances, and the events the trace knows (first footprint overlap,
@@ -80,6 +82,9 @@ pub struct RunLog {
     of_distribution: Option<OfDistribution>,
     /// Log time of simulation time 0 \[ns since the Unix epoch\].
     time_origin_ns: u64,
+    /// Whether the road, the expected paths and the contours go to the
+    /// run-level file ([`RunLog::write_run`]) instead of every episode's.
+    run_file: bool,
 }
 
 impl RunLog {
@@ -115,7 +120,67 @@ impl RunLog {
             vehicles,
             of_distribution: None,
             time_origin_ns: 0,
+            run_file: false,
         })
+    }
+
+    /// The same logs with the road, the expected paths and the Δ_j-contours
+    /// left out of the episodes' files, for a run that writes them once in
+    /// its run-level file ([`RunLog::write_run`]).
+    pub fn with_run_file(self, run_file: bool) -> Self {
+        Self { run_file, ..self }
+    }
+
+    /// Writes the run-level file to `path` (replacing it): what every
+    /// episode of the run shares, the road, each vehicle obstacle's expected
+    /// path and its Δ_j-contour at each of `times` (an episode's step times),
+    /// on the topics an episode log would use, after a `/episode/meta` with
+    /// the run's seed, no planner and the plan status `"run"`.
+    pub fn write_run(&mut self, path: &Path, seed: u64, times: &[f64]) -> Result<(), McapLogError> {
+        if times.is_empty() {
+            return Err(McapLogError::Invalid {
+                path: path.to_path_buf(),
+                what: "write_run",
+                problem: "no step times".into(),
+            });
+        }
+        let meta = EpisodeMeta {
+            scenario_name: self.scenario_name.clone(),
+            scenario_hash: self.scenario_hash.clone(),
+            seed,
+            sample: 0,
+            planner: String::new(),
+            delta: self.delta,
+            plan_status: "run".into(),
+            certificate_summary_json: String::new(),
+            eta: Vec::new(),
+            obstacle_delta: self.vehicle_deltas(),
+            time_origin_ns: self.time_origin_ns,
+        };
+        let mut w = EpisodeWriter::create(path, &meta)?;
+        self.write_shared(&mut w, times)?;
+        let drawn = of_distribution(&mut self.of_distribution, &self.vehicles, times);
+        for (k, &t) in times.iter().enumerate() {
+            for (v, points) in self.vehicles.iter().zip(&drawn.contours[k]) {
+                w.log_contour(t, &v.name, points)?;
+            }
+        }
+        w.finish()
+    }
+
+    /// The road and the expected paths at `times`.
+    fn write_shared(&mut self, w: &mut EpisodeWriter, times: &[f64]) -> Result<(), McapLogError> {
+        if let Some(road) = &self.road {
+            w.log_road(road)?;
+        }
+        let drawn = of_distribution(&mut self.of_distribution, &self.vehicles, times);
+        let paths: Vec<(&str, &[[f64; 2]])> = self
+            .vehicles
+            .iter()
+            .zip(&drawn.paths)
+            .map(|(v, p)| (v.name.as_str(), &p[..times.len()]))
+            .collect();
+        w.log_expected_paths(&paths)
     }
 
     /// The same logs with simulation time 0 at `ns` nanoseconds since the
@@ -183,21 +248,13 @@ impl RunLog {
             time_origin_ns: self.time_origin_ns,
         };
         let mut w = EpisodeWriter::create(path, &meta)?;
-        if let Some(road) = &self.road {
-            w.log_road(road)?;
+        if !self.run_file {
+            self.write_shared(&mut w, times)?;
         }
         if let Some(p) = plan {
             w.log_plan(t0, &p.waypoints, &p.times)?;
         }
-        let drawn = of_distribution(&mut self.of_distribution, &self.vehicles, times);
         let n = times.len();
-        let paths: Vec<(&str, &[[f64; 2]])> = self
-            .vehicles
-            .iter()
-            .zip(&drawn.paths)
-            .map(|(v, p)| (v.name.as_str(), &p[..n]))
-            .collect();
-        w.log_expected_paths(&paths)?;
         for e in events {
             w.log_event(e.t, e.level, &e.text)?;
         }
@@ -206,6 +263,8 @@ impl RunLog {
             w.log_event(t, Level::Warning, "first footprint overlap")?;
         }
         let risk = risk_bounds(&self.vehicles, trace);
+        let drawn = (!self.run_file)
+            .then(|| of_distribution(&mut self.of_distribution, &self.vehicles, times));
         let m = self.vehicles.len();
         let mut vehicles = Vec::with_capacity(m);
         let mut clearances = Vec::with_capacity(m);
@@ -221,8 +280,10 @@ impl RunLog {
             clearances.extend(trace.vehicles(k).iter().map(|v| v.contact.clearance));
             let r = &risk[k * m..(k + 1) * m];
             w.log_step(t, trace.ego_footprint(k), &vehicles, r, &clearances)?;
-            for (v, points) in self.vehicles.iter().zip(&drawn.contours[k]) {
-                w.log_contour(t, &v.name, points)?;
+            if let Some(drawn) = drawn {
+                for (v, points) in self.vehicles.iter().zip(&drawn.contours[k]) {
+                    w.log_contour(t, &v.name, points)?;
+                }
             }
         }
         if let (Some(t), Some(j)) = (summary.first_model_time, summary.model_obstacle) {

@@ -311,7 +311,9 @@ impl PyEpisodeWriter {
 /// worker: the expected paths and contours, which depend on the
 /// distribution only, are computed once and reused by every episode.
 /// `time_origin_ns` (ns since the Unix epoch, default 0) is the log time of
-/// simulation time 0: a campaign passes its run's start.
+/// simulation time 0: a campaign passes its run's start. With `run_file=True`
+/// the episodes' files leave out the road, the expected paths and the
+/// contours, which `write_run` writes once for the run.
 #[pyclass(name = "EpisodeLog", module = "deltalane._core")]
 pub struct PyEpisodeLog {
     inner: RunLog,
@@ -320,12 +322,13 @@ pub struct PyEpisodeLog {
 #[pymethods]
 impl PyEpisodeLog {
     #[new]
-    #[pyo3(signature = (scenario, delta, road_x, *, time_origin_ns = None))]
+    #[pyo3(signature = (scenario, delta, road_x, *, time_origin_ns = None, run_file = None))]
     fn new(
         scenario: &Bound<'_, PyAny>,
         delta: &Bound<'_, PyAny>,
         road_x: &Bound<'_, PyAny>,
         time_origin_ns: Option<&Bound<'_, PyAny>>,
+        run_file: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         guard("EpisodeLog", || {
             let scenario = PyScenario::arg("EpisodeLog: scenario", scenario)?;
@@ -337,9 +340,14 @@ impl PyEpisodeLog {
                 arg_int("EpisodeLog: time_origin_ns", t, 0..=MAX_TIME_ORIGIN_NS)
             })?
             .unwrap_or(0);
+            let run_file: bool = opt(run_file, |r| {
+                args_py::arg("EpisodeLog: run_file", r, "True or False")
+            })?
+            .unwrap_or(false);
             let inner = RunLog::new(&sc.inner, delta, road_x)
                 .map_err(scenario_err)?
-                .with_time_origin(origin);
+                .with_time_origin(origin)
+                .with_run_file(run_file);
             Ok(Self { inner })
         })
     }
@@ -414,6 +422,30 @@ impl PyEpisodeLog {
             let plan = plan.as_ref().map(|p| &p.get().inner);
             self.inner
                 .write(&path, &episode, plan, &trace.inner, &events)
+                .map_err(err)
+        })
+    }
+
+    /// Writes the run-level file to `path` (replacing it): the road, the
+    /// expected paths and each vehicle obstacle's Δ_j-contour at every step
+    /// time of `trace` (an `EpisodeTrace` of the run), after a
+    /// `/episode/meta` with the run's `seed` and the plan status `"run"`.
+    #[pyo3(signature = (path, *, seed, trace))]
+    fn write_run(
+        &mut self,
+        path: &Bound<'_, PyAny>,
+        seed: &Bound<'_, PyAny>,
+        trace: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        guard("EpisodeLog.write_run", || {
+            let at = |name: &str| format!("EpisodeLog.write_run: {name}");
+            let path: PathBuf = args_py::arg(&at("path"), path, "a path (str or os.PathLike)")?;
+            let seed = arg_int(&at("seed"), seed, 0..=u64::MAX)?;
+            let trace: Bound<'_, PyEpisodeTrace> =
+                args_py::arg(&at("trace"), trace, "a deltalane.EpisodeTrace")?;
+            let trace = trace.borrow();
+            self.inner
+                .write_run(&path, seed, trace.inner.times())
                 .map_err(err)
         })
     }

@@ -340,6 +340,16 @@ CASES = {
         VALUE,
         "EpisodeLog: time_origin_ns = -1 is out",
     ),
+    "EpisodeLog run_file": (
+        lambda b: core.EpisodeLog(b.hw, 0.05, (0.0, 100.0), run_file=1),
+        TYPE,
+        "EpisodeLog: run_file = 1",
+    ),
+    "EpisodeLog.write_run trace": (
+        lambda b: core.EpisodeLog(b.hw, 0.05, (0.0, 100.0)).write_run(b.tmp / "r.mcap", seed=0, trace=3),
+        TYPE,
+        "EpisodeLog.write_run: trace = 3",
+    ),
     "EpisodeWriter time_origin_ns": (
         lambda b: core.EpisodeWriter(b.tmp / "c.mcap", **(META | {"time_origin_ns": 1.5})),
         TYPE,

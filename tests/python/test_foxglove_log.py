@@ -95,9 +95,8 @@ def test_every_message_decodes_with_the_standard_decoders(run_dir: Path) -> None
     assert t_tf == t_ns and (tf.parent_frame_id, tf.child_frame_id) == ("world", "ego")
     assert (tf.translation.x, tf.translation.y) == pytest.approx((ep.ego[k][1].x, ep.ego[k][1].y))
 
-    # The road's lane lines and the plan as lines; the scalars as Float64MultiArray.
-    (_, road), (_, plan) = by_topic["/scene/road"][0], by_topic["/scene/plan"][0]
-    assert len(road.entities[0].lines) == 3  # two lanes: three lines
+    # The plan as a line and as poses; the scalars as Float64MultiArray.
+    (_, plan) = by_topic["/scene/plan"][0]
     assert len(plan.entities[0].lines[0].points) >= 2
     ((_, poses),) = by_topic["/plan/poses"]
     assert schemas["/plan/poses"] == ("foxglove.PosesInFrame", "protobuf")
@@ -109,9 +108,35 @@ def test_every_message_decodes_with_the_standard_decoders(run_dir: Path) -> None
     assert ep.ego[0][0] == pytest.approx(0.0) and 1.0 < ep.duration <= 4.0 + 1e-9
 
 
+def test_the_run_level_log_decodes_with_the_standard_decoders(run_dir: Path) -> None:
+    """What every episode shares is written once, in ``run_log.mcap``, and is left out of the
+    episodes' logs; it decodes as they do."""
+    (log,) = run_dir.glob("episodes/mean/*.mcap")
+    episode_topics = {channel.topic for _, channel, _, _ in decoded(log)}
+    by_topic: dict[str, list] = defaultdict(list)
+    for _, channel, message, msg in decoded(run_dir / "run_log.mcap"):
+        by_topic[channel.topic].append((message.log_time, msg))
+    ((t_meta, meta),) = by_topic["/episode/meta"]
+    assert (meta.plan_status, meta.planner, meta.seed, t_meta) == ("run", "", 2, START * 1_000_000_000)
+    (_, road), (_, cloud) = by_topic["/scene/road"][0], by_topic["/world/road"][0]
+    assert len(road.entities[0].lines) == 3  # two lanes: three lines
+    assert len(cloud.data) > 0
+    steps = len(read_episode(log).ego)
+    for name in ("leader", "follower", "ahead"):
+        assert len(by_topic[f"/world/contours/{name}"]) == steps
+        assert len(by_topic[f"/world/expected_paths/{name}"]) == 1
+    shared = {t for t in by_topic if t != "/episode/meta"}
+    assert not shared & episode_topics
+    # The replay reads the episode with them: contours at the episode's step times.
+    ep = read_episode(log)
+    assert ep.run_log == run_dir / "run_log.mcap" and len(ep.road) == 3
+    assert [t for t, _ in ep.contours["leader"]] == pytest.approx([t for t, _ in ep.ego])
+
+
 def test_the_foxglove_layout_names_channels_of_a_log(run_dir: Path) -> None:
     (log,) = run_dir.glob("episodes/mean/*.mcap")
     topics = {channel.topic for _, channel, _, _ in decoded(log)}
+    topics |= {channel.topic for _, channel, _, _ in decoded(run_dir / "run_log.mcap")}
     layout = json.loads(LAYOUT.read_text())
     panels = layout["configById"]
     named: set[str] = set()

@@ -196,10 +196,12 @@ def test_a_run_folder_reports_each_file_and_counts_the_kinds(tmp_path, capsys, r
     report = tmp_path / "check.json"
     assert main(["logs", "check", str(run), "--json", str(report)]) == 1
     out = capsys.readouterr().out
-    assert "6 files: 3 ok, 3 not ok (1 corrupt, 1 truncated, 1 unreadable)" in out
+    # The run's episode logs and its run-level log are ok.
+    assert (run / "run_log.mcap").is_file()
+    assert "7 files: 4 ok, 3 not ok (1 corrupt, 1 truncated, 1 unreadable)" in out
     doc = json.loads(report.read_text())
     assert Counter(c["status"] for c in doc["checks"]) == {
-        "ok": 3,
+        "ok": 4,
         "corrupt": 1,
         "truncated": 1,
         "unreadable": 1,

@@ -36,7 +36,7 @@ SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
 ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
-LOGS_SHA256 = "f9d8e3c4fbd493e8189a269a8344829ec4a0543995c429f565c532bb52573861"
+LOGS_SHA256 = "ec8908b031a8baa82f1806f33fd883c82ce1ebdedfe2cec38a2408c18d01ec1c"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
@@ -57,11 +57,13 @@ def digests(out: Path) -> tuple[str, str]:
 
     Rows: each row without its wall-clock fields, as JSON with sorted keys,
     no spaces and Python's shortest round-trip float repr, one per line in
-    the file's order. Logs: the bytes of each row's MCAP, in the same order.
+    the file's order. Logs: the bytes of the run-level log (``run_log.mcap``,
+    what every episode shares), then of each row's MCAP, in the same order.
     """
     rows = read_jsonl(out / "episodes.jsonl")
     assert len(rows) == EPISODES * len(PLANNERS)
     rows_hash, logs_hash = hashlib.sha256(), hashlib.sha256()
+    logs_hash.update((out / "run_log.mcap").read_bytes())
     for row in rows:
         kept = {f: v for f, v in row.items() if f not in WALL_CLOCK}
         rows_hash.update(json.dumps(kept, sort_keys=True, separators=(",", ":")).encode() + b"\n")

@@ -24,7 +24,12 @@ from typing import Any
 
 from deltalane._core import DeltalaneError, EpisodeLog, EpisodeTrace, Plan, Scenario
 
-__all__ = ["EpisodeLogger", "run_started", "started_of", "time_origin_ns"]
+__all__ = ["RUN_LOG", "EpisodeLogger", "run_started", "started_of", "time_origin_ns"]
+
+RUN_LOG = "run_log.mcap"
+"""The run-level log in a run folder: the road, the expected paths and the Δ_j-contours at every
+step time, which every episode of the run shares, written once (``deltalane replay`` reads it
+with each episode's log)."""
 
 #: The format of ``run.json``'s ``started`` (local time with its UTC offset, to the second).
 STARTED_FORMAT = "%Y-%m-%dT%H:%M:%S%z"
@@ -72,13 +77,21 @@ class EpisodeLogger:
     :param scenario: the scenario the episodes play.
     :param road_x: the x1 range [m] over which the lanes are drawn.
     :param started: the run's start (``run.json``'s ``started``): simulation time 0 of every log.
+    :param run_dir: the run folder: what the episodes share goes once into its :data:`RUN_LOG`
+        (written by the first logged episode of each worker that finds it missing, atomically;
+        the episodes of a run share their step times, the horizon's) and the episodes' logs leave
+        it out. None: every episode's log holds everything.
     """
 
-    def __init__(self, scenario: Scenario, road_x: tuple[float, float], started: str) -> None:
+    def __init__(
+        self, scenario: Scenario, road_x: tuple[float, float], started: str, run_dir: str | Path | None = None
+    ) -> None:
         self.scenario = scenario
         self.road_x = (float(road_x[0]), float(road_x[1]))
         self.time_origin_ns = time_origin_ns(started)
+        self.run_dir = None if run_dir is None else Path(run_dir)
         self._logs: dict[float, EpisodeLog] = {}
+        self._run_written = False
 
     def write(
         self,
@@ -94,8 +107,19 @@ class EpisodeLogger:
         log = self._logs.get(float(delta))
         if log is None:
             log = self._logs[float(delta)] = EpisodeLog(
-                self.scenario, float(delta), self.road_x, time_origin_ns=self.time_origin_ns
+                self.scenario,
+                float(delta),
+                self.road_x,
+                time_origin_ns=self.time_origin_ns,
+                run_file=self.run_dir is not None,
             )
+        if self.run_dir is not None and not self._run_written:
+            out = self.run_dir / RUN_LOG
+            if not out.exists():
+                tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+                log.write_run(tmp, seed=int(episode["seed"]), trace=trace)
+                os.replace(tmp, out)
+            self._run_written = True
         log.write_episode(
             path,
             trace=trace,

@@ -138,7 +138,7 @@ class EpisodeRunner:
             road = self.scenario.road()
             start = float(cfg["road_start"])
             road_x = (start, start + (road.length if road else 400.0))
-            self.logger = EpisodeLogger(self.scenario, road_x, started_of(self.run_dir))
+            self.logger = EpisodeLogger(self.scenario, road_x, started_of(self.run_dir), self.run_dir)
 
     def env(self, planner: str) -> LaneChangeEnv:
         """This process's environment for ``planner``, made once and reused by its episodes."""

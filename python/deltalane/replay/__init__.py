@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from deltalane.campaign.episode_log import RUN_LOG
 from deltalane.replay.check import FileCheck, check_file, find_logs, write_report
 from deltalane.replay.episode import (
     Episode,
@@ -55,7 +56,7 @@ def select_episodes(target: str | Path, episode: int | None = None) -> list[Path
     whose names end with the number K (one per planner subfolder of a run: pass the planner's folder
     for just one); otherwise every episode whose events mention a collision, or the first episode
     when none does."""
-    logs = find_logs(target)
+    logs = [p for p in find_logs(target) if p.name != RUN_LOG]
     if not logs:
         raise FileNotFoundError(f"{target}: no .mcap episode logs found")
     if episode is not None:

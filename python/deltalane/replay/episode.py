@@ -102,6 +102,8 @@ class Episode:
     events: list[Event] = field(default_factory=list)
     #: The RGB colour each vehicle is logged in (``ego`` and the vehicles' names).
     colors: dict[str, tuple[int, int, int]] = field(default_factory=dict)
+    #: The run-level log the road, expected paths and contours were read from, if any.
+    run_log: Path | None = None
     counts: Counter = field(default_factory=Counter)
     status: str = OK
     complete: bool = True
@@ -200,11 +202,57 @@ def _read(path: Path, on_message) -> FileCheck:
     return c
 
 
+def run_log_of(path: Path) -> Path | None:
+    """The run-level log of the run an episode log belongs to (``RUN/episodes/<planner>/…``)."""
+    from deltalane.campaign.episode_log import RUN_LOG
+
+    for folder in list(path.parents)[:3]:
+        candidate = folder / RUN_LOG
+        if candidate.is_file() and candidate != path:
+            return candidate
+    return None
+
+
+def _add_run_log(ep: Episode) -> None:
+    """The road, expected paths and contours of ``ep`` from its run's run-level log, when the
+    episode's file leaves them out and the run log is of the same scenario."""
+    if ep.contours or ep.road or ep.expected_paths:
+        return
+    run = run_log_of(ep.path)
+    if run is None:
+        return
+    shared = Episode(run)
+    clock = _Clock()
+
+    def add(channel, message) -> None:
+        t = clock(message.log_time)
+        if channel.topic == META or channel.topic.startswith("/world/"):
+            try:
+                _add(shared, channel.topic, t, message.data)
+            except (wire.DecodeError, ValueError, KeyError, UnicodeDecodeError):
+                pass
+
+    try:
+        _read(run, add)
+    except DeltalaneError:  # an unreadable run log: the episode as its own file has it
+        return
+    if shared.meta.get("scenario_hash") != ep.meta.get("scenario_hash"):
+        return
+    end = ep.duration + 1e-9
+    ep.road, ep.expected_paths = shared.road, shared.expected_paths
+    for name, steps in shared.contours.items():
+        ep.contours[name] = sorted((s for s in steps if s[0] <= end), key=lambda s: s[0])
+    for name, rgb in shared.colors.items():
+        ep.colors.setdefault(name, rgb)
+    ep.run_log = run
+
+
 def read_episode(path: str | Path) -> Episode:
     """Reads an episode log in one linear pass, chunk by chunk, checking it as ``logs check`` does,
     so that a file cut short yields every message of its complete chunks (``Episode.complete`` is
     then False, and ``status`` and ``error`` say why). A file that is not an MCAP file, or holds
-    no episode message, raises ``DeltalaneError`` naming it."""
+    no episode message, raises ``DeltalaneError`` naming it. An episode of a run that wrote a
+    run-level log (``run_log.mcap``) gets the road, expected paths and contours from it."""
     path = Path(path)
     ep = Episode(path)
     clock = _Clock()
@@ -226,6 +274,7 @@ def read_episode(path: str | Path) -> Episode:
         steps.sort(key=lambda s: s[0])
     ep.events.sort(key=lambda e: e.t)
     ep.plans.sort(key=lambda p: p.t)
+    _add_run_log(ep)
     return ep
 
 

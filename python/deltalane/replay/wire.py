@@ -192,7 +192,8 @@ class _Cdr:
 
     def float64s(self) -> np.ndarray:
         n = self.take("I")
-        self.i += -self.i % 8
+        if n:  # an empty sequence has no padding before its (absent) first element
+            self.i += -self.i % 8
         values = np.frombuffer(self.body, dtype=self.end + "f8", count=n, offset=self.i).copy()
         self.i += 8 * n
         return values
