@@ -3,7 +3,9 @@ SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
-APT_PACKAGES := libopenblas-dev libgfortran-12-dev pkg-config chromium
+# xvfb, mesa-vulkan-drivers, libvulkan1: headless screenshots of the Rerun viewer (tests, docs/replay.png);
+# chromium: the headless browser test of deltalane report
+APT_PACKAGES := libopenblas-dev libgfortran-12-dev pkg-config xvfb mesa-vulkan-drivers libvulkan1 chromium
 DEMO_SCENARIO ?= scenarios/highway_lane_change.toml
 
 .PHONY: setup system-deps venv build demo test lint fmt rust-test py-test bench clean

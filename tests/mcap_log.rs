@@ -12,7 +12,8 @@ use deltalane::mcap_log::{
 };
 use deltalane::scenario::{DeltaError, Scenario};
 use deltalane::sim::{StepProbe, Trace};
-use foxglove::messages::{Log, PointCloud};
+use foxglove::messages::packed_element_field::NumericType;
+use foxglove::messages::{FrameTransform, Log, PointCloud, SceneUpdate};
 use foxglove::Decode;
 
 mod episode_support;
@@ -43,8 +44,12 @@ fn meta() -> EpisodeMeta {
             ("leader_length".into(), 4.9),
         ],
         obstacle_delta: Vec::new(),
+        time_origin_ns: ORIGIN,
     }
 }
+
+/// Simulation time 0 as a log time \[ns since the Unix epoch\]: 2023-11-14.
+const ORIGIN: u64 = 1_700_000_000_000_000_000;
 
 fn ego_at(t: f64) -> Footprint {
     Footprint {
@@ -150,11 +155,19 @@ fn read_all(path: &Path) -> Vec<Row> {
 }
 
 /// The `(x, y)` of every point of a decoded point cloud.
+/// The `x`, `y` of a cloud's points, float64 or float32 as its fields say.
 fn xy(cloud: &PointCloud) -> Vec<[f64; 2]> {
     let stride = cloud.point_stride as usize;
-    let offset = |name: &str| cloud.fields.iter().find(|f| f.name == name).unwrap().offset as usize;
-    let (ox, oy) = (offset("x"), offset("y"));
-    let f = |b: &[u8], o: usize| f64::from_le_bytes(b[o..o + 8].try_into().unwrap());
+    let field = |name: &str| cloud.fields.iter().find(|f| f.name == name).unwrap();
+    let (ox, oy) = (field("x").offset as usize, field("y").offset as usize);
+    let single = field("x").r#type == NumericType::Float32 as i32;
+    let f = |b: &[u8], o: usize| {
+        if single {
+            f32::from_le_bytes(b[o..o + 4].try_into().unwrap()) as f64
+        } else {
+            f64::from_le_bytes(b[o..o + 8].try_into().unwrap())
+        }
+    };
     cloud
         .data
         .chunks(stride)
@@ -186,6 +199,11 @@ fn episode_round_trips_through_the_mcap_reader() {
         ("/world/road".into(), 1),
         ("/world/plan".into(), 1),
         ("/world/ego".into(), n),
+        ("/scene/road".into(), 1),
+        ("/scene/plan".into(), 1),
+        ("/plan/poses".into(), 1),
+        ("/scene/vehicles".into(), n),
+        ("/tf".into(), n),
         ("/metrics/delta".into(), n),
         ("/events".into(), 2),
     ]);
@@ -211,23 +229,57 @@ fn episode_round_trips_through_the_mcap_reader() {
             "foxglove.PointCloud"
         } else if topic.starts_with("/metrics/") {
             "std_msgs/msg/Float64MultiArray"
+        } else if topic.starts_with("/scene/") {
+            "foxglove.SceneUpdate"
+        } else if *topic == "/plan/poses" {
+            "foxglove.PosesInFrame"
+        } else if *topic == "/tf" {
+            "foxglove.FrameTransform"
         } else if *topic == "/events" {
             "foxglove.Log"
         } else {
-            "deltalane.EpisodeMeta"
+            "deltalane_msgs/msg/EpisodeMeta"
         };
         assert_eq!(*schema, want, "schema of {topic}");
     }
 
     // The ego outline at step 10 starts at the front-left corner, in "world".
     let (_, _, time, data) = rows.iter().filter(|r| r.0 == "/world/ego").nth(10).unwrap();
-    assert_eq!(*time, 1_000_000_000);
+    assert_eq!(*time, ORIGIN + 1_000_000_000);
     let cloud = PointCloud::decode(data.as_slice()).unwrap();
     assert_eq!(cloud.frame_id, "world");
     let corner = ego_at(1.0).corners()[0];
     let first = xy(&cloud)[0];
     assert!((first[0] - corner[0]).abs() < 1e-12 && (first[1] - corner[1]).abs() < 1e-12);
     assert_eq!(xy(&cloud).len(), ego_at(1.0).outline(OUTLINE_SPACING).len());
+
+    // The same step's cubes: the ego's rotated by its heading, a vehicle's
+    // sized as its footprint; the transform puts the ego frame on the ego.
+    let (_, _, time, data) = rows
+        .iter()
+        .filter(|r| r.0 == "/scene/vehicles")
+        .nth(10)
+        .unwrap();
+    assert_eq!(*time, ORIGIN + 1_000_000_000);
+    let update = SceneUpdate::decode(data.as_slice()).unwrap();
+    let ids: Vec<&str> = update.entities.iter().map(|e| e.id.as_str()).collect();
+    assert_eq!(ids, ["ego", "leader", "follower", "blocker"]);
+    let cube = update.entities[0].cubes[0];
+    let pose = cube.pose.unwrap();
+    let (p, q) = (pose.position.unwrap(), pose.orientation.unwrap());
+    assert!((p.x - ego_at(1.0).x).abs() < 1e-12 && (p.y - ego_at(1.0).y).abs() < 1e-12);
+    assert!((2.0 * q.z.atan2(q.w) - 0.05).abs() < 1e-12, "yaw of {q:?}");
+    let size = update.entities[2].cubes[0].size.unwrap();
+    assert_eq!((size.x, size.y), (5.0, 2.0));
+    let stamp = update.entities[0].timestamp.unwrap();
+    assert_eq!(stamp.sec() as u64, ORIGIN / 1_000_000_000 + 1);
+    let tf = rows.iter().filter(|r| r.0 == "/tf").nth(10).unwrap();
+    let tf = FrameTransform::decode(tf.3.as_slice()).unwrap();
+    assert_eq!(
+        (tf.parent_frame_id.as_str(), tf.child_frame_id.as_str()),
+        ("world", "ego")
+    );
+    assert_eq!(tf.translation.unwrap().x, ego_at(1.0).x);
 
     // The plan keeps its waypoints (knot = 1) with their times.
     let plan = rows.iter().find(|r| r.0 == "/world/plan").unwrap();
@@ -247,7 +299,7 @@ fn episode_round_trips_through_the_mcap_reader() {
         .filter(|r| r.0 == "/metrics/risk_bound/leader")
         .nth(30)
         .unwrap();
-    assert_eq!(risk.2, 3_000_000_000);
+    assert_eq!(risk.2, ORIGIN + 3_000_000_000);
     assert!((cdr_scalar(&risk.3) - 0.3).abs() < 1e-12);
     let delta = rows.iter().find(|r| r.0 == "/metrics/delta").unwrap();
     assert_eq!(cdr_scalar(&delta.3), 0.05);
@@ -257,12 +309,17 @@ fn episode_round_trips_through_the_mcap_reader() {
     let log = Log::decode(last.3.as_slice()).unwrap();
     assert_eq!(log.message, "collision at t = 4.20 s with leader");
     assert_eq!(log.level, foxglove::messages::log::Level::Error as i32);
-    assert_eq!(last.2, 4_200_000_000);
+    assert_eq!(last.2, ORIGIN + 4_200_000_000);
+    // The meta message (CDR) at the time origin: its strings, in order, and
+    // the time origin last.
     let meta_row = rows.iter().find(|r| r.0 == "/episode/meta").unwrap();
-    let json: serde_json::Value = serde_json::from_slice(&meta_row.3).unwrap();
-    assert_eq!(json["seed"], 7);
-    assert_eq!(json["eta"]["leader_offset"], 1.25);
-    assert_eq!(json["certificate_summary"]["pieces"], 6);
+    assert_eq!(meta_row.2, ORIGIN);
+    let text = String::from_utf8_lossy(&meta_row.3);
+    let at = |s: &str| text.find(s).unwrap_or_else(|| panic!("{s} in {text}"));
+    assert!(at("highway_lane_change") < at("abc123") && at("abc123") < at("Certified"));
+    assert!(at(r#""pieces":6"#) < at("leader_offset"));
+    let tail: [u8; 8] = meta_row.3[meta_row.3.len() - 8..].try_into().unwrap();
+    assert_eq!(u64::from_le_bytes(tail), ORIGIN);
 
     // The summary is complete: statistics, index and the metadata record.
     let bytes = std::fs::read(&path).unwrap();
@@ -409,7 +466,8 @@ const EPISODE: EpisodeInfo<'static> = EpisodeInfo {
 fn a_run_log_draws_each_contour_at_its_obstacles_delta_j() {
     let sc = total_allocation();
     let expected = [("leader", 0.02), ("follower", 0.01), ("ahead", 0.02)];
-    let (mut log, trace) = run_log_and_trace(&sc, 61);
+    let (log, trace) = run_log_and_trace(&sc, 61);
+    let mut log = log.with_time_origin(ORIGIN);
     for ((name, d), (want, dj)) in log.vehicle_deltas().iter().zip(expected) {
         assert_eq!(name, want);
         assert!((d - dj).abs() < 1e-12, "{name}: Δ_j = {d}");
@@ -425,7 +483,7 @@ fn a_run_log_draws_each_contour_at_its_obstacles_delta_j() {
             .collect();
         assert_eq!(clouds.len(), 61);
         for row in clouds {
-            let t = row.2 as f64 * 1e-9;
+            let t = (row.2 - ORIGIN) as f64 * 1e-9;
             let points = xy(&PointCloud::decode(row.3.as_slice()).unwrap());
             assert!(!points.is_empty(), "{name} at t = {t}");
             for p in points {
@@ -479,4 +537,45 @@ fn a_run_log_refuses_a_trace_of_another_scenario_naming_the_file() {
     let (_, empty) = run_log_and_trace(&sc, 0);
     let e = log.write(&path, &EPISODE, None, &empty, &[]).unwrap_err();
     assert!(e.to_string().contains("the trace has no steps"), "{e}");
+}
+
+/// With a run-level file, an episode's log leaves out what the run shares
+/// (road, expected paths, contours), and the run-level file holds it once,
+/// with a contour per vehicle obstacle at every step time.
+#[test]
+fn a_run_level_file_holds_what_the_episodes_share() {
+    let sc = Scenario::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/highway_lane_change.toml"
+    ))
+    .unwrap();
+    let (log, trace) = run_log_and_trace(&sc, 61);
+    let mut log = log.with_run_file(true);
+    let episode = tmp("episode_run_file.mcap");
+    log.write(&episode, &EPISODE, None, &trace, &[]).unwrap();
+    let topics: BTreeMap<String, usize> =
+        read_all(&episode)
+            .into_iter()
+            .fold(BTreeMap::new(), |mut m, r| {
+                *m.entry(r.0).or_default() += 1;
+                m
+            });
+    assert!(topics.keys().all(|t| !t.starts_with("/world/contours")
+        && !t.starts_with("/world/expected_paths")
+        && t != "/world/road"
+        && t != "/scene/road"));
+    assert_eq!(topics["/world/ego"], 61);
+    let run = tmp("run_log.mcap");
+    log.write_run(&run, 5, trace.times()).unwrap();
+    let rows = read_all(&run);
+    let count = |topic: &str| rows.iter().filter(|r| r.0 == topic).count();
+    for name in ["leader", "follower", "ahead"] {
+        assert_eq!(count(&format!("/world/contours/{name}")), 61, "{name}");
+        assert_eq!(count(&format!("/world/expected_paths/{name}")), 1, "{name}");
+    }
+    assert_eq!((count("/world/road"), count("/scene/road")), (1, 1));
+    assert_eq!(count("/world/ego"), 0);
+    let meta = rows.iter().find(|r| r.0 == "/episode/meta").unwrap();
+    assert!(String::from_utf8_lossy(&meta.3).contains("run"));
+    assert!(log.write_run(&run, 5, &[]).is_err());
 }

@@ -4,9 +4,10 @@ A fixed small campaign through the real CLI (the default highway scenario,
 seed 3, 4 episodes of each of sos, mean and mobil, with logs) is reduced to
 two SHA-256 digests: one of its episode rows without their wall-clock fields,
 serialised canonically, and one of the bytes of every MCAP log, in the order
-of the rows. The logs hold no wall clock (the metadata and the certificate
-summary carry no planning time or run start; two identical runs give
-``cmp``-identical files), so they are digested as written.
+of the rows. The only wall clock in the logs is the run's start, their time
+origin (log times are the run's start plus the simulation time); the runs
+here fix it with ``SOURCE_DATE_EPOCH``, so two identical runs give
+``cmp``-identical files, digested as written.
 
 The expected digests below were computed on ``main`` before the Rust/Python
 seam was reworked. They may change only with a deliberate change of
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import tempfile
 from pathlib import Path
 
@@ -33,13 +35,21 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "f5e9cc78b0e00947dc14f7ad3a99d80493efb717f45f2f7b49003f9d480af3f7"
-LOGS_SHA256 = "a82aa7b712812c5b29c28d596f6cea8c8106538f401aa8c8ac0caa750e3d3914"
+ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
+LOGS_SHA256 = "ec8908b031a8baa82f1806f33fd883c82ce1ebdedfe2cec38a2408c18d01ec1c"
+
+
+#: The runs' start [s since the Unix epoch], the logs' time origin.
+SOURCE_DATE_EPOCH = "1781000000"
 
 
 def run(out: Path, workers: int) -> None:
+    os.environ["SOURCE_DATE_EPOCH"] = SOURCE_DATE_EPOCH
     argv = ["run", str(HIGHWAY), "--seed", str(SEED), "--episodes", str(EPISODES), "--planner", *PLANNERS]
-    assert main([*argv, "--workers", str(workers), "--out", str(out), "--no-progress"]) == 0
+    try:
+        assert main([*argv, "--workers", str(workers), "--out", str(out), "--no-progress"]) == 0
+    finally:
+        del os.environ["SOURCE_DATE_EPOCH"]
 
 
 def digests(out: Path) -> tuple[str, str]:
@@ -47,11 +57,13 @@ def digests(out: Path) -> tuple[str, str]:
 
     Rows: each row without its wall-clock fields, as JSON with sorted keys,
     no spaces and Python's shortest round-trip float repr, one per line in
-    the file's order. Logs: the bytes of each row's MCAP, in the same order.
+    the file's order. Logs: the bytes of the run-level log (``run_log.mcap``,
+    what every episode shares), then of each row's MCAP, in the same order.
     """
     rows = read_jsonl(out / "episodes.jsonl")
     assert len(rows) == EPISODES * len(PLANNERS)
     rows_hash, logs_hash = hashlib.sha256(), hashlib.sha256()
+    logs_hash.update((out / "run_log.mcap").read_bytes())
     for row in rows:
         kept = {f: v for f, v in row.items() if f not in WALL_CLOCK}
         rows_hash.update(json.dumps(kept, sort_keys=True, separators=(",", ":")).encode() + b"\n")

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError, EpisodeLog, Plan, __version__
+from deltalane.campaign.episode_log import run_started
 from deltalane.campaign.local import run_in_pool, run_in_process
 from deltalane.campaign.output import new_run_dir, write_json_atomic
 from deltalane.campaign.recorder import Progress, Recorder
@@ -66,12 +67,13 @@ def run_doc(
     delta: float,
     plans: dict[str, Plan],
     workers: int,
+    started: str,
     run_out: float = RUN_OUT_S,
 ) -> dict:
     """The ``run.json`` document: the run's settings and its plans (without certificates)."""
     return {
         "deltalane_version": __version__,
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "started": started,
         "command": sys.argv,
         "scenario": scenario.name,
         "scenario_path": str(scenario.path),
@@ -125,9 +127,12 @@ def run_campaign(
     if MOBIL in names:
         echo(f"plan {MOBIL:7} {MOBIL_STATUS:13} highway-env's IDM/MOBIL ego, deciding while driving")
 
+    started = run_started()  # before the run folder is made: SOURCE_DATE_EPOCH may be refused
     run_dir = new_run_dir(c.out, scenario.name)
     echo(f"run folder {run_dir}")
-    write_json_atomic(run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers, run_out))
+    write_json_atomic(
+        run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers, started, run_out)
+    )
     spec = run_spec(c, scenario, delta, plans, run_dir, run_out)
     summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks), run_out)
     record = Recorder(

@@ -1,15 +1,19 @@
 """Episode logs: reading the MCAP files written by ``deltalane._core.EpisodeWriter``, checking
 them, and replaying them into Rerun.
 
-One MCAP file per episode (standard schemas: ``foxglove.PointCloud`` outlines, plan, paths and
-contours in the frame ``world``; ``std_msgs/msg/Float64MultiArray`` scalar series; ``foxglove.Log``
-events; a JSON ``/episode/meta``), so ``rerun LOG.mcap`` and Foxglove open them as they are.
+One MCAP file per episode (standard schemas: ``foxglove.SceneUpdate`` vehicle cubes and lines,
+``foxglove.FrameTransform`` world → ego, ``foxglove.PointCloud`` outlines, plan, paths and contours
+in the frame ``world``; ``std_msgs/msg/Float64MultiArray`` scalar series; ``foxglove.Log`` events;
+the ROS 2 ``deltalane_msgs/msg/EpisodeMeta`` on ``/episode/meta``), so ``rerun LOG.mcap``, Foxglove
+(with ``docs/foxglove-layout.json``) and the ``mcap`` packages' standard decoders read them as
+they are.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from deltalane.campaign.episode_log import RUN_LOG
 from deltalane.replay.check import FileCheck, check_file, find_logs, write_report
 from deltalane.replay.episode import (
     Episode,
@@ -52,7 +56,7 @@ def select_episodes(target: str | Path, episode: int | None = None) -> list[Path
     whose names end with the number K (one per planner subfolder of a run: pass the planner's folder
     for just one); otherwise every episode whose events mention a collision, or the first episode
     when none does."""
-    logs = find_logs(target)
+    logs = [p for p in find_logs(target) if p.name != RUN_LOG]
     if not logs:
         raise FileNotFoundError(f"{target}: no .mcap episode logs found")
     if episode is not None:
