@@ -26,7 +26,7 @@ def row(planner, delta, status, seen_pointwise, seen_trajectory):
         delta=delta,
         status=status,
         length=100.0,
-        cantelli_max=delta * 0.9 if planner == "sos" else None,
+        bound_max=delta * 0.9 if planner == "sos" else None,
         pointwise_max=pw[0],
         pointwise_lo=pw[1],
         pointwise_hi=pw[2],

@@ -105,7 +105,9 @@ def test_every_message_decodes_with_the_standard_decoders(run_dir: Path) -> None
     _, risk = by_topic["/metrics/risk_bound/leader"][0]
     assert len(risk.data) == 1
     # The replay reads simulation seconds back from the epoch log times.
-    assert ep.ego[0][0] == pytest.approx(0.0) and 1.0 < ep.duration <= 4.0 + 1e-9
+    assert (
+        ep.ego[0][0] == pytest.approx(0.0) and 1.0 < ep.duration <= 4.0 + 3.0 + 1e-9
+    )  # tf and the 3 s run-out
 
 
 def test_the_run_level_log_decodes_with_the_standard_decoders(run_dir: Path) -> None:

@@ -138,10 +138,12 @@ def test_run_with_plugins_rows_summary_logs_and_replay(tmp_path: Path) -> None:
     for row in rows:
         assert (out / row["log"]).is_file()
     check = _run("logs", "check", str(out))
-    assert check.returncode == 0 and "12 ok, 0 not ok" in check.stdout
+    assert check.returncode == 0 and "13 ok, 0 not ok" in check.stdout
     replay = _run("replay", str(out), "--episode", "1", "--save", str(tmp_path / "r.rrd"))
     assert replay.returncode == 0, replay.stderr
-    assert any(p.name.startswith("r-tests.plugins:GapPolicy") for p in tmp_path.iterdir())
+    # one recording of the episode, every planner below its folder's name
+    # (Rerun escapes the ':' of an entity path part)
+    assert b"/tests.plugins\\:GapPolicy/episode" in (tmp_path / "r.rrd").read_bytes()
     # the same rows in this process as in two workers (but for the times measured)
     one = tmp_path / "one"
     r = _run(

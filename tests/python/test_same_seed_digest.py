@@ -35,8 +35,8 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "427f17dd6d4070665e2ff7b2c65d800b18ec164005b8eebb8e6164ffd04733f6"
-LOGS_SHA256 = "ec8908b031a8baa82f1806f33fd883c82ce1ebdedfe2cec38a2408c18d01ec1c"
+ROWS_SHA256 = "c55c21ff4292100b39ef3a979927f85e8ad7b3e23546ec05585cd0320ff1ed2e"
+LOGS_SHA256 = "69145d4f7c72ab42b9a96f5d6d648203e296bda387287b029675c0119e80c692"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
