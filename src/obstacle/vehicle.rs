@@ -83,53 +83,41 @@ impl VehicleModel {
     /// (the obstacle is where all are ≥ 0): the four half-planes of a `box`
     /// ([`BOX_SIDES`]), one polynomial for a `circle` or an `ellipse`.
     pub fn polynomials(&self, nvars: usize) -> Vec<Poly> {
-        if self.shape != VehicleShape::Box {
-            return vec![self.polynomial(nvars)];
-        }
-        let k = |c: f64| Poly::constant(nvars, c);
-        let offset = quantity_poly(nvars, &self.offset, self.offset_var);
-        let speed = quantity_poly(nvars, &self.speed, self.speed_var);
-        let length = quantity_poly(nvars, &self.length, self.length_var);
-        let width = quantity_poly(nvars, &self.width, self.width_var);
-        let c1 = k(self.x1)
-            .add(&offset)
-            .add(&speed.mul(&Poly::var(nvars, T)));
-        let c2 = k(self.lane_width * self.lane as f64);
-        let a = length.add(&k(self.ego_extent.0)).scale(0.5);
-        let b = width.add(&k(self.ego_extent.1)).scale(0.5);
+        let (c1, c2, a, b) = self.box_polys(nvars);
         let (x1, x2) = (Poly::var(nvars, X1), Poly::var(nvars, X2));
-        vec![
-            x1.sub(&c1).add(&a),
-            c1.add(&a).sub(&x1),
-            x2.sub(&c2).add(&b),
-            c2.add(&b).sub(&x2),
-        ]
-    }
-
-    /// The single obstacle polynomial of a `circle` or an `ellipse` over
-    /// `nvars` variables.
-    fn polynomial(&self, nvars: usize) -> Poly {
-        let k = |c: f64| Poly::constant(nvars, c);
-        let offset = quantity_poly(nvars, &self.offset, self.offset_var);
-        let speed = quantity_poly(nvars, &self.speed, self.speed_var);
-        let length = quantity_poly(nvars, &self.length, self.length_var);
-        let width = quantity_poly(nvars, &self.width, self.width_var);
-        let c1 = k(self.x1)
-            .add(&offset)
-            .add(&speed.mul(&Poly::var(nvars, T)));
-        let c2 = k(self.lane_width * self.lane as f64);
-        let a = length.add(&k(self.ego_extent.0)).scale(0.5);
-        let b = width.add(&k(self.ego_extent.1)).scale(0.5);
-        let d1 = Poly::var(nvars, X1).sub(&c1).pow(2);
-        let d2 = Poly::var(nvars, X2).sub(&c2).pow(2);
-        let a2 = a.pow(2);
-        let b2 = b.pow(2);
-        match self.shape {
+        if self.shape == VehicleShape::Box {
+            return vec![
+                x1.sub(&c1).add(&a),
+                c1.add(&a).sub(&x1),
+                x2.sub(&c2).add(&b),
+                c2.add(&b).sub(&x2),
+            ];
+        }
+        let (d1, d2) = (x1.sub(&c1).pow(2), x2.sub(&c2).pow(2));
+        let (a2, b2) = (a.pow(2), b.pow(2));
+        vec![match self.shape {
             VehicleShape::Circle => a2.add(&b2).sub(&d1).sub(&d2),
             VehicleShape::Ellipse | VehicleShape::Box => {
                 a2.mul(&b2).scale(2.0).sub(&b2.mul(&d1)).sub(&a2.mul(&d2))
             }
-        }
+        }]
+    }
+
+    /// The overlap box over `nvars` variables: its centre `(c1(t, η), c2)`
+    /// and half-extents `(a(η), b(η))` (see the module doc).
+    fn box_polys(&self, nvars: usize) -> (Poly, Poly, Poly, Poly) {
+        let k = |c: f64| Poly::constant(nvars, c);
+        let offset = quantity_poly(nvars, &self.offset, self.offset_var);
+        let speed = quantity_poly(nvars, &self.speed, self.speed_var);
+        let length = quantity_poly(nvars, &self.length, self.length_var);
+        let width = quantity_poly(nvars, &self.width, self.width_var);
+        let c1 = k(self.x1)
+            .add(&offset)
+            .add(&speed.mul(&Poly::var(nvars, T)));
+        let c2 = k(self.lane_width * self.lane as f64);
+        let a = length.add(&k(self.ego_extent.0)).scale(0.5);
+        let b = width.add(&k(self.ego_extent.1)).scale(0.5);
+        (c1, c2, a, b)
     }
 
     /// Centre of the vehicle at time `t` for a sampled parameter vector
