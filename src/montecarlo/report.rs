@@ -59,7 +59,7 @@ pub struct PlanSummary {
     pub status: String,
     pub delta: f64,
     pub length: f64,
-    pub allocation: String,
+    pub allocation: crate::scenario::Allocation,
     /// The plan file the plan was read from, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,

@@ -136,7 +136,7 @@ pub fn validate_plan(
         status: plan.status.as_str().to_string(),
         delta: plan.delta,
         length: plan.length,
-        allocation: plan.allocation.clone(),
+        allocation: plan.allocation,
         source: source.map(str::to_string),
     });
     Ok(report)

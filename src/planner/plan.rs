@@ -80,7 +80,7 @@ pub struct Plan {
     pub iterations: usize,
     pub solve_time_s: f64,
     pub delta: f64,
-    pub allocation: String,
+    pub allocation: crate::scenario::Allocation,
     /// Whether the planner's own acceptance test passed (for `grid`: the
     /// constraints at its sample times; for `mean`: outside the mean obstacles).
     pub accepted_by_planner: bool,
@@ -209,6 +209,7 @@ same_by_eq!(
     u64,
     String,
     PlanStatus,
+    crate::scenario::Allocation,
     super::ConstraintKind,
     super::sos::Weight
 );
@@ -352,7 +353,7 @@ mod tests {
             iterations: 3,
             solve_time_s: next(),
             delta: next(),
-            allocation: "equal".into(),
+            allocation: crate::scenario::Allocation::Total,
             accepted_by_planner: true,
             obstacles: vec![ObstacleReport {
                 name: "o".into(),

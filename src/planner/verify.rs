@@ -103,10 +103,10 @@ pub fn verify(plan: &Plan, sc: &Scenario) -> VerifyReport {
             plan.delta, sc.planner.delta
         ));
     }
-    if plan.allocation != sc.planner.allocation.as_str() {
+    if plan.allocation != sc.planner.allocation {
         problems.push(format!(
             "allocation = \"{}\" but the scenario's is \"{}\"",
-            plan.allocation,
+            plan.allocation.as_str(),
             sc.planner.allocation.as_str()
         ));
     }

@@ -271,7 +271,7 @@ report_class!(PyPlanSummary, PlanSummary, "PlanSummary", {
     }
     #[getter]
     fn allocation(&self) -> &str {
-        &self.inner.allocation
+        self.inner.allocation.as_str()
     }
     /// The plan file it was read from, if any.
     #[getter]
