@@ -463,3 +463,52 @@ fn uncertain_speeds_and_expression_lists_are_certified_and_sound() {
         }
     }
 }
+
+/// Cells: a vehicle in the target lane, level with the ego at t0 and
+/// faster, is cleared by being beside it early in a piece and behind it
+/// later. With each piece split in two cells, each keeping its own
+/// polynomial, the obstacle-free shortest path at s = 2 is certified as it
+/// is; with one polynomial per whole piece the same trajectory is not.
+#[test]
+fn a_piece_split_in_cells_certifies_beside_then_behind() {
+    let highway = std::fs::read_to_string("scenarios/highway_lane_change.toml").unwrap();
+    let i = highway.find("[[vehicle]]").unwrap();
+    let text = format!(
+        "{}[[vehicle]]\nname = \"passer\"\nlane = 1\nx1 = 0.0\nspeed = 33.0\noffset = {{ dist = \"uniform\", low = -1.0, high = 1.0 }}\nlength = 5.0\nwidth = 2.0\n\n{}",
+        &highway[..i],
+        &highway[i..]
+    );
+    let sc = Scenario::from_toml_str(&text, std::path::Path::new("passer.toml"))
+        .unwrap()
+        .with_delta(0.01)
+        .unwrap()
+        .with_segments(2)
+        .unwrap();
+    let p = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
+    assert_eq!(p.status, PlanStatus::Certified, "{}", p.message);
+    let mut set = deltalane::planner::contour_constraints(&sc);
+    assert_eq!(set.cells, 2);
+    let traj = p.trajectory();
+    let cert = deltalane::planner::certify(&set, &traj).unwrap();
+    // The passer (the first vehicle) on the first piece: the polynomial of each cell.
+    let of_cell = |k: usize| -> Vec<usize> {
+        let mut f: Vec<usize> = cert
+            .entries
+            .iter()
+            .filter(|e| e.obstacle == 0 && e.piece == 0 && e.cell == k)
+            .map(|e| e.factor)
+            .collect();
+        f.dedup();
+        f
+    };
+    let (first, second) = (of_cell(0), of_cell(1));
+    assert!(
+        first.len() == 1 && second.len() == 1,
+        "{first:?} {second:?}"
+    );
+    // below it in x2 (its lateral half-plane, 2), then behind it (0)
+    assert_eq!((first[0], second[0]), (2, 0));
+    set.cells = 1;
+    let mut whole = deltalane::planner::certify(&set, &traj).unwrap();
+    assert!(!verify(&mut whole, &set, &traj).certified());
+}

@@ -164,7 +164,7 @@ fn a_waypoint_nudged_by_a_millimetre_into_the_contour_is_rejected() {
         contours
             .risk
             .iter()
-            .map(|c| risk_along::max_bound(c, &q.trajectory()).0)
+            .map(|c| risk_along::max_bound(c, &q.trajectory(), contours.set.cells).0)
             .fold(f64::NEG_INFINITY, f64::max)
     };
     let nudged = |i: usize, a: usize, d: f64| {

@@ -35,6 +35,10 @@ pub struct CertEntry {
     /// Which of the obstacle's polynomials the entry certifies the ego clear of.
     #[serde(default)]
     pub factor: usize,
+    /// The cell of the piece (`k` of the scenario's `q` cells per piece:
+    /// local time `[k/q, (k+1)/q]`; 0 of 1 is the whole piece).
+    #[serde(default)]
+    pub cell: usize,
     pub constraint: ConstraintKind,
     /// The moment bound's radius `r` subtracted on this piece (0 otherwise).
     #[serde(default, deserialize_with = "nullable_f64")]
@@ -88,9 +92,16 @@ impl Verification {
 
 /// The constraint polynomial `g − r` on piece `i`, normalised by its
 /// largest coefficient, and the scale.
-fn normalised(g: &PathConstraint, traj: &Trajectory, i: usize) -> (UPoly, f64, f64) {
-    let mut p = traj.compose_piece(&g.g, i);
-    let offset = g.offset(traj.times[i], traj.times[i + 1]);
+fn normalised(
+    g: &PathConstraint,
+    traj: &Trajectory,
+    i: usize,
+    k: usize,
+    q: usize,
+) -> (UPoly, f64, f64) {
+    let mut p = traj.compose_cell(&g.g, i, k, q);
+    let (ta, tb) = traj.cell_times(i, k, q);
+    let offset = g.offset(ta, tb);
     p.c[0] -= offset;
     let m = p.c.iter().fold(0.0f64, |a, c| a.max(c.abs()));
     let scale = if m > 0.0 && m.is_finite() {
@@ -109,7 +120,7 @@ fn normalised(g: &PathConstraint, traj: &Trajectory, i: usize) -> (UPoly, f64, f
 
 /// For each obstacle on piece `i`, the polynomial the certificate uses:
 /// the one whose constraints' smallest exact minimum is largest.
-fn chosen_factors(set: &ConstraintSet, traj: &Trajectory, i: usize) -> Vec<usize> {
+fn chosen_factors(set: &ConstraintSet, traj: &Trajectory, i: usize, k: usize) -> Vec<usize> {
     set.alternatives
         .iter()
         .map(|alts| {
@@ -118,7 +129,7 @@ fn chosen_factors(set: &ConstraintSet, traj: &Trajectory, i: usize) -> Vec<usize
                 let worst = ms
                     .iter()
                     .map(|&m| {
-                        normalised(&set.constraints[m], traj, i)
+                        normalised(&set.constraints[m], traj, i, k, set.cells)
                             .0
                             .min_on(0.0, 1.0)
                             .0
@@ -142,12 +153,13 @@ pub fn certify(set: &ConstraintSet, traj: &Trajectory) -> Result<Certificate, St
     let mut conic = Conic::new();
     let mut pending = Vec::new();
     let mut entries = Vec::new();
-    for i in 0..traj.pieces() {
-        let chosen = chosen_factors(set, traj, i);
+    let q = set.cells;
+    for (i, k) in (0..traj.pieces()).flat_map(|i| (0..q).map(move |k| (i, k))) {
+        let chosen = chosen_factors(set, traj, i, k);
         for (j, alts) in set.alternatives.iter().enumerate() {
             for &m in &alts[chosen[j]] {
                 let c = &set.constraints[m];
-                let (p, scale, offset) = normalised(c, traj, i);
+                let (p, scale, offset) = normalised(c, traj, i, k, q);
                 let (min, _) = UPoly::new(p.c.clone()).min_on(0.0, 1.0);
                 let blocks = blocks_for_degree(p.c.len() - 1);
                 let gamma = if min > 0.0 { 0.5 * min } else { 0.0 };
@@ -165,6 +177,7 @@ pub fn certify(set: &ConstraintSet, traj: &Trajectory) -> Result<Certificate, St
                     piece: i,
                     obstacle: c.obstacle,
                     factor: c.factor,
+                    cell: k,
                     constraint: c.kind,
                     offset,
                     scale,
@@ -222,24 +235,25 @@ pub fn entry_problems(cert: &Certificate, pieces: usize, set: &ConstraintSet) ->
     }
     if let Some(&(first_piece, first_obstacle)) = missing.first() {
         problems.push(format!(
-            "certificate lacks the entries of {} (piece, obstacle) pairs (first: piece {first_piece}, obstacle {first_obstacle})",
+            "certificate lacks the entries of {} (cell, obstacle) pairs (first: piece {first_piece}, obstacle {first_obstacle})",
             missing.len(),
         ));
     }
     problems
 }
 
-/// The (piece, obstacle) pairs the entries do not cover completely, and
+/// The (piece, obstacle) of every (cell, obstacle) pair the entries do not cover completely, and
 /// for each entry why it counts for nothing (`None` when it counts).
 fn entry_slots(
     cert: &Certificate,
     pieces: usize,
     set: &ConstraintSet,
 ) -> (Vec<(usize, usize)>, Vec<Option<&'static str>>) {
-    let n = set.constraints.len();
-    let mut seen = vec![false; pieces * n];
-    // The polynomial each (piece, obstacle) is certified through: the first entry's.
-    let mut factor_of: Vec<Option<usize>> = vec![None; pieces * set.alternatives.len()];
+    let (n, q) = (set.constraints.len(), set.cells);
+    let cells = pieces * q;
+    let mut seen = vec![false; cells * n];
+    // The polynomial each (cell, obstacle) is certified through: the first entry's.
+    let mut factor_of: Vec<Option<usize>> = vec![None; cells * set.alternatives.len()];
     let extra: Vec<Option<&'static str>> = cert
         .entries
         .iter()
@@ -250,14 +264,18 @@ fn entry_slots(
             if e.piece >= pieces {
                 return Some("for no piece of the trajectory");
             }
-            let f = &mut factor_of[e.piece * set.alternatives.len() + e.obstacle];
+            if e.cell >= q {
+                return Some("for no cell of the piece");
+            }
+            let c = e.piece * q + e.cell;
+            let f = &mut factor_of[c * set.alternatives.len() + e.obstacle];
             match f {
                 Some(k) if *k != e.factor => {
                     return Some("for a second polynomial of the obstacle")
                 }
                 _ => *f = Some(e.factor),
             }
-            let slot = &mut seen[e.piece * n + m];
+            let slot = &mut seen[c * n + m];
             if *slot {
                 Some("a duplicate")
             } else {
@@ -267,12 +285,12 @@ fn entry_slots(
         })
         .collect();
     let mut missing = Vec::new();
-    for i in 0..pieces {
+    for c in 0..cells {
         for (j, alts) in set.alternatives.iter().enumerate() {
-            let complete = factor_of[i * set.alternatives.len() + j]
-                .is_some_and(|k| alts[k].iter().all(|&m| seen[i * n + m]));
+            let complete = factor_of[c * set.alternatives.len() + j]
+                .is_some_and(|k| alts[k].iter().all(|&m| seen[c * n + m]));
             if !complete {
-                missing.push((i, j));
+                missing.push((c / q, j));
             }
         }
     }
@@ -315,8 +333,9 @@ pub fn verify(cert: &mut Certificate, set: &ConstraintSet, traj: &Trajectory) ->
             continue;
         };
         // g − r on the piece, r recomputed from the scenario's moments.
-        let mut raw = traj.compose_piece(&c.g, e.piece);
-        let offset = c.offset(traj.times[e.piece], traj.times[e.piece + 1]);
+        let mut raw = traj.compose_cell(&c.g, e.piece, e.cell, set.cells);
+        let (ta, tb) = traj.cell_times(e.piece, e.cell, set.cells);
+        let offset = c.offset(ta, tb);
         raw.c[0] -= offset;
         e.offset = offset;
         let p = UPoly {

@@ -58,7 +58,27 @@ impl PathConstraint {
 pub struct ConstraintSet {
     pub constraints: Vec<PathConstraint>,
     pub alternatives: Vec<Vec<Vec<usize>>>,
+    /// Each piece is split into this many equal cells (local time
+    /// `[k/q, (k+1)/q]`), each free to keep another of an obstacle's
+    /// polynomials ([`cells_per_piece`]).
+    pub cells: usize,
 }
+
+/// How many cells a piece is split into: 1 when every obstacle has one
+/// polynomial (there is no choice to change along a piece), else
+/// [`CELLS_WITH_A_CHOICE`].
+pub fn cells_per_piece(alternatives: &[Vec<Vec<usize>>]) -> usize {
+    if alternatives.iter().any(|a| a.len() > 1) {
+        CELLS_WITH_A_CHOICE
+    } else {
+        1
+    }
+}
+
+/// Cells per piece where an obstacle has several polynomials: the ego may
+/// be clear of a vehicle by being behind it in the first half of a piece
+/// and beside it in the second.
+pub const CELLS_WITH_A_CHOICE: usize = 2;
 
 impl ConstraintSet {
     /// The set of `constraints` of `obstacles` obstacles, grouped by polynomial.
@@ -71,9 +91,11 @@ impl ConstraintSet {
             }
             alts[c.factor].push(m);
         }
+        let cells = cells_per_piece(&alternatives);
         Self {
             constraints,
             alternatives,
+            cells,
         }
     }
 
@@ -153,9 +175,10 @@ pub fn mean_obstacle_constraints(scenario: &Scenario) -> ConstraintSet {
     ConstraintSet::new(constraints, scenario.obstacles.len())
 }
 
-/// A constraint composed with the piece between knots `ta` and `tb`, in
-/// local time τ ∈ [0, 1], as a function of the piece's end points
-/// `u = x(ta)`, `v = x(tb)`: `g(u + (v−u)τ, ta + (tb−ta)τ) = Σ_k c_k(u, v) τ^k`.
+/// A constraint composed with the piece between knots `ta` and `tb` (or
+/// with one of its cells), in local time τ ∈ [0, 1], as a function of the
+/// piece's end points `u = x(ta)`, `v = x(tb)`:
+/// `g(u + (v−u)τ, ta + (tb−ta)τ) = Σ_k c_k(u, v) τ^k`.
 #[derive(Debug, Clone)]
 pub struct PieceConstraint {
     /// `c_k` as polynomials in `(u1, u2, v1, v2)`.
@@ -166,11 +189,18 @@ pub struct PieceConstraint {
 
 impl PieceConstraint {
     pub fn new(g: &Poly, ta: f64, tb: f64) -> Self {
+        Self::on_cell(g, ta, tb, 0, 1)
+    }
+
+    /// On cell `k` of `q` of the piece: the piece's local time is
+    /// `(k + σ)/q`, and σ ∈ [0, 1] is the cell's.
+    pub fn on_cell(g: &Poly, ta: f64, tb: f64, k: usize, q: usize) -> Self {
         let n = g.nvars();
-        // Variables of the composed polynomial: u1, u2, v1, v2, τ.
+        // Variables of the composed polynomial: u1, u2, v1, v2, σ.
         let var = |i| Poly::var(5, i);
         let one = Poly::constant(5, 1.0);
-        let tau = var(4);
+        let (sa, h) = (k as f64 / q as f64, 1.0 / q as f64);
+        let tau = one.scale(sa).add(&var(4).scale(h));
         let mut subs = vec![Poly::zero(5); n];
         subs[X1] = var(0).add(&var(2).sub(&var(0)).mul(&tau));
         subs[X2] = var(1).add(&var(3).sub(&var(1)).mul(&tau));

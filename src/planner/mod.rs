@@ -256,7 +256,7 @@ pub(crate) fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> V
         .iter()
         .zip(contours.risk)
         .map(|(o, c)| {
-            let (b, t) = risk_along::max_bound(c, traj);
+            let (b, t) = risk_along::max_bound(c, traj, contours.set.cells);
             let bounds = c
                 .factors
                 .iter()
@@ -478,9 +478,9 @@ fn plan_scp(
             None,
         )
     } else {
-        let blocking = best.worst.map(|(piece, m)| Blocking {
+        let blocking = best.worst.map(|(cell, m)| Blocking {
             obstacle: sc.obstacles[pb.set.constraints[m].obstacle].name.clone(),
-            piece: Some(piece),
+            piece: Some(pb.piece_of(cell)),
         });
         let status = if best.converged {
             PlanStatus::Infeasible

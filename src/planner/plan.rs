@@ -299,6 +299,7 @@ same_fields!(super::certificate::CertEntry {
     piece,
     obstacle,
     factor,
+    cell,
     constraint,
     offset,
     scale,

@@ -1,7 +1,8 @@
 //! The largest bound on an obstacle's collision probability along a
 //! trajectory, found exactly.
 //!
-//! On each piece the obstacle's bound is the smallest of its polynomials'
+//! On each cell of each piece (`q` cells per piece, as the certificate
+//! splits them) the obstacle's bound is the smallest of its polynomials'
 //! bounds, and for one polynomial:
 //! - Cantelli: with `E(τ) = E[P](x(τ), t(τ))` and `V(τ) = Var[P](…)`, the
 //!   bound `V/(V + E²)` is stationary where `E (V′E − 2 V E′) = 0`; its
@@ -13,28 +14,37 @@
 use crate::contour::{cantelli, FactorBound, FactorContour, RiskContour};
 use crate::trajectory::Trajectory;
 
-/// `(max bound, time)` of one obstacle's contour along `traj`.
-pub fn max_bound(contour: &RiskContour, traj: &Trajectory) -> (f64, f64) {
+/// `(max bound, time)` of one obstacle's contour along `traj`, with each
+/// piece split into `cells` cells.
+pub fn max_bound(contour: &RiskContour, traj: &Trajectory, cells: usize) -> (f64, f64) {
     let mut best = (f64::NEG_INFINITY, traj.times[0]);
     for i in 0..traj.pieces() {
-        let on_piece = contour
-            .factors
-            .iter()
-            .map(|f| factor_max_on_piece(f, traj, i))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .unwrap_or((1.0, traj.times[i]));
-        if on_piece.0 > best.0 {
-            best = on_piece;
+        for k in 0..cells {
+            let on_cell = contour
+                .factors
+                .iter()
+                .map(|f| factor_max_on_cell(f, traj, i, k, cells))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap_or((1.0, traj.times[i]));
+            if on_cell.0 > best.0 {
+                best = on_cell;
+            }
         }
     }
     best
 }
 
-/// `(max bound, time)` of one polynomial on piece `i`.
-fn factor_max_on_piece(f: &FactorContour, traj: &Trajectory, i: usize) -> (f64, f64) {
-    let (ta, tb) = (traj.times[i], traj.times[i + 1]);
+/// `(max bound, time)` of one polynomial on cell `k` of `q` of piece `i`.
+fn factor_max_on_cell(
+    f: &FactorContour,
+    traj: &Trajectory,
+    i: usize,
+    k: usize,
+    q: usize,
+) -> (f64, f64) {
+    let (ta, tb) = traj.cell_times(i, k, q);
     let abs_time = |tau: f64| ta + (tb - ta) * tau;
-    let e = traj.compose_piece(&f.moments.mean, i);
+    let e = traj.compose_cell(&f.moments.mean, i, k, q);
     let (emax, emax_at) = e.max_on(0.0, 1.0);
     if emax >= 0.0 {
         return (1.0, abs_time(emax_at));
@@ -42,8 +52,8 @@ fn factor_max_on_piece(f: &FactorContour, traj: &Trajectory, i: usize) -> (f64, 
     if let FactorBound::Moments(b) = &f.bound {
         return (b.bound_on(-emax, ta, tb), abs_time(emax_at));
     }
-    let s = traj.compose_piece(&f.moments.second, i);
-    let v = traj.compose_piece(&f.moments.variance(), i);
+    let s = traj.compose_cell(&f.moments.second, i, k, q);
+    let v = traj.compose_cell(&f.moments.variance(), i, k, q);
     let n = v
         .derivative()
         .mul(&e)

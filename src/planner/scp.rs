@@ -44,7 +44,7 @@ pub struct ScpSettings {
     /// Convergence tolerance, relative to the start–goal distance: on the
     /// step and on the predicted decrease of the merit (default 1e-6).
     pub tolerance: f64,
-    /// A (piece, constraint) enters the convex subproblems once its
+    /// A (cell, constraint) enters the convex subproblems once its
     /// normalised minimum on the piece drops below this (default 0.05).
     pub activity: f64,
 }
@@ -68,11 +68,12 @@ pub struct Problem<'a> {
     pub scenario: &'a Scenario,
     pub set: ConstraintSet,
     pub times: Vec<f64>,
-    /// `pieces[i][m]`: constraint `m` on piece `i`.
+    /// `pieces[c][m]`: constraint `m` on cell `c` (cell `c % q` of piece
+    /// `c / q`, `q = set.cells`).
     pub pieces: Vec<Vec<PieceConstraint>>,
-    /// `offsets[i][m]`: the moment bound's radius `r` of constraint `m` on piece `i` (else 0).
+    /// `offsets[c][m]`: the moment bound's radius `r` of constraint `m` on cell `c` (else 0).
     pub offsets: Vec<Vec<f64>>,
-    /// Normalisation of each (piece, constraint), fixed at construction.
+    /// Normalisation of each (cell, constraint), fixed at construction.
     pub scales: Vec<Vec<f64>>,
     /// Length scale: start–goal distance.
     pub length_scale: f64,
@@ -85,7 +86,7 @@ pub struct ScpOutcome {
     pub iterations: usize,
     /// Total normalised violation of the margin (0 when feasible).
     pub violation: f64,
-    /// The (piece, constraint) with the largest violation.
+    /// The (cell, constraint) with the largest violation.
     pub worst: Option<(usize, usize)>,
     pub converged: bool,
     pub solver_error: Option<String>,
@@ -100,28 +101,33 @@ impl<'a> Problem<'a> {
         times: Vec<f64>,
         init: &[[f64; 2]],
     ) -> Self {
-        let s = times.len() - 1;
-        let pieces: Vec<Vec<PieceConstraint>> = (0..s)
-            .map(|i| {
+        let (s, q) = (times.len() - 1, set.cells);
+        let span = |c: usize| {
+            let (i, k) = (c / q, c % q);
+            let at = |f: f64| times[i] + (times[i + 1] - times[i]) * f;
+            (at(k as f64 / q as f64), at((k + 1) as f64 / q as f64))
+        };
+        let pieces: Vec<Vec<PieceConstraint>> = (0..s * q)
+            .map(|c| {
+                let i = c / q;
                 set.constraints
                     .iter()
-                    .map(|c| PieceConstraint::new(&c.g, times[i], times[i + 1]))
+                    .map(|g| PieceConstraint::on_cell(&g.g, times[i], times[i + 1], c % q, q))
                     .collect()
             })
             .collect();
-        let offsets: Vec<Vec<f64>> = (0..s)
-            .map(|i| {
-                set.constraints
-                    .iter()
-                    .map(|c| c.offset(times[i], times[i + 1]))
-                    .collect()
+        let offsets: Vec<Vec<f64>> = (0..s * q)
+            .map(|c| {
+                let (ta, tb) = span(c);
+                set.constraints.iter().map(|g| g.offset(ta, tb)).collect()
             })
             .collect();
-        let scales = (0..s)
-            .map(|i| {
-                pieces[i]
+        let scales = (0..s * q)
+            .map(|c| {
+                let i = c / q;
+                pieces[c]
                     .iter()
-                    .zip(&offsets[i])
+                    .zip(&offsets[c])
                     .map(|(pc, &r)| {
                         let mut p = pc.eval(init[i], init[i + 1]);
                         p.c[0] -= r;
@@ -155,11 +161,22 @@ impl<'a> Problem<'a> {
         self.times.len() - 1
     }
 
-    /// The normalised constraint polynomial `m` on piece `i` for waypoints `w`.
-    pub fn local(&self, w: &[[f64; 2]], i: usize, m: usize) -> UPoly {
-        let mut p = self.pieces[i][m].eval(w[i], w[i + 1]);
-        p.c[0] -= self.offsets[i][m];
-        UPoly::new(p.c.iter().map(|c| c * self.scales[i][m]).collect())
+    /// The number of cells, `set.cells` per piece.
+    pub fn n_cells(&self) -> usize {
+        self.segments() * self.set.cells
+    }
+
+    /// The piece cell `c` belongs to.
+    pub fn piece_of(&self, c: usize) -> usize {
+        c / self.set.cells
+    }
+
+    /// The normalised constraint polynomial `m` on cell `c` for waypoints `w`.
+    pub fn local(&self, w: &[[f64; 2]], c: usize, m: usize) -> UPoly {
+        let i = self.piece_of(c);
+        let mut p = self.pieces[c][m].eval(w[i], w[i + 1]);
+        p.c[0] -= self.offsets[c][m];
+        UPoly::new(p.c.iter().map(|x| x * self.scales[c][m]).collect())
     }
 
     /// The number of constraints.
@@ -168,7 +185,7 @@ impl<'a> Problem<'a> {
     }
 
     /// For each obstacle, the polynomial whose constraints are violated
-    /// least on piece `i` at `w` (ties: the largest smallest minimum), and
+    /// least on cell `i` at `w` (ties: the largest smallest minimum), and
     /// that violation.
     pub fn chosen(
         &self,
@@ -198,14 +215,14 @@ impl<'a> Problem<'a> {
             .collect()
     }
 
-    /// The (piece, constraint) pairs whose normalised minimum is below `activity`.
+    /// The (cell, constraint) pairs whose normalised minimum is below `activity`.
     pub fn near_active(
         &self,
         w: &[[f64; 2]],
         enforcement: Enforcement,
         activity: f64,
     ) -> Vec<Vec<bool>> {
-        (0..self.segments())
+        (0..self.n_cells())
             .map(|i| {
                 (0..self.n_constraints())
                     .map(|m| self.local_min(w, i, m, enforcement) < activity)
@@ -234,7 +251,7 @@ impl<'a> Problem<'a> {
         grew
     }
 
-    /// Minimum of the normalised constraint `m` on piece `i`: exact for
+    /// Minimum of the normalised constraint `m` on cell `i`: exact for
     /// `Sos`, over the samples for `Samples`.
     pub fn local_min(&self, w: &[[f64; 2]], i: usize, m: usize, enforcement: Enforcement) -> f64 {
         let p = self.local(w, i, m);
@@ -246,10 +263,10 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// Violation of the margin: per (piece, obstacle) the least over the
+    /// Violation of the margin: per (cell, obstacle) the least over the
     /// obstacle's polynomials of the total violation of that polynomial's
     /// constraints (exact minimum over τ ∈ [0, 1] for `Sos`, the minimum
-    /// over the samples for `Samples`), summed; and the (piece, constraint)
+    /// over the samples for `Samples`), summed; and the (cell, constraint)
     /// with the largest violation.
     pub fn violation(
         &self,
@@ -259,7 +276,7 @@ impl<'a> Problem<'a> {
     ) -> (f64, Option<(usize, usize)>) {
         let mut total = 0.0;
         let mut worst: Option<((usize, usize), f64)> = None;
-        for i in 0..self.segments() {
+        for i in 0..self.n_cells() {
             for (j, (a, v)) in self
                 .chosen(w, i, enforcement, margin)
                 .into_iter()
@@ -315,19 +332,21 @@ fn subproblem(
         }
     }
     let m_count = pb.n_constraints();
-    let slack0 = conic.add_vars(s * m_count);
-    for k in 0..s * m_count {
+    let n_cells = pb.n_cells();
+    let slack0 = conic.add_vars(n_cells * m_count);
+    for k in 0..n_cells * m_count {
         conic.q[slack0 + k] = mu;
         conic.le(Row::new(vec![(slack0 + k, -1.0)], 0.0));
     }
-    for i in 0..s {
+    for cell in 0..n_cells {
+        let i = pb.piece_of(cell);
         let (u, v) = (wk[i], wk[i + 1]);
         let ids = [wvar(i, 0), wvar(i, 1), wvar(i + 1, 0), wvar(i + 1, 1)];
         let x0 = [u[0], u[1], v[0], v[1]];
         // Each obstacle is avoided through the polynomial least violated at wk.
         let mut chosen = vec![false; m_count];
         for (j, (a, _)) in pb
-            .chosen(wk, i, enforcement, margin)
+            .chosen(wk, cell, enforcement, margin)
             .into_iter()
             .enumerate()
         {
@@ -336,15 +355,15 @@ fn subproblem(
             }
         }
         for m in 0..m_count {
-            if !active[i][m] || !chosen[m] {
+            if !active[cell][m] || !chosen[m] {
                 continue;
             }
-            let pc = &pb.pieces[i][m];
-            let sc = pb.scales[i][m];
+            let pc = &pb.pieces[cell][m];
+            let sc = pb.scales[cell][m];
             let mut p0 = pc.eval(u, v);
-            p0.c[0] -= pb.offsets[i][m];
+            p0.c[0] -= pb.offsets[cell][m];
             let jac = pc.jacobian(u, v);
-            let slack = slack0 + i * m_count + m;
+            let slack = slack0 + cell * m_count + m;
             // Coefficient k of the linearised, normalised constraint plus slack minus margin.
             let rows: Vec<Row> = (0..p0.c.len())
                 .map(|k| {

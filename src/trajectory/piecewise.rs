@@ -78,6 +78,30 @@ impl Trajectory {
     pub fn compose_piece(&self, g: &Poly, i: usize) -> UPoly {
         compose_upoly(g, &self.piece_local(i))
     }
+
+    /// Cell `k` of `q` equal cells of piece `i`, `τ ∈ [k/q, (k+1)/q]`, in its
+    /// own local time σ ∈ [0, 1] (`τ = (k + σ)/q`).
+    pub fn cell_local(&self, i: usize, k: usize, q: usize) -> [UPoly; 3] {
+        let [x1, x2, t] = self.piece_local(i);
+        let (sa, h) = (k as f64 / q as f64, 1.0 / q as f64);
+        let on = |p: UPoly| {
+            let (a, b) = (p.c[0], p.c.get(1).copied().unwrap_or(0.0));
+            UPoly::new(vec![a + b * sa, b * h])
+        };
+        [on(x1), on(x2), on(t)]
+    }
+
+    /// `g(x(σ), t(σ))` on cell `k` of `q` of piece `i` ([`Self::cell_local`]).
+    pub fn compose_cell(&self, g: &Poly, i: usize, k: usize, q: usize) -> UPoly {
+        compose_upoly(g, &self.cell_local(i, k, q))
+    }
+
+    /// The time interval of cell `k` of `q` of piece `i`.
+    pub fn cell_times(&self, i: usize, k: usize, q: usize) -> (f64, f64) {
+        let (t0, t1) = (self.times[i], self.times[i + 1]);
+        let at = |s: f64| t0 + (t1 - t0) * s;
+        (at(k as f64 / q as f64), at((k + 1) as f64 / q as f64))
+    }
 }
 
 /// The knot times of `s` equal pieces on `[t0, tf]` (seed eq. (6)).

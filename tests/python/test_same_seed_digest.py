@@ -35,8 +35,8 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "c55c21ff4292100b39ef3a979927f85e8ad7b3e23546ec05585cd0320ff1ed2e"
-LOGS_SHA256 = "69145d4f7c72ab42b9a96f5d6d648203e296bda387287b029675c0119e80c692"
+ROWS_SHA256 = "24ab9cc02fae8d4c0e8389da7ed9aef8aaeb037749124ff288405968d4027c39"
+LOGS_SHA256 = "fff783e692370f163a171dbb1c5da33fa0b4b565d575f70b10d419273127470d"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
