@@ -5,7 +5,7 @@
 //!   constraint enforced on every piece for all t by univariate SOS
 //!   ([`sos`]), solved with Clarabel ([`conic`]);
 //! - `mean`: the same optimisation around the mean obstacles (no risk bound);
-//! - `grid`: the contour constraints only at K sample times per piece (the
+//! - `grid`: the contour constraints only at K sample times per cell (the
 //!   usual shortcut; what it misses between samples shows in its certificate).
 //!
 //! Whatever the planner, the returned trajectory is certified against the
@@ -80,7 +80,7 @@ impl PlannerKind {
 #[derive(Debug, Clone)]
 pub struct PlanOptions {
     pub scp: ScpSettings,
-    /// Sample times per piece for `grid` (default 5).
+    /// Sample times per cell for `grid` (default 5; a piece has one or two cells).
     pub grid_samples: usize,
     /// Starts still tried after the first one that converges feasible
     /// (default 0: the starts are ordered by their exact violation, most

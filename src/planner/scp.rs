@@ -24,7 +24,8 @@ use crate::trajectory::path_length;
 pub enum Enforcement {
     /// For all τ ∈ [0, 1], by SOS (no time discretisation).
     Sos,
-    /// Only at `K` equally spaced times per piece (end points included).
+    /// Only at `K` equally spaced times per cell (end points included; a
+    /// piece is one cell, or two where an obstacle has several polynomials).
     Samples(usize),
 }
 
