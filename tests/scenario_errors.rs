@@ -656,3 +656,32 @@ fn an_endless_file_is_refused_at_the_limit() {
         "{e}"
     );
 }
+
+#[test]
+fn an_expression_list_names_the_entry_at_fault_and_is_bounded() {
+    let list = |exprs: &str| {
+        GOOD.replace(
+            "expr = \"eta1^2 + eta2^2 - x1^2 - x2^2\"",
+            &format!("expr = {exprs}"),
+        )
+    };
+    let ok = load(&list(
+        "[\"x1 - eta1\", \"0.5 - x1\", \"x2 + 0.2\", \"0.2 - x2\"]",
+    ))
+    .unwrap();
+    assert_eq!(ok.obstacles[0].polys.len(), 4);
+    err(
+        &list("[\"x1 - eta1\", \"0.5 - x1 +\"]"),
+        &["obstacle[0] 'disk'.expr[1]", "0.5 - x1 +"],
+    );
+    err(
+        &list("[]"),
+        &["expr: a list of 0 expressions; expected 1 to 8"],
+    );
+    let nine = format!("[{}]", ["\"1 - x1\""; 9].join(", "));
+    err(&list(&nine), &["a list of 9 expressions; expected 1 to 8"]);
+    err(
+        &list("[\"eta1 - 1\"]"),
+        &["expr[0]: depends on neither x1 nor x2"],
+    );
+}

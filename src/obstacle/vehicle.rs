@@ -76,7 +76,7 @@ fn quantity_poly(nvars: usize, q: &Quantity, var: Option<usize>) -> Poly {
 /// The names of a box's half-planes, in the order of
 /// [`VehicleModel::polynomials`]: the side of the vehicle the ego is on when
 /// it is clear of that half-plane.
-pub const BOX_SIDES: [&str; 4] = ["behind", "ahead", "below", "above"];
+pub const BOX_SIDES: [&str; 4] = ["behind", "ahead", "below in x2", "above in x2"];
 
 impl VehicleModel {
     /// The obstacle's polynomials `P_i(x1, x2, t, η)` over `nvars` variables

@@ -229,8 +229,11 @@ impl PyScenario {
         Ok(out)
     }
     /// The obstacles: list of dicts with `name`, `kind` ("expr"/"vehicle"),
-    /// `delta`, `static`, `P`, `E[P]`, `E[P^2]` (as text) and, for vehicles,
-    /// `lane`, `x1`, `speed`, `length`, `width` (means) and `shape`.
+    /// `delta`, `static`, `P`, `E[P]`, `E[P^2]` (as text; a list for an
+    /// obstacle of several polynomials), `bound` (its kind) and `bounds`
+    /// (per polynomial, with the moment order) and, for vehicles, `lane`,
+    /// `x1`, `speed`, `length`, `width` (means), `shape` and, for a box,
+    /// `sides` (the side the ego is on when clear of each polynomial).
     fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let names = self.inner.var_names();
         let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
@@ -280,6 +283,10 @@ impl PyScenario {
                 }
                 ObstacleSource::Vehicle(v) => {
                     d.set_item("kind", "vehicle")?;
+                    if v.shape == crate::obstacle::VehicleShape::Box {
+                        // The side the ego is on when clear of each polynomial.
+                        d.set_item("sides", crate::obstacle::BOX_SIDES.to_vec())?;
+                    }
                     d.set_item("lane", v.lane)?;
                     d.set_item("x1", v.x1 + v.offset.mean())?;
                     d.set_item("speed", v.speed.mean())?;

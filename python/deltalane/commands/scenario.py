@@ -36,10 +36,18 @@ def describe(sc) -> str:
     for o in sc.obstacles():
         kind = "static" if o["static"] else "moving"
         extra = f", {o['shape']} vehicle in lane {o['lane']}" if o["kind"] == "vehicle" else ""
-        lines.append(f"    {o['name']} ({kind}{extra}, Δ = {o['delta']:g})")
-        lines.append(f"      P      = {o['P']}")
-        lines.append(f"      E[P]   = {o['E[P]']}")
-        lines.append(f"      E[P^2] = {o['E[P^2]']}")
+        lines.append(f"    {o['name']} ({kind}{extra}, Δ = {o['delta']:g}, bound {o['bound']})")
+        polys = [o[k] if isinstance(o[k], list) else [o[k]] for k in ("P", "E[P]", "E[P^2]")]
+        sides = o.get("sides")
+        for i, (p, mean, second) in enumerate(zip(*polys, strict=True)):
+            if len(polys[0]) > 1:
+                side = f" (clear when {sides[i]})" if sides else ""
+                lines.append(f"      polynomial {i}{side}: {o['bounds'][i]}")
+            lines.append(f"      P      = {p}")
+            lines.append(f"      E[P]   = {mean}")
+            lines.append(f"      E[P^2] = {second}")
+        if len(polys[0]) == 1:
+            lines.append(f"      bound  = {o['bounds'][0]}")
     return "\n".join(lines)
 
 
