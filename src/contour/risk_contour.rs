@@ -233,9 +233,10 @@ impl RiskContour {
         boundary_points(&self.factors, centre, t, rays)
     }
 
-    /// The centre rays are drawn from: the maximiser of the first
-    /// polynomial's `E[P]` when it has one (every director circle or
-    /// ellipse), else the given fallback (a vehicle's expected centre).
+    /// A centre to draw rays from: the maximiser of the first polynomial's
+    /// `E[P](·, t)` (exact for every director circle or ellipse). A box has
+    /// no such maximiser: its drawers take the vehicle's expected centre
+    /// (`VehicleModel::expected_centre`) instead.
     pub fn centre(&self, t: f64) -> [f64; 2] {
         expected_centre(&self.factors[0].moments.mean, t)
     }
