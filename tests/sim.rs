@@ -9,8 +9,7 @@ use common::scenario;
 use deltalane::poly::Poly;
 use deltalane::scenario::Scenario;
 use deltalane::sim::{
-    contact, max_derivatives, off_road, time_to_collision, BodyState, Footprint, StepProbe, Trace,
-    TraceError,
+    contact, max_derivatives, time_to_collision, BodyState, Footprint, StepProbe, Trace, TraceError,
 };
 use deltalane::uncertainty::CounterSampler;
 
@@ -354,8 +353,9 @@ fn lateral_acceleration_and_jerk_of_a_cubic_are_exact() {
 fn the_motion_summary_finds_the_goal_lane_and_the_road_edges() {
     let sc = scenario("highway_lane_change.toml");
     let road = sc.road.clone().unwrap();
-    assert!(!off_road(&road, -1.99) && off_road(&road, -2.01));
-    assert!(!off_road(&road, 5.99) && off_road(&road, 6.01));
+    assert!(!road.off_road(-1.99) && road.off_road(-2.01));
+    assert!(!road.off_road(5.99) && road.off_road(6.01));
+    assert_eq!(road.edges(), (-2.0, 6.0));
     let eta = CounterSampler::new(2).sample(5, &sc.dists());
     let probe = StepProbe::new(&sc, &eta).unwrap();
     let m = vehicle_obstacles(&sc).len();

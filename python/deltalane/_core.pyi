@@ -22,6 +22,7 @@ class Road:
     length: float  # [m]
     def lane_of(self, x2: float) -> int: ...  # nearest lane centre, clamped; ties to the even lane
     def lane_centre(self, lane: int) -> float: ...
+    edges: tuple[float, float]  # [m] the outer edges of the first and last lanes: beyond, off the road
 
 class Goal:
     POINT_TOLERANCE: float  # [m]

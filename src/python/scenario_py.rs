@@ -669,6 +669,12 @@ impl PyRoad {
     fn lane_of(&self, x2: &Bound<'_, PyAny>) -> PyResult<usize> {
         Ok(self.inner.lane_of(arg_f64("x2", x2)?))
     }
+    /// The lateral edges `(x2_min, x2_max)` [m]: the outer edges of the
+    /// first and last lanes; beyond them a position is off the road.
+    #[getter]
+    fn edges(&self) -> (f64, f64) {
+        self.inner.edges()
+    }
     /// The centre line x2 [m] of lane `lane`.
     fn lane_centre(&self, lane: &Bound<'_, PyAny>) -> PyResult<f64> {
         let last = self.inner.lanes.saturating_sub(1);

@@ -139,6 +139,23 @@ impl Road {
     pub fn lane_centre(&self, lane: usize) -> f64 {
         self.lane_width * lane as f64
     }
+
+    /// The road's lateral edges `(x2_min, x2_max)` [m]: the outer edges of
+    /// its first and last lanes (the one rule of the simulator's off-road
+    /// test and of the episodes' off-road steps).
+    pub fn edges(&self) -> (f64, f64) {
+        let half = 0.5 * self.lane_width;
+        (
+            self.lane_centre(0) - half,
+            self.lane_centre(self.lanes.saturating_sub(1)) + half,
+        )
+    }
+
+    /// Whether the lateral position `x2` [m] is beyond the road's [`Road::edges`].
+    pub fn off_road(&self, x2: f64) -> bool {
+        let (lo, hi) = self.edges();
+        x2 < lo || x2 > hi
+    }
 }
 
 /// A validated, compiled scenario.

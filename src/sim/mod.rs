@@ -16,6 +16,6 @@ mod trace;
 
 pub use contact::{contact, Contact};
 pub use footprint::Footprint;
-pub use motion::{max_derivatives, off_road, time_to_collision, MotionSummary};
+pub use motion::{max_derivatives, time_to_collision, MotionSummary};
 pub use probe::StepProbe;
 pub use trace::{BodyState, EgoStep, Trace, TraceError, TraceSummary, VehicleStep};

@@ -81,13 +81,6 @@ pub fn max_derivatives(t: &[f64], y: &[f64]) -> (Option<f64>, Option<f64>) {
     (largest(&mut a.iter().copied()), largest(&mut { j }))
 }
 
-/// Whether the lateral position `x2` \[m\] is off `road` (beyond the outer
-/// edges of its first and last lanes).
-pub fn off_road(road: &Road, x2: f64) -> bool {
-    let half = 0.5 * road.lane_width;
-    x2 < -half || x2 > road.lane_centre(road.lanes.saturating_sub(1)) + half
-}
-
 impl Trace {
     /// The ego's motion over every recorded step (see [`MotionSummary`]):
     /// lanes on `road`, the goal lane `goal_lane`.
@@ -113,7 +106,7 @@ impl Trace {
                 }
             }
             if let Some(road) = road {
-                if off_road(road, ego.y) {
+                if road.off_road(ego.y) {
                     s.off_road_steps += 1;
                     s.first_off_road_time.get_or_insert(t);
                 } else if s.goal_lane_time.is_none() && goal_lane == Some(road.lane_of(ego.y)) {

@@ -256,3 +256,10 @@ def test_a_knot_belongs_to_the_piece_it_starts(mean_plan):
     last = len(times) - 2
     assert mean_plan.piece(times[-1]) == mean_plan.piece(times[-1] + 10.0) == last  # tf and after: the last
     assert mean_plan.piece(times[0] - 10.0) == 0  # before t0: the first
+
+
+def test_the_road_edges_are_the_one_off_road_rule(scenarios_dir):
+    """The simulator ends an episode beyond the edges the scenario's road gives, and the episode's
+    off-road steps count the same positions (one rule, ``Road::edges`` in Rust)."""
+    road = deltalane.load_scenario(scenarios_dir / "highway_lane_change.toml").road()
+    assert road.edges == (-road.lane_width / 2, road.lane_centre(road.lanes - 1) + road.lane_width / 2)

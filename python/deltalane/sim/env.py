@@ -296,13 +296,9 @@ class LaneChangeEnv(AbstractEnv):
         draw = sc.sample(self._seed, self._sample)
         self.eta = {name: float(v) for name, v in draw["eta"].items()}
         road = self._road_spec
-        start, half = float(cfg["road_start"]), road.lane_width / 2.0
-        self._road_box = (
-            start,
-            start + road.length,
-            road.lane_centre(0) - half,
-            road.lane_centre(road.lanes - 1) + half,
-        )
+        start = float(cfg["road_start"])
+        # Off the road: beyond its ends, or beyond its lateral edges (the road's own rule).
+        self._road_box = (start, start + road.length, *road.edges)
         self.off_road_time: float | None = None
         self.road = Road(
             network=lane_network(road, cfg["road_start"]),
