@@ -186,32 +186,36 @@ impl<'a> Problem<'a> {
     }
 
     /// For each obstacle, the polynomial whose constraints are violated
-    /// least on cell `i` at `w` (ties: the largest smallest minimum), and
-    /// that violation.
+    /// least on cell `i` at `w` (ties: the largest smallest minimum), that
+    /// violation, and the polynomial's constraint of smallest minimum.
     pub fn chosen(
         &self,
         w: &[[f64; 2]],
         i: usize,
         enforcement: Enforcement,
         margin: f64,
-    ) -> Vec<(usize, f64)> {
+    ) -> Vec<(usize, f64, usize)> {
         self.set
             .alternatives
             .iter()
             .map(|alts| {
-                let mut best = (0, f64::INFINITY, f64::NEG_INFINITY);
+                // (polynomial, violation, smallest minimum, its constraint)
+                let mut best = (0, f64::INFINITY, f64::NEG_INFINITY, 0);
                 for (a, ms) in alts.iter().enumerate() {
-                    let mins: Vec<f64> = ms
-                        .iter()
-                        .map(|&m| self.local_min(w, i, m, enforcement))
-                        .collect();
-                    let viol: f64 = mins.iter().map(|v| (margin - v).max(0.0)).sum();
-                    let worst = mins.iter().copied().fold(f64::INFINITY, f64::min);
-                    if viol < best.1 || (viol == best.1 && worst > best.2) {
-                        best = (a, viol, worst);
+                    let (mut viol, mut worst) =
+                        (0.0, (f64::INFINITY, ms.first().copied().unwrap_or(0)));
+                    for &m in ms {
+                        let v = self.local_min(w, i, m, enforcement);
+                        viol += (margin - v).max(0.0);
+                        if v < worst.0 {
+                            worst = (v, m);
+                        }
+                    }
+                    if viol < best.1 || (viol == best.1 && worst.0 > best.2) {
+                        best = (a, viol, worst.0, worst.1);
                     }
                 }
-                (best.0, best.1)
+                (best.0, best.1, best.3)
             })
             .collect()
     }
@@ -278,25 +282,12 @@ impl<'a> Problem<'a> {
         let mut total = 0.0;
         let mut worst: Option<((usize, usize), f64)> = None;
         for i in 0..self.n_cells() {
-            for (j, (a, v)) in self
-                .chosen(w, i, enforcement, margin)
-                .into_iter()
-                .enumerate()
-            {
+            for (_, v, m) in self.chosen(w, i, enforcement, margin) {
                 if v <= 0.0 {
                     continue;
                 }
                 total += v;
                 if worst.is_none_or(|(_, wv)| v > wv) {
-                    let ms = &self.set.alternatives[j][a];
-                    let m = ms
-                        .iter()
-                        .copied()
-                        .min_by(|&x, &y| {
-                            self.local_min(w, i, x, enforcement)
-                                .total_cmp(&self.local_min(w, i, y, enforcement))
-                        })
-                        .unwrap_or(0);
                     worst = Some(((i, m), v));
                 }
             }
@@ -346,7 +337,7 @@ fn subproblem(
         let x0 = [u[0], u[1], v[0], v[1]];
         // Each obstacle is avoided through the polynomial least violated at wk.
         let mut chosen = vec![false; m_count];
-        for (j, (a, _)) in pb
+        for (j, (a, _, _)) in pb
             .chosen(wk, cell, enforcement, margin)
             .into_iter()
             .enumerate()
