@@ -169,6 +169,34 @@ fn central_moments_in_time_are_exact() {
     assert!(central_moments_in_time(&q, &[u, n], 6, 10_000).is_none());
 }
 
+/// Validates `p` with `samples` samples of `seed` and asserts, for every
+/// obstacle, that the upper 95 % Clopper–Pearson bound of its largest
+/// per-instant collision frequency is at most its Δ_j; the report.
+fn assert_sound(
+    sc: &Scenario,
+    p: &deltalane::planner::Plan,
+    samples: u64,
+    seed: u64,
+    what: &str,
+) -> deltalane::montecarlo::ValidationReport {
+    let settings = ValidationSettings {
+        samples,
+        seed,
+        ..ValidationSettings::default()
+    };
+    let r = validate_plan(sc, p, None, &settings).unwrap();
+    for o in &r.per_obstacle {
+        assert!(
+            o.pointwise_max.hi <= o.delta,
+            "{what}, {}: {:?} > Δ = {}",
+            o.name,
+            o.pointwise_max,
+            o.delta
+        );
+    }
+    r
+}
+
 fn highway_at(delta: f64) -> Scenario {
     scenario("highway_lane_change.toml")
         .with_delta(delta)
@@ -218,20 +246,8 @@ fn the_certified_highway_plan_at_delta_0_01_keeps_its_monte_carlo_risk_below_del
     let sc = highway_at(0.01);
     let p = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
     assert_eq!(p.status, PlanStatus::Certified, "{}", p.message);
-    let settings = ValidationSettings {
-        samples: 2_000_000,
-        seed: 13,
-        ..ValidationSettings::default()
-    };
-    let r = validate_plan(&sc, &p, None, &settings).unwrap();
+    let r = assert_sound(&sc, &p, 2_000_000, 13, "highway");
     for o in &r.per_obstacle {
-        assert!(
-            o.pointwise_max.hi <= o.delta,
-            "{}: {:?} > Δ = {}",
-            o.name,
-            o.pointwise_max,
-            o.delta
-        );
         // The certified value bounds the truth as well.
         assert!(o.pointwise_max.lo <= o.bound_max + 1e-12, "{}", o.name);
     }
@@ -447,20 +463,7 @@ fn uncertain_speeds_and_expression_lists_are_certified_and_sound() {
             .unwrap();
         let p = plan(&sc, PlannerKind::Sos, &PlanOptions::default());
         assert_eq!(p.status, PlanStatus::Certified, "{name}: {}", p.message);
-        let settings = ValidationSettings {
-            samples: 1_000_000,
-            seed: 21,
-            ..ValidationSettings::default()
-        };
-        let r = validate_plan(&sc, &p, None, &settings).unwrap();
-        for o in &r.per_obstacle {
-            assert!(
-                o.pointwise_max.hi <= o.delta,
-                "{name}, {}: {:?}",
-                o.name,
-                o.pointwise_max
-            );
-        }
+        assert_sound(&sc, &p, 1_000_000, 21, name);
     }
 }
 
