@@ -28,8 +28,11 @@ __all__ = [
 ]
 
 
-def run_in_process(spec: RunSpec, tasks: list[tuple[str, int]], record: Callable) -> None:
-    runner = EpisodeRunner(spec)
+def run_in_process(
+    spec: RunSpec, tasks: list[tuple[str, int]], record: Callable, runner: EpisodeRunner | None = None
+) -> None:
+    """Plays ``tasks`` in this process (with ``runner``, or a new one), recording each row."""
+    runner = runner or EpisodeRunner(spec)
     for planner, k in tasks:
         record(runner.run(planner, k))
 

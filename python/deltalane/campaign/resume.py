@@ -22,7 +22,7 @@ from typing import Any
 from deltalane._core import DeltalaneError
 from deltalane.campaign.output import numbered_rows, type_problem, write_json_atomic, write_jsonl_atomic
 from deltalane.campaign.recorder import Progress, Recorder
-from deltalane.campaign.run import CampaignResult, execute, plan_all, run_spec, summary_maker
+from deltalane.campaign.run import CampaignResult, execute, plan_all, run_spec, summary_maker, worker_count
 from deltalane.campaign.spec import Campaign, check_campaign
 from deltalane.campaign.summary import row_problem
 from deltalane.commands._args import in_range
@@ -41,7 +41,7 @@ RUN_KEYS: dict[str, tuple[type, ...]] = {
     "vehicles": (str,),
     "tracking": (str,),
     "seed": (int,),
-    "workers": (int,),
+    "workers": (int, type(None)),
     "logs": (str,),
     "confidence": (int, float),
     "plans": (dict,),
@@ -175,9 +175,9 @@ def resume_campaign(
     all_tasks = [(p, k) for k in range(c.episodes) for p in names]
     tasks = [t for t in all_tasks if t not in done]
     echo(f"resuming {run_dir}: {len(prior)} of {len(all_tasks)} episodes done, {len(tasks)} to run")
-    workers = max(1, min(c.workers or 1, len(tasks) or 1))
+    workers = worker_count(c, len(tasks) or 1)
     doc.setdefault("resumed", []).append(
-        {"at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "workers": workers, "executor": c.executor}
+        {"at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "workers": workers.asked, "executor": c.executor}
     )
     write_json_atomic(run_dir / "run.json", doc)
     run_out = check_run_out(f"{run_dir / 'run.json'}: run_out", doc.get("run_out", 0.0))

@@ -11,6 +11,7 @@ the planners are compared on identical traffic. See
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -19,13 +20,14 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError, EpisodeLog, Plan, __version__
+from deltalane.campaign.cost_model import WorkerCount, probe
 from deltalane.campaign.episode_log import run_started
 from deltalane.campaign.local import run_in_pool, run_in_process
 from deltalane.campaign.output import new_run_dir, write_json_atomic
 from deltalane.campaign.recorder import Progress, Recorder
-from deltalane.campaign.spec import Campaign, check_campaign, default_workers, log_mode
+from deltalane.campaign.spec import Campaign, check_campaign, log_mode
 from deltalane.campaign.summary import summarise
-from deltalane.campaign.workers import RunSpec
+from deltalane.campaign.workers import EpisodeRunner, RunSpec
 from deltalane.planning import as_scenario
 from deltalane.plugins import plan_all as plugin_plans
 from deltalane.sim.mobil import MOBIL, MOBIL_STATUS
@@ -66,11 +68,12 @@ def run_doc(
     names: list[str],
     delta: float,
     plans: dict[str, Plan],
-    workers: int,
+    workers: int | None,
     started: str,
     run_out: float = RUN_OUT_S,
 ) -> dict:
-    """The ``run.json`` document: the run's settings and its plans (without certificates)."""
+    """The ``run.json`` document: the run's settings and its plans (without certificates);
+    ``workers`` None: chosen by the cost model (:mod:`deltalane.campaign.cost_model`)."""
     return {
         "deltalane_version": __version__,
         "started": started,
@@ -114,8 +117,8 @@ def run_campaign(
             f"scenario {scenario.name!r}: `deltalane run` needs a [road] (the highway-env loop)"
         )
     tasks = [(p, k) for k in range(c.episodes) for p in names]  # by k: an interrupted run stays balanced
-    workers = min(c.workers or default_workers(len(tasks)), len(tasks))
-    if (workers > 1 or c.executor == "ray") and not scenario.path:
+    workers = worker_count(c, len(tasks))
+    if ((workers.asked or 1) > 1 or c.executor == "ray") and not scenario.path:
         raise DeltalaneError(
             "--workers > 1 and --executor ray need a scenario loaded from a file (workers load it by path)"
         )
@@ -131,7 +134,7 @@ def run_campaign(
     run_dir = new_run_dir(c.out, scenario.name)
     echo(f"run folder {run_dir}")
     write_json_atomic(
-        run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers, started, run_out)
+        run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers.asked, started, run_out)
     )
     spec = run_spec(c, scenario, delta, plans, run_dir, run_out)
     summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks), run_out)
@@ -174,7 +177,7 @@ def summary_maker(
     scenario: Any,
     names: list[str],
     delta: float,
-    workers: int,
+    workers: WorkerCount,
     total: int,
     run_out: float = RUN_OUT_S,
     **extra: Any,
@@ -196,7 +199,7 @@ def summary_maker(
             "seed": c.seed,
             "vehicles": c.vehicles,
             "tracking": c.tracking,
-            "workers": workers,
+            **workers.summary(),
             "run_out": run_out,
             "episodes_per_planner": c.episodes,
             "episodes_total": total,
@@ -212,16 +215,31 @@ def summary_maker(
     return summary_of
 
 
+def worker_count(c: Campaign, tasks: int) -> WorkerCount:
+    """The run's workers: ``--workers`` (at most one per task); for Ray without it, the CPU
+    count; for the local executor without it, chosen by the cost model once the first episodes
+    have been timed (:func:`execute`)."""
+    if c.workers is not None:
+        return WorkerCount(max(1, min(c.workers, tasks)))
+    if c.executor == "ray":
+        return WorkerCount(max(1, min(os.cpu_count() or 1, tasks)))
+    return WorkerCount(None)
+
+
 def execute(
     c: Campaign,
     spec: RunSpec,
-    workers: int,
+    workers: WorkerCount,
     tasks: list[tuple[str, int]],
     record: Recorder,
     names: list[str],
     run_dir: Path,
 ) -> CampaignResult:
-    """Runs ``tasks`` on the chosen executor, recording every row; Ctrl-C ends it cleanly."""
+    """Runs ``tasks`` on the chosen executor, recording every row; Ctrl-C ends it cleanly.
+
+    Without a worker count the local executor first plays episodes in this process, for the cost
+    model to choose one (:func:`deltalane.campaign.cost_model.probe`); the rows are the same
+    whatever it chooses."""
     interrupted = False
     worker_plans: dict[int, int] = {}
     try:
@@ -230,11 +248,17 @@ def execute(
         elif c.executor == "ray":
             from deltalane.campaign.ray_executor import run_on_ray  # imports Ray: only when asked
 
-            run_on_ray(spec, workers, tasks, record, address=c.address)
-        elif workers == 1:
-            run_in_process(spec, tasks, record)
+            run_on_ray(spec, workers.chosen, tasks, record, address=c.address)
         else:
-            run_in_pool(spec, workers, tasks, record, worker_plans)
+            runner = None
+            if workers.chosen is None:
+                runner = EpisodeRunner(spec)
+                cpus = None if spec.scenario_path else 1  # workers load the scenario by path
+                tasks = probe(tasks, lambda t: record(runner.run(*t)), len(names), workers, cpus)
+            if workers.chosen == 1:
+                run_in_process(spec, tasks, record, runner)
+            else:
+                run_in_pool(spec, workers.chosen, tasks, record, worker_plans)
     except KeyboardInterrupt:
         interrupted = True
     finally:

@@ -23,7 +23,6 @@ __all__ = [
     "Campaign",
     "available_planners",
     "check_campaign",
-    "default_workers",
     "log_mode",
     "max_local_workers",
 ]
@@ -31,13 +30,6 @@ __all__ = [
 PLANNERS = tuple(registered())
 """Planners registered by name (the entry points of ``deltalane.planners``: the Rust planners,
 ``mobil`` and any installed plugin); ``--planner module:Name`` selects any other plugin."""
-
-EPISODES_PER_WORKER = 200
-"""Default number of workers: one per this many episodes (all planners), at most the CPU count.
-
-One worker plays in this process. More are forked from a fork server that imports
-highway-env once (about a second of wall time, as long as ~200–300 logged episodes take);
-each worker then loads the scenario (the plans come with the run) before its first episode."""
 
 MAX_EPISODES = 100_000
 """At most this many episodes per planner in one run (checked before anything is planned or
@@ -62,8 +54,8 @@ class Campaign:
     :param vehicles: ``scripted`` | ``idm`` surrounding vehicles.
     :param tracking: ``ideal`` | ``controller`` tracking of the plan (``mobil`` drives itself).
     :param seed: the sampler seed (a non-negative integer).
-    :param workers: worker processes (1: in this process); None: one per :data:`EPISODES_PER_WORKER`
-        episodes of all planners together, at most the CPU count.
+    :param workers: worker processes (1: in this process); None: chosen by the measured cost
+        model of :mod:`deltalane.campaign.cost_model` (with Ray: the CPU count).
     :param out: the run folder; None: ``logs/<scenario>-<YYYYmmdd-HHMMSS>``. Never overwritten.
     :param logs: which episodes get an MCAP log under ``<run>/episodes/``: ``all`` (True),
         ``events`` (those with a collision, footprint overlap, model-set entry, containment
@@ -148,8 +140,3 @@ cores, and each holds its own highway-env (about 100 MB)."""
 def max_local_workers() -> int:
     """The most ``--workers`` the local executor takes (:data:`LOCAL_WORKERS_PER_CPU` per CPU)."""
     return LOCAL_WORKERS_PER_CPU * (os.cpu_count() or 1)
-
-
-def default_workers(tasks: int) -> int:
-    """One worker per :data:`EPISODES_PER_WORKER` tasks, at least 1, at most the CPU count."""
-    return max(1, min(os.cpu_count() or 1, tasks // EPISODES_PER_WORKER))

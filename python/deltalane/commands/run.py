@@ -45,7 +45,7 @@ def add(sub) -> None:
     p.add_argument(
         "--workers",
         type=positive_int,
-        help="worker processes (default: one per 200 episodes, at most the CPU count)",
+        help="worker processes (default: chosen from the measured cost of the first episodes)",
     )
     p.add_argument(
         "--executor", help="local (default: this process or a process pool) or ray (Ray tasks in batches)"
