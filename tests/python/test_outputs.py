@@ -23,7 +23,7 @@ DOC = ROOT / "docs" / "outputs.md"
 HIGHWAY = ROOT / "scenarios" / "highway_lane_change.toml"
 PLANNERS = ["sos", "mean", "mobil"]
 RATE, SPREAD = ("count", "n", "rate", "ci"), ("min", "p50", "p90", "max")
-ONLY_SOMETIMES = {"resumed"}  # written by --resume only
+ONLY_SOMETIMES = {"resumed", "worker_model.episode_s", "worker_model.start_s"}  # --resume; no --workers
 
 
 @pytest.fixture(scope="module")
