@@ -379,6 +379,16 @@ def test_replay_saves_an_rrd_with_the_expected_entities(tmp_path):
     assert len(ring) == 51 and ring[-1] == pytest.approx(ring[0])
     assert rrd_values(out, "/events", "TextLog:text")[1] == ["collision at t = 4.20 s with leader"]
     assert rrd_values(out, "/metrics/risk/leader", "Scalars:scalars")[30] == pytest.approx([0.03])
+    # The log view: the same bound against the leader's Δ_j, as log10(bound / Δ_j), with the 0 line
+    # and one marker per event at its time, on the 0 line of that view and of the clearances.
+    ep = read_episode(log)
+    delta_j = ep.meta.get("obstacle_delta", {}).get("leader", ep.delta.value[0])
+    ratio = rrd_values(out, "/metrics/risk_ratio/leader", "Scalars:scalars")
+    assert len(ratio) == len(rrd_values(out, "/metrics/risk/leader", "Scalars:scalars"))
+    assert ratio[30] == pytest.approx([math.log10(0.03 / delta_j)])
+    assert set(map(tuple, rrd_values(out, "/metrics/risk_ratio/delta", "Scalars:scalars"))) == {(0.0,)}
+    for view in ("risk_ratio", "clearance"):
+        assert rrd_values(out, f"/metrics/{view}/events/collision", "Scalars:scalars") == [[0.0]]
 
 
 def test_raw_log_converts_to_rerun_with_vehicles_and_events(tmp_path):

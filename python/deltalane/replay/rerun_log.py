@@ -8,8 +8,15 @@ go into one recording side by side, each under its own prefix, sharing the timel
 Entity paths, below an episode's prefix (none for a single episode): ``world/road/edges``,
 ``world/road/lanes``, ``world/plan``, ``world/expected_paths/<obstacle>``, ``world/ego``,
 ``world/ego_trail``, ``world/vehicles/<name>``, ``world/contours/<obstacle>``,
-``metrics/risk/<obstacle>`` (with ``metrics/risk/delta`` = Δ), ``metrics/clearance/<obstacle>``,
-``events``, ``episode`` (the metadata).
+``metrics/risk/<obstacle>`` (with ``metrics/risk/delta`` = Δ), ``metrics/risk_ratio/<obstacle>``
+(``log10(bound / Δ_j)``, with ``metrics/risk_ratio/delta`` = 0 and ``metrics/risk_ratio/events``),
+``metrics/clearance/<obstacle>`` (with ``metrics/clearance/events``), ``events``, ``episode`` (the
+metadata).
+
+Rerun 0.41's time series have no logarithmic axis, so the log view plots ``log10(bound / Δ_j)``:
+every obstacle against its own Δ_j on one axis, the guarantee being "below the 0 line", and bounds
+decades below Δ_j visible. Each event has a marker, at its time, on that view's 0 line and on the
+clearance view's 0 line (a collision red, a warning orange, anything else grey).
 """
 
 from __future__ import annotations
@@ -34,6 +41,9 @@ LANE_LINE_COLOR = [170, 170, 170]
 DELTA_COLOR = [40, 40, 40]
 RISK_AXIS = 4.0
 """The risk plots show 0 to this many times the largest Δ_j, so that Δ and the bound near it show."""
+RATIO_FLOOR = -12.0
+"""[log10] Bounds more than 12 decades below Δ_j (and bounds of 0) are drawn at this floor."""
+EVENT_COLORS = {"collision": [220, 30, 30], "warning": [255, 140, 0], "other": [120, 120, 120]}
 AROUND_EVENT = 1.0
 """The timeline's selection starts this long [s] before the first event and ends as long after it."""
 LEVEL = {"DEBUG": rr.TextLogLevel.DEBUG, "INFO": rr.TextLogLevel.INFO, "WARN": rr.TextLogLevel.WARN}
@@ -100,6 +110,9 @@ def blueprint(
                 origin=f"/{prefix}metrics/risk", name=f"{who}risk bound vs Δ", axis_y=risk_axis
             )
         )
+        plots.append(
+            rrb.TimeSeriesView(origin=f"/{prefix}metrics/risk_ratio", name=f"{who}log10(bound / Δ_j)")
+        )
         plots.append(rrb.TimeSeriesView(origin=f"/{prefix}metrics/clearance", name=f"{who}clearance [m]"))
     events = [
         rrb.TextLogView(origin=f"/{p}events", name=f"{p.strip('/') + ': ' if p else ''}events")
@@ -143,6 +156,46 @@ def _series(rec: rr.RecordingStream, path: str, s: Series) -> None:
             indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(s.t))],
             columns=rr.Scalars.columns(scalars=np.asarray(s.value, dtype=float)),
         )
+
+
+def obstacle_delta(ep: Episode, name: str) -> float:
+    """The Δ_j of obstacle ``name`` in ``ep``'s log (the episode's Δ when its log has no own Δ_j)."""
+    own = ep.meta.get("obstacle_delta", {})
+    if name in own:
+        return float(own[name])
+    finite = [v for v in ep.delta.value if math.isfinite(v)]
+    return float(finite[0]) if finite else float(ep.meta.get("delta", 0.05))
+
+
+def risk_ratio(bound: np.ndarray, delta: float) -> np.ndarray:
+    """``log10(bound / Δ_j)``, at least :data:`RATIO_FLOOR` (a bound of 0 included)."""
+    with np.errstate(divide="ignore"):
+        return np.maximum(np.log10(np.asarray(bound, dtype=float) / delta), RATIO_FLOOR)
+
+
+def event_kind(text: str, level: str) -> str:
+    """``collision``, ``warning`` or ``other``: the colour of the event's marker."""
+    if "collision" in text.lower():
+        return "collision"
+    return "warning" if level in ("WARN", "ERROR", "FATAL") else "other"
+
+
+def _markers(rec: rr.RecordingStream, path: str, ep: Episode) -> None:
+    """A marker at 0 on ``path`` at each event's time, coloured by its kind."""
+    if not ep.events:
+        return
+    for kind, color in EVENT_COLORS.items():
+        times = [e.t for e in ep.events if event_kind(e.text, e.level) == kind]
+        if not times:
+            continue
+        rec.log(
+            f"{path}/{kind}",
+            rr.SeriesPoints(
+                names=[f"event: {kind}"], colors=[color], markers=["diamond"], marker_sizes=[6.0]
+            ),
+            static=True,
+        )
+        _series(rec, f"{path}/{kind}", Series(times, [0.0] * len(times)))
 
 
 def _road(rec: rr.RecordingStream, ep: Episode, prefix: str) -> None:
@@ -218,6 +271,19 @@ def log_episode(rec: rr.RecordingStream, ep: Episode, prefix: str = "") -> None:
             static=True,
         )
         _series(rec, f"{prefix}metrics/risk/{name}", s)
+    for name, s in ep.risk_bound.items():
+        path = f"{prefix}metrics/risk_ratio/{name}"
+        rec.log(path, rr.SeriesLines(names=[name], colors=[_color(ep, name)], widths=[2.0]), static=True)
+        _series(rec, path, Series(s.t, list(risk_ratio(np.asarray(s.value), obstacle_delta(ep, name)))))
+    if ep.delta.t:
+        rec.log(
+            f"{prefix}metrics/risk_ratio/delta",
+            rr.SeriesLines(names=["Δ_j"], colors=[DELTA_COLOR], widths=[2.5]),
+            static=True,
+        )
+        _series(rec, f"{prefix}metrics/risk_ratio/delta", Series(ep.delta.t, [0.0] * len(ep.delta.t)))
+    _markers(rec, f"{prefix}metrics/risk_ratio/events", ep)
+    _markers(rec, f"{prefix}metrics/clearance/events", ep)
     if ep.delta.t:
         rec.log(
             f"{prefix}metrics/risk/delta",
