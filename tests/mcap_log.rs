@@ -206,6 +206,8 @@ fn episode_round_trips_through_the_mcap_reader() {
         ("/tf".into(), n),
         ("/metrics/delta".into(), n),
         ("/events".into(), 2),
+        // one closed line per vehicle and step
+        ("/scene/contours".into(), n * VEHICLES.len()),
     ]);
     for v in VEHICLES {
         for (prefix, count) in [

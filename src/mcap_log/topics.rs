@@ -29,6 +29,9 @@ pub const SCENE_VEHICLES: &str = "/scene/vehicles";
 pub const SCENE_ROAD: &str = "/scene/road";
 /// The plan as a `foxglove.SceneUpdate` line, when it is made.
 pub const SCENE_PLAN: &str = "/scene/plan";
+/// The Δ_j-contours as `foxglove.SceneUpdate` closed lines (entity ids
+/// `contour <obstacle>`), at each time they are drawn.
+pub const SCENE_CONTOURS: &str = "/scene/contours";
 /// The plan's waypoints as `foxglove.PosesInFrame`, when it is made.
 pub const PLAN_POSES: &str = "/plan/poses";
 /// `foxglove.FrameTransform` from [`super::FRAME_ID`] to [`super::EGO_FRAME_ID`], at every step.

@@ -423,13 +423,27 @@ impl EpisodeWriter {
         if !all_finite(points.iter().flatten()) {
             return Err(self.invalid(WHAT, format!("contour of {obstacle:?} is not finite")));
         }
+        let rgba = self.color_of(obstacle, CONTOUR_ALPHA);
         let cloud = Cloud {
             points,
-            rgba: self.color_of(obstacle, CONTOUR_ALPHA),
+            rgba,
             extra: &[],
             single: true,
         };
-        self.write_cloud(Topic::Child(topics::CONTOURS, obstacle), t, &cloud, WHAT)
+        self.write_cloud(Topic::Child(topics::CONTOURS, obstacle), t, &cloud, WHAT)?;
+        if points.len() < 2 {
+            return Ok(());
+        }
+        let (ns, stamp) = self.stamp(t, WHAT)?;
+        let id = format!("contour {obstacle}");
+        let update = scene::lines(stamp, &id, &[points.to_vec()], rgba, 0.1, true);
+        self.write_message(
+            Topic::Fixed(topics::SCENE_CONTOURS),
+            Kind::Scene,
+            ns,
+            &update,
+            WHAT,
+        )
     }
 
     /// Logs an event (plan result, collision, fallback …) on `/events`.

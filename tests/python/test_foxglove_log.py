@@ -127,6 +127,19 @@ def test_the_run_level_log_decodes_with_the_standard_decoders(run_dir: Path) -> 
     for name in ("leader", "follower", "ahead"):
         assert len(by_topic[f"/world/contours/{name}"]) == steps
         assert len(by_topic[f"/world/expected_paths/{name}"]) == 1
+    # The contours also as SceneUpdate closed lines, one entity per obstacle and time, with the
+    # point cloud's points.
+    loops: dict[str, list] = defaultdict(list)
+    for t_ns, update in by_topic["/scene/contours"]:
+        (entity,) = update.entities
+        (line,) = entity.lines
+        assert line.type == line.LINE_LOOP
+        loops[entity.id].append((t_ns, [(p.x, p.y) for p in line.points]))
+    assert set(loops) == {f"contour {name}" for name in ("leader", "follower", "ahead")}
+    for name in ("leader", "follower", "ahead"):
+        clouds = by_topic[f"/world/contours/{name}"]
+        drawn = [t for t, c in clouds if len(c.data) // c.point_stride >= 2]
+        assert [t for t, _ in loops[f"contour {name}"]] == drawn
     shared = {t for t in by_topic if t != "/episode/meta"}
     assert not shared & episode_topics
     # The replay reads the episode with them: contours at the episode's step times.

@@ -79,7 +79,7 @@ def write_episode(path: Path, **kw) -> Path:
 def expected_counts(steps: int = STEPS, events: int = 1) -> dict[str, int]:
     counts = {"/episode/meta": 1, "/world/road": 1, "/world/plan": 1, "/world/ego": steps}
     counts |= {"/scene/road": 1, "/scene/plan": 1, "/scene/vehicles": steps, "/tf": steps, "/plan/poses": 1}
-    counts |= {"/metrics/delta": steps, "/events": events}
+    counts |= {"/metrics/delta": steps, "/events": events, "/scene/contours": steps * len(VEHICLES)}
     for v in VEHICLES:
         counts |= {f"/world/vehicles/{v}": steps, f"/world/contours/{v}": steps}
         counts |= {f"/metrics/risk_bound/{v}": steps, f"/metrics/clearance/{v}": steps}
