@@ -53,6 +53,22 @@ fn planning(c: &mut Criterion) {
             b.iter(|| plan(&sc, PlannerKind::Sos, &PlanOptions::default()))
         });
     }
+    // Infeasible highways: a vehicle in the target lane, 120 m long (the SCP
+    // finds no way past it) or 400 m (it covers the goal window at tf).
+    for length in [120.0, 400.0] {
+        let text = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/highway_lane_change.toml"),
+        )
+        .unwrap()
+            + &format!(
+                "\n[[vehicle]]\nname = \"wall\"\nlane = 1\nx1 = 40.0\nspeed = 25.0\n\
+                 offset = {{ dist = \"uniform\", low = -1.0, high = 1.0 }}\nlength = {length}\nwidth = 2.0\n"
+            );
+        let sc = Scenario::from_toml_str(&text, Path::new("wall.toml")).unwrap();
+        g.bench_function(format!("highway_blocked_by_{length}_m_infeasible"), |b| {
+            b.iter(|| plan(&sc, PlannerKind::Sos, &PlanOptions::default()))
+        });
+    }
     g.finish();
 }
 

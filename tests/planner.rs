@@ -279,3 +279,46 @@ fn rrt_sos_returns_certified_paths() {
         );
     }
 }
+
+/// The highway scenario with a `length` m vehicle beside the ego in the target lane (centre at
+/// x1 = 40 + U(−1, 1) + 25 t).
+fn highway_with_wall(length: f64) -> Scenario {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/highway_lane_change.toml"),
+    )
+    .unwrap()
+        + &format!(
+            "\n[[vehicle]]\nname = \"wall\"\nlane = 1\nx1 = 40.0\nspeed = 25.0\n\
+             offset = {{ dist = \"uniform\", low = -1.0, high = 1.0 }}\nlength = {length}\nwidth = 2.0\n"
+        );
+    Scenario::from_toml_str(&text, Path::new("wall.toml")).unwrap()
+}
+
+#[test]
+fn a_goal_window_a_vehicle_covers_is_infeasible_at_once() {
+    let sc = highway_with_wall(400.0);
+    // At tf = 4 the wall's rear is at most 40 + 1 + 100 − 200 = −59 and its front at least
+    // 40 − 1 + 100 + 200 = 339, so every point of the goal window [60, 130] in lane 1 overlaps it
+    // for every sample: the collision probability there is 1.
+    let Goal::Lane { x1_min, x1_max, .. } = sc.ego.goal else {
+        panic!("a goal lane")
+    };
+    assert!(-59.0 < x1_min && x1_max < 339.0);
+    let p = sos(&sc);
+    assert_eq!(p.status, PlanStatus::Infeasible);
+    assert_eq!(p.iterations, 0, "decided before any optimisation");
+    assert!(
+        p.message.contains("goal window") && p.message.contains("'wall'"),
+        "{}",
+        p.message
+    );
+}
+
+#[test]
+fn a_goal_window_left_partly_clear_is_not_decided_at_once() {
+    // A 120 m wall's rear is at most 40 + 1 + 100 − 60 = 81 at tf: the window's part behind it is
+    // clear of the wall, so the window test must leave the question to the optimisation.
+    let p = sos(&highway_with_wall(120.0));
+    assert!(p.iterations > 0, "{:?}: {}", p.status, p.message);
+    assert!(!p.message.contains("goal window"), "{}", p.message);
+}

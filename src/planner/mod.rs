@@ -36,6 +36,7 @@ pub use constraint::{
 pub use plan::*;
 pub use scp::{Enforcement, ScpSettings};
 
+use crate::poly::{Poly, UPoly, T, X1, X2};
 use crate::scenario::{Goal, Scenario};
 use crate::trajectory::{path_length, Trajectory};
 
@@ -304,10 +305,77 @@ fn empty_plan(
     }
 }
 
+/// Whether some point of the goal lane's window `x1 ∈ [a, b]` (at `x2`,
+/// at `tf`) keeps every constraint of one of obstacle `j`'s polynomials.
+///
+/// Each constraint restricted to the window is a univariate polynomial in
+/// x1; a set `{x1 ∈ [a, b] : all g_m(x1) ≥ 0}` is a finite union of closed
+/// intervals whose ends are roots or window ends, so it is empty exactly
+/// when no window end, root, or point between consecutive ones keeps them
+/// all. The test allows a rounding slack, so it only ever answers "no" for
+/// a window that is covered.
+fn window_clear(sc: &Scenario, set: &ConstraintSet, j: usize, window: [f64; 2], x2: f64) -> bool {
+    let (a, b) = (window[0], window[1]);
+    let t = sc.tf;
+    set.alternatives[j].iter().any(|ms| {
+        let polys: Vec<(UPoly, f64)> = ms
+            .iter()
+            .map(|&m| {
+                let c = &set.constraints[m];
+                let mut g = c.g.fix(X2, x2).fix(T, t);
+                g = g.sub(&Poly::constant(g.nvars(), c.offset(t, t)));
+                let coef: Vec<f64> = g
+                    .coefficients_in(X1)
+                    .iter()
+                    .map(|k| k.eval(&vec![0.0; k.nvars()]))
+                    .collect();
+                let scale = coef.iter().fold(0.0f64, |m, c| m.max(c.abs())).max(1e-300);
+                (UPoly::new(coef), scale)
+            })
+            .collect();
+        let mut points = vec![a, b];
+        for (g, _) in &polys {
+            points.extend(g.roots_in(a, b));
+        }
+        points.sort_by(f64::total_cmp);
+        let mids: Vec<f64> = points.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+        points.iter().chain(&mids).any(|&x| {
+            polys.iter().all(|(g, scale)| {
+                g.eval(x) >= -1e-9 * scale * (1.0 + x.abs()).powi(g.degree() as i32)
+            })
+        })
+    })
+}
+
 /// Checks that at the start (at t0) and a point goal (at tf) every
 /// obstacle keeps the constraints of one of its polynomials (the moment
-/// bound's radius taken at that instant).
+/// bound's radius taken at that instant), and that no obstacle covers the
+/// whole window of a goal lane at tf.
 fn endpoint_check(sc: &Scenario, set: &ConstraintSet) -> Option<(String, Blocking)> {
+    if let Goal::Lane {
+        lane,
+        x2,
+        x1_min,
+        x1_max,
+        ..
+    } = sc.ego.goal
+    {
+        for j in 0..set.alternatives.len() {
+            if !window_clear(sc, set, j, [x1_min, x1_max], x2) {
+                let ob = &sc.obstacles[j];
+                return Some((
+                    format!(
+                        "the goal window x1 ∈ [{x1_min}, {x1_max}] of lane {lane} at t = {} is inside the Δ = {} risk contour of obstacle '{}'",
+                        sc.tf, ob.delta, ob.name
+                    ),
+                    Blocking {
+                        obstacle: ob.name.clone(),
+                        piece: Some(sc.planner.segments - 1),
+                    },
+                ));
+            }
+        }
+    }
     let at = |x: [f64; 2], t: f64| {
         let mut v = vec![0.0; sc.nvars()];
         v[0] = x[0];

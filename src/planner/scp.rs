@@ -408,7 +408,17 @@ fn subproblem(
     Ok((w, sol.objective))
 }
 
+/// A penalty increase that leaves more than this share of the violation
+/// ends the run as locally infeasible (see [`run`]).
+const STALL_RATIO: f64 = 0.9;
+
 /// Runs SCP from `init` (which must satisfy the linear constraints).
+///
+/// The exact ℓ1 penalty grows tenfold at each stationary point that still
+/// violates a constraint, up to `max_penalty_growth`; a growth that removes
+/// less than a tenth of the violation ends the run there: the iterate is
+/// then stationary for the violation itself, and the run reports it
+/// (`converged`, violation > 0) instead of spending its iterations.
 pub fn run(
     pb: &Problem,
     init: Vec<[f64; 2]>,
@@ -434,6 +444,16 @@ pub fn run(
     // Working set: constraints near activity at the current iterate; grows
     // when a trial step violates one left out (acceptance always uses all).
     let mut active = pb.near_active(&w, enforcement, set.activity);
+    // The violation at the last stationary point before the penalty grew:
+    // when growing it tenfold leaves the violation where it was, the iterate
+    // is a stationary point of the violation itself (locally infeasible), and
+    // more penalty only costs iterations.
+    let mut stalled_at: Option<f64> = None;
+    let mut stationary = |viol: f64| {
+        let stuck = stalled_at.is_some_and(|p| viol > STALL_RATIO * p);
+        stalled_at = Some(viol);
+        stuck
+    };
     while it < set.max_iterations {
         if super::out_of_time(deadline) {
             timed_out = true;
@@ -465,7 +485,7 @@ pub fn run(
                         w = w_new;
                     }
                     let (viol, _) = pb.violation(&w, enforcement, margin);
-                    if viol == 0.0 || mu >= mu_max {
+                    if viol == 0.0 || mu >= mu_max || stationary(viol) {
                         converged = true;
                         break;
                     }
@@ -493,7 +513,7 @@ pub fn run(
                     rho *= 0.3;
                     if rho < tol {
                         let (viol, _) = pb.violation(&w, enforcement, margin);
-                        if viol == 0.0 || mu >= mu_max {
+                        if viol == 0.0 || mu >= mu_max || stationary(viol) {
                             converged = true;
                             break;
                         }
