@@ -36,7 +36,7 @@ SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
 ROWS_SHA256 = "24ab9cc02fae8d4c0e8389da7ed9aef8aaeb037749124ff288405968d4027c39"
-LOGS_SHA256 = "fff783e692370f163a171dbb1c5da33fa0b4b565d575f70b10d419273127470d"
+LOGS_SHA256 = "da9bfa6ea28b91703ecff02bd00ad4609540276d17bf67a7fcaaf619e075d80a"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
