@@ -135,12 +135,101 @@ fn the_track_steps_the_centre_from_t0() {
     vars.extend_from_slice(&eta);
     let v = sc.obstacles[1].vehicle().unwrap();
     let (t0, dt) = (0.5, 1.0 / 15.0);
-    let track = v.track(&vars, t0, dt, 60);
-    assert_eq!(track.len(), 61);
+    let (track, lateral) = v.track(&vars, t0, dt, 60);
+    assert_eq!((track.len(), lateral.len()), (61, 61));
     let start = v.centre(&vars, t0).0;
     for (n, &x1) in track.iter().enumerate() {
         assert_eq!(x1, start + v.speed_of(&vars) * (n as f64 * dt));
         assert!((x1 - v.centre(&vars, t0 + n as f64 * dt).0).abs() < 1e-9);
+        assert_eq!(lateral[n], 4.0); // no lateral_speed: x2 stays the lane's centre line
+    }
+}
+
+/// The highway file with its "ahead" vehicle cutting in: an uncertain
+/// `lateral_speed` moving it from lane 1 towards lane 0.
+fn cut_in(shape: &str) -> Scenario {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/highway_lane_change.toml"),
+    )
+    .unwrap()
+    .replace(
+        "name = \"ahead\"",
+        &format!(
+            "shape = \"{shape}\"\nlateral_speed = {{ dist = \"uniform\", low = -1.5, high = -0.5 }}\nname = \"ahead\""
+        ),
+    );
+    Scenario::from_toml_str(&text, Path::new("cut_in.toml")).unwrap()
+}
+
+/// A cut-in's centre is `(x1 + offset + speed · t, lane_width · lane + v_lat · t)`
+/// with the sampled lateral speed (a parameter of its own), its track steps
+/// both coordinates from t0 as a simulator does, bit for bit, and its
+/// obstacle (every shape) contains each footprint overlap along that motion.
+#[test]
+fn a_lateral_speed_moves_the_centre_and_the_obstacle_in_x2() {
+    for shape in ["box", "ellipse", "circle"] {
+        let sc = cut_in(shape);
+        let names: Vec<&str> = sc.params.iter().map(|p| p.name.as_str()).collect();
+        let lat = names
+            .iter()
+            .position(|n| *n == "ahead_lateral_speed")
+            .unwrap();
+        let j = sc.obstacles.iter().position(|o| o.name == "ahead").unwrap();
+        let v = sc.obstacles[j].vehicle().unwrap();
+        let sampler = CounterSampler::new(5);
+        let (el, ew) = (sc.ego.length, sc.ego.width);
+        let mut overlaps = 0;
+        for k in 0..5_000u64 {
+            let eta = sampler.sample(k, &sc.dists());
+            let mut vars = vec![0.0, 0.0, 0.0];
+            vars.extend_from_slice(&eta);
+            let v_lat = eta[lat];
+            assert!((-1.5..=-0.5).contains(&v_lat));
+            assert_eq!(v.lateral_speed_of(&vars), v_lat);
+            let t = 4.0 * (k as f64 + 0.5) / 5_000.0;
+            let c = v.centre(&vars, t);
+            assert_eq!(c.1, 4.0 + v_lat * t);
+            let mut rng = sampler.rng(1_000_000 + k);
+            use rand::RngExt;
+            let x = [
+                c.0 + rng.random_range(-8.0..8.0),
+                c.1 + rng.random_range(-3.0..3.0),
+            ];
+            let (l, w) = v.size(&vars);
+            if rects_overlap(
+                x,
+                [el / 2.0, ew / 2.0],
+                0.0,
+                [c.0, c.1],
+                [l / 2.0, w / 2.0],
+                0.0,
+            ) {
+                overlaps += 1;
+                assert!(
+                    sc.obstacles[j].contains(x, t, &eta),
+                    "{shape}: {x:?} at t={t}"
+                );
+            }
+        }
+        assert!(
+            overlaps > 500,
+            "{shape}: only {overlaps} overlaps exercised"
+        );
+        let eta = sampler.sample(0, &sc.dists());
+        let mut vars = vec![0.0, 0.0, 0.0];
+        vars.extend_from_slice(&eta);
+        let (dt, t0) = (1.0 / 15.0, 0.0);
+        let (x1s, x2s) = v.track(&vars, t0, dt, 60);
+        let (s1, s2) = v.centre(&vars, t0);
+        for n in 0..=60 {
+            let step = n as f64 * dt;
+            assert_eq!(
+                (x1s[n], x2s[n]),
+                (s1 + v.speed_of(&vars) * step, s2 + eta[lat] * step)
+            );
+            assert!((x2s[n] - v.centre(&vars, t0 + step).1).abs() < 1e-12);
+        }
+        assert_eq!(v.expected_centre(2.0)[1], 4.0 - 1.0 * 2.0);
     }
 }
 

@@ -36,9 +36,10 @@ class VehicleMotion:
     name: str
     lane: int
     speed: float  # [m/s]
+    lateral_speed: float  # [m/s] along x2
     t0: float  # [s]
     def centre(self, t: float) -> tuple[float, float]: ...
-    def track(self, dt: float, steps: int) -> list[float]: ...  # x1 at t0 + n·dt, n = 0 … steps
+    def track(self, dt: float, steps: int) -> tuple[list[float], list[float]]: ...  # x1, x2 at t0 + n·dt
 
 class Scenario:
     @staticmethod

@@ -32,7 +32,7 @@ pub enum ObstacleSource {
     /// A `[[obstacle]]` with its expressions.
     Expr(Vec<String>),
     /// A `[[vehicle]]`.
-    Vehicle(VehicleModel),
+    Vehicle(Box<VehicleModel>),
 }
 
 /// One uncertain obstacle `{x : P_i(x, t, η) ≥ 0 for every i}`: one

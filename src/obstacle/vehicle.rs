@@ -4,7 +4,8 @@
 //!
 //! Geometry (SI units, x1 longitudinal, x2 lateral, lane k centred at
 //! `x2 = lane_width · k`): the vehicle is an axis-aligned `L × W` rectangle
-//! centred at `c(t) = (x1 + offset + speed · t, lane_width · lane)`. The ego
+//! centred at `c(t) = (x1 + offset + speed · t, lane_width · lane + lateral_speed · t)`
+//! (`lateral_speed` 0 by default; a cut-in is a vehicle with one). The ego
 //! is an `L_e × W_e` rectangle centred at the planned point `x(t)` with a
 //! heading `|θ| ≤ θ_max`, so it lies in the axis-aligned box of extents
 //! `E1 = L_e cos θ_max + W_e sin θ_max` and `E2 = L_e sin θ_max + W_e cos θ_max`
@@ -49,12 +50,15 @@ pub struct VehicleModel {
     pub speed: Quantity,
     pub length: Quantity,
     pub width: Quantity,
+    /// Speed along x2 [m/s] (positive towards higher lanes).
+    pub lateral_speed: Quantity,
     pub shape: VehicleShape,
-    /// Variable indices of the uncertain offset, speed, length and width.
+    /// Variable indices of the uncertain offset, speed, length, width and lateral speed.
     pub offset_var: Option<usize>,
     pub speed_var: Option<usize>,
     pub length_var: Option<usize>,
     pub width_var: Option<usize>,
+    pub lateral_speed_var: Option<usize>,
     /// Ego footprint extents `(E1, E2)` after the heading enlargement.
     pub ego_extent: (f64, f64),
 }
@@ -103,7 +107,7 @@ impl VehicleModel {
         }]
     }
 
-    /// The overlap box over `nvars` variables: its centre `(c1(t, η), c2)`
+    /// The overlap box over `nvars` variables: its centre `(c1(t, η), c2(t, η))`
     /// and half-extents `(a(η), b(η))` (see the module doc).
     fn box_polys(&self, nvars: usize) -> (Poly, Poly, Poly, Poly) {
         let k = |c: f64| Poly::constant(nvars, c);
@@ -114,7 +118,8 @@ impl VehicleModel {
         let c1 = k(self.x1)
             .add(&offset)
             .add(&speed.mul(&Poly::var(nvars, T)));
-        let c2 = k(self.lane_width * self.lane as f64);
+        let lateral = quantity_poly(nvars, &self.lateral_speed, self.lateral_speed_var);
+        let c2 = k(self.lane_width * self.lane as f64).add(&lateral.mul(&Poly::var(nvars, T)));
         let a = length.add(&k(self.ego_extent.0)).scale(0.5);
         let b = width.add(&k(self.ego_extent.1)).scale(0.5);
         (c1, c2, a, b)
@@ -130,28 +135,32 @@ impl VehicleModel {
         };
         (
             self.x1 + off + val(&self.speed, self.speed_var) * t,
-            self.lane_width * self.lane as f64,
+            self.lane_width * self.lane as f64 + self.lateral_speed_of(vars) * t,
         )
     }
 
-    /// The centre's `x1` after each of `steps` steps of `dt` from `t0`, for
-    /// a sampled parameter vector: `steps + 1` values, the n-th
-    /// `c1(t0) + speed · (n · dt)` — the model's `c1(t0 + n · dt)`, summed as
-    /// a simulator that steps a vehicle from its place at `t0` sums it (the
-    /// same floating-point operations, so the same bits). `x2` is constant.
-    pub fn track(&self, vars: &[f64], t0: f64, dt: f64, steps: usize) -> Vec<f64> {
-        let start = self.centre(vars, t0).0;
-        let speed = self.speed_of(vars);
+    /// The centre's `x1` and `x2` after each of `steps` steps of `dt` from
+    /// `t0`, for a sampled parameter vector: `steps + 1` values each, the
+    /// n-th `c1(t0) + speed · (n · dt)` and `c2(t0) + lateral_speed · (n · dt)`
+    /// — the model's `c(t0 + n · dt)`, summed as a simulator that steps a
+    /// vehicle from its place at `t0` sums it (the same floating-point
+    /// operations, so the same bits).
+    pub fn track(&self, vars: &[f64], t0: f64, dt: f64, steps: usize) -> (Vec<f64>, Vec<f64>) {
+        let (start1, start2) = self.centre(vars, t0);
+        let (speed, lateral) = (self.speed_of(vars), self.lateral_speed_of(vars));
         (0..=steps)
-            .map(|n| start + speed * (n as f64 * dt))
-            .collect()
+            .map(|n| {
+                let t = n as f64 * dt;
+                (start1 + speed * t, start2 + lateral * t)
+            })
+            .unzip()
     }
 
     /// The centre at time `t` with every uncertain quantity at its mean.
     pub fn expected_centre(&self, t: f64) -> [f64; 2] {
         [
             self.x1 + self.offset.mean() + self.speed.mean() * t,
-            self.lane_width * self.lane as f64,
+            self.lane_width * self.lane as f64 + self.lateral_speed.mean() * t,
         ]
     }
 
@@ -167,5 +176,12 @@ impl VehicleModel {
     /// Speed for a sampled parameter vector.
     pub fn speed_of(&self, vars: &[f64]) -> f64 {
         self.speed_var.map(|i| vars[i]).unwrap_or(self.speed.mean())
+    }
+
+    /// Lateral speed for a sampled parameter vector.
+    pub fn lateral_speed_of(&self, vars: &[f64]) -> f64 {
+        self.lateral_speed_var
+            .map(|i| vars[i])
+            .unwrap_or(self.lateral_speed.mean())
     }
 }

@@ -444,7 +444,7 @@ impl PyScenario {
     }
     /// Sample `k` of the uncertain parameters for `seed` (the same
     /// counter-based draw as the Monte Carlo validator): `{"eta": {name: value},
-    /// "vehicles": [{"name", "lane", "x1", "x2", "speed", "length", "width"}]}`
+    /// "vehicles": [{"name", "lane", "x1", "x2", "speed", "lateral_speed", "length", "width"}]}`
     /// with each vehicle's centre at t0.
     fn sample<'py>(
         &self,
@@ -476,6 +476,7 @@ impl PyScenario {
                     d.set_item("x1", c1)?;
                     d.set_item("x2", c2)?;
                     d.set_item("speed", v.speed_of(&vars))?;
+                    d.set_item("lateral_speed", v.lateral_speed_of(&vars))?;
                     d.set_item("length", l)?;
                     d.set_item("width", w)?;
                     vehicles.append(d)?;
@@ -750,7 +751,8 @@ impl PyGoal {
 }
 
 /// A sampled vehicle's motion in the scenario model: its centre
-/// `(x1 + offset + speed · t, lane_width · lane)` for the sampled parameters.
+/// `(x1 + offset + speed · t, lane_width · lane + lateral_speed · t)` for the
+/// sampled parameters.
 #[pyclass(name = "VehicleMotion", module = "deltalane._core", frozen)]
 pub struct PyVehicleMotion {
     name: String,
@@ -775,6 +777,11 @@ impl PyVehicleMotion {
     fn speed(&self) -> f64 {
         self.model.speed_of(&self.vars)
     }
+    /// [m/s] Speed along x2 (0 but for a cut-in).
+    #[getter]
+    fn lateral_speed(&self) -> f64 {
+        self.model.lateral_speed_of(&self.vars)
+    }
     /// [s] The scenario's start time, where `track` starts.
     #[getter]
     fn t0(&self) -> f64 {
@@ -784,11 +791,15 @@ impl PyVehicleMotion {
     fn centre(&self, t: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
         Ok(self.model.centre(&self.vars, arg_f64("t", t)?))
     }
-    /// The centre's x1 [m] at t0 and after each of `steps` steps of `dt` [s]
-    /// (`steps + 1` values, the n-th `x1(t0) + speed · (n · dt)`, as a
-    /// simulator stepping the vehicle sums it); x2 is constant. At most
-    /// 1,000,000 steps per call.
-    fn track(&self, dt: &Bound<'_, PyAny>, steps: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    /// The centre's x1 and x2 [m] at t0 and after each of `steps` steps of
+    /// `dt` [s]: two lists of `steps + 1` values, the n-th
+    /// `x1(t0) + speed · (n · dt)` and `x2(t0) + lateral_speed · (n · dt)`, as
+    /// a simulator stepping the vehicle sums them. At most 1,000,000 steps per call.
+    fn track(
+        &self,
+        dt: &Bound<'_, PyAny>,
+        steps: &Bound<'_, PyAny>,
+    ) -> PyResult<(Vec<f64>, Vec<f64>)> {
         guard("VehicleMotion.track", || {
             let dt = arg_f64_where("dt", dt, |v| v > 0.0, "a positive time step [s]")?;
             let steps = arg_int("steps", steps, 0..=MAX_TRACK_STEPS)?;
@@ -798,9 +809,10 @@ impl PyVehicleMotion {
     fn __repr__(&self) -> String {
         let (x1, x2) = self.model.centre(&self.vars, self.t0);
         format!(
-            "VehicleMotion(name={:?}, x1={x1:?}, x2={x2:?}, speed={:?})",
+            "VehicleMotion(name={:?}, x1={x1:?}, x2={x2:?}, speed={:?}, lateral_speed={:?})",
             self.name,
-            self.model.speed_of(&self.vars)
+            self.model.speed_of(&self.vars),
+            self.model.lateral_speed_of(&self.vars)
         )
     }
 }

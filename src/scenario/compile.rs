@@ -323,9 +323,11 @@ fn compile_vehicles(
             speed,
             length,
             width,
+            lateral_speed,
             ..
         } = v;
         let offset = offset.unwrap_or(Quantity::Fixed(0.0));
+        let lateral_speed = lateral_speed.unwrap_or(Quantity::Fixed(0.0));
         let mut add = |field: &str, q: &Quantity, expect: (Expect, &str)| {
             vehicle_quantity(&v.name, &at, field, q, expect, params, problems)
         };
@@ -333,6 +335,7 @@ fn compile_vehicles(
         let speed_var = add("speed", speed, (Expect::AtLeastZero, "m/s"));
         let length_var = add("length", length, (Expect::Positive, "m"));
         let width_var = add("width", width, (Expect::Positive, "m"));
+        let lateral_speed_var = add("lateral_speed", &lateral_speed, (Expect::Finite, "m/s"));
         check::number(problems, &format!("{at}.x1"), v.x1, Expect::Finite, "m");
         let model = VehicleModel {
             lane: v.lane,
@@ -342,11 +345,13 @@ fn compile_vehicles(
             speed: *speed,
             length: *length,
             width: *width,
+            lateral_speed,
             shape: v.shape,
             offset_var,
             speed_var,
             length_var,
             width_var,
+            lateral_speed_var,
             ego_extent: (e1, e2),
         };
         models.push((v.name.clone(), model, v.delta));
@@ -600,7 +605,7 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
     }
     for (i, (name, model, _)) in vehicle_models.into_iter().enumerate() {
         places.push(format!("vehicle[{i}] '{name}'"));
-        let source = ObstacleSource::Vehicle(model.clone());
+        let source = ObstacleSource::Vehicle(Box::new(model.clone()));
         obstacles.push(Obstacle {
             name,
             polys: model.polynomials(nvars),

@@ -161,6 +161,10 @@ pub struct VehicleFile {
     pub length: Quantity,
     /// Width [m].
     pub width: Quantity,
+    /// Speed along x2 [m/s], positive towards higher lanes (default 0): the
+    /// centre's `x2` is `lane_width · lane + lateral_speed · t` (a cut-in).
+    #[serde(default)]
+    pub lateral_speed: Option<Quantity>,
     /// "box" (default: the footprints' overlap box, four half-planes),
     /// "ellipse" or "circle" (the seed's director circle).
     #[serde(default = "default_shape")]

@@ -201,11 +201,12 @@ def test_the_track_is_the_centre_after_each_step(lanes):
     eta = list(lanes.sample(1, 2)["eta"].values())
     motion = lanes.vehicle_motion(0, eta)
     dt, steps = 1 / 15, 60
-    track = motion.track(dt, steps)
-    assert len(track) == steps + 1 and track[0] == motion.centre(1.0)[0]
+    track, lateral = motion.track(dt, steps)
+    assert len(track) == len(lateral) == steps + 1 and track[0] == motion.centre(1.0)[0]
     for n, x1 in enumerate(track):
         assert x1 == pytest.approx(motion.centre(1.0 + n * dt)[0], abs=1e-9)
         assert x1 == track[0] + motion.speed * (n * dt)  # summed as a simulator steps it, bit for bit
+        assert lateral[n] == motion.centre(1.0)[1]  # no lateral_speed: x2 stays on the lane
 
 
 def test_vehicle_motion_checks_its_arguments(lanes, plane):

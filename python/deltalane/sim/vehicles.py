@@ -141,7 +141,8 @@ class ScriptedVehicle(PlainSnapshots, Vehicle):
 
     Its centre after the n-th step of ``dt`` is ``motion``'s (a
     ``deltalane._core.VehicleMotion``, the scenario's vehicle model for the
-    sample): ``x1(t0) + speed · (n · dt)``, ``x2`` constant, heading 0,
+    sample): ``(x1(t0) + speed · (n · dt), x2(t0) + lateral_speed · (n · dt))``, heading 0
+    (the model's box stays axis-aligned, also for a cut-in),
     whatever happens: ``act`` is ignored and a crash only sets ``crashed`` (as
     ``Vehicle.step`` does for an impact) without displacing or braking it. The
     steps' positions are asked for all at once (:data:`TRACK_STEPS` at a time).
@@ -152,9 +153,9 @@ class ScriptedVehicle(PlainSnapshots, Vehicle):
         super().__init__(road, [x1, x2], heading=0.0, speed=motion.speed)
         self.name = motion.name
         self.motion = motion
-        self.x2_lane = float(x2)
+        self.moves_laterally = motion.lateral_speed != 0.0
         self.steps_taken = 0
-        self._track: list[float] = []
+        self._track: tuple[list[float], list[float]] = ([], [])
         self._track_dt: float | None = None
 
     def act(self, action: dict | str | None = None) -> None:
@@ -164,16 +165,19 @@ class ScriptedVehicle(PlainSnapshots, Vehicle):
         """Moves to the model's centre after the n-th step of ``dt`` [s]."""
         take_impact(self)
         n = self.steps_taken = self.steps_taken + 1
-        if n >= len(self._track) or dt != self._track_dt:
+        if n >= len(self._track[0]) or dt != self._track_dt:
             self._track, self._track_dt = self.motion.track(dt, n + TRACK_STEPS), dt
-        self.position = np.array([self._track[n], self.x2_lane])
+        self.position = np.array([self._track[0][n], self._track[1][n]])
         self.heading = 0.0
         self.on_state_update()
 
     def on_state_update(self) -> None:
-        """highway-env's update after a move, without its search for the closest lane: the
-        vehicle keeps the lane it was placed in (``x2`` is constant, every lane one straight
-        segment), found once by ``RoadObject.__init__``."""
+        """highway-env's update after a move; its search for the closest lane only for a vehicle
+        that moves across lanes: the others keep the lane they were placed in (``x2`` constant,
+        every lane one straight segment), found once by ``RoadObject.__init__``."""
+        if self.moves_laterally and self.road is not None:
+            self.lane_index = self.road.network.get_closest_lane_index(self.position, self.heading)
+            self.lane = self.road.network.get_lane(self.lane_index)
         if self.road is not None and self.road.record_history:
             self.history.appendleft(self.create_from(self))
 
