@@ -20,12 +20,13 @@ from deltalane.commands import (
     report,
     run,
     scenario,
+    suite,
     sweep,
     validate,
     verify,
 )
 
-COMMANDS = (scenario, contours, plan, verify, validate, sweep, demo, replay, logs, run, report)
+COMMANDS = (scenario, suite, contours, plan, verify, validate, sweep, demo, replay, logs, run, report)
 
 
 def build_parser() -> argparse.ArgumentParser:
