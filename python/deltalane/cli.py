@@ -12,6 +12,7 @@ import sys
 
 from deltalane import DeltalaneError, __version__
 from deltalane.commands import (
+    bench,
     contours,
     demo,
     logs,
@@ -26,7 +27,7 @@ from deltalane.commands import (
     verify,
 )
 
-COMMANDS = (scenario, suite, contours, plan, verify, validate, sweep, demo, replay, logs, run, report)
+COMMANDS = (scenario, suite, contours, plan, verify, validate, sweep, demo, replay, logs, run, bench, report)
 
 
 def build_parser() -> argparse.ArgumentParser:

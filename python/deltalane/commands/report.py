@@ -10,7 +10,11 @@ def add(sub) -> None:
         description="The verdict table, the per-instant collision frequency against t with Δ, the "
         "calibration plot of a sweep, the plans and the five worst episodes with their replay commands.",
     )
-    p.add_argument("run_dir", help="a run folder of `deltalane run` (or of a sweep's runs/delta-<Δ>/)")
+    p.add_argument(
+        "run_dir",
+        help="a run folder of `deltalane run` (or of a sweep's runs/delta-<Δ>/), or a bench folder of "
+        "`deltalane bench`",
+    )
     p.set_defaults(func=run)
 
 

@@ -297,12 +297,17 @@ def _html(title: str, blocks: list[Block]) -> str:
 
 def write_report(folder: str | Path) -> tuple[Path, Path]:
     """Writes ``report.html`` and ``report.md`` (and the figures they show) into ``folder``, a run
-    folder of ``deltalane run`` or a sweep's folder (``deltalane sweep --sim``: its calibration plot
-    and every Δ's run); returns their paths. A folder that is neither is a
+    folder of ``deltalane run``, a sweep's folder (``deltalane sweep --sim``: its calibration plot
+    and every Δ's run) or a bench's folder (``deltalane bench``: the leaderboard and the
+    per-scenario table, :mod:`deltalane.report.bench`); returns their paths. A folder that is neither is a
     :class:`~deltalane.DeltalaneError` naming the file it lacks."""
     folder = Path(folder)
     runs = sorted(p.parent for p in (folder / "runs").glob("*/summary.json"))
-    if not (folder / "summary.json").exists() and (folder / "calibration.json").exists() and runs:
+    if (folder / "bench.json").exists():
+        from deltalane.report.bench import bench_blocks
+
+        title, blocks = bench_blocks(folder)
+    elif not (folder / "summary.json").exists() and (folder / "calibration.json").exists() and runs:
         title, blocks = _sweep_blocks(folder, runs)
     else:
         title, blocks = _run_blocks(folder)
