@@ -171,3 +171,21 @@ def test_ray_and_local_give_the_same_rows(tmp_path: Path, one_worker: Path) -> N
         read_jsonl(one_worker / "rows.jsonl"), WALL_CLOCK | {"run_dir"}
     )
     assert episode_rows(out) == episode_rows(one_worker)
+
+
+@pytest.mark.parametrize(
+    ("extra", "named"),
+    [
+        (["--planner", "nope"], "nope"),
+        (["--vehicles", "random"], "--vehicles"),
+        (["--run-out", "-1"], "--run-out"),
+        (["--executor", "cluster"], "--executor"),
+    ],
+)
+def test_bad_bench_options_are_exit_2_before_anything_is_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture, extra: list[str], named: str
+) -> None:
+    out = tmp_path / "bench"
+    assert main(["bench", str(TINY), "--episodes", "2", "--out", str(out), "--no-progress", *extra]) == 2
+    assert named in capsys.readouterr().err
+    assert not out.exists()
