@@ -158,7 +158,10 @@ pub fn linear_limits(sc: &Scenario, times: &[f64]) -> Vec<LinearLimit> {
         }
     }
     // Environment bounds on every waypoint (the pieces stay inside: boxes are convex).
-    for (axis, limit, b) in [(0usize, Limit::X1Bound, l.x1), (1, Limit::X2Bound, l.x2)] {
+    // x2 keeps the ego on the road: the tracking tube must stay inside too.
+    let m = sc.ego.tracking_margin;
+    let x2 = l.x2.map(|[lo, hi]| [lo + m, hi - m]);
+    for (axis, limit, b) in [(0usize, Limit::X1Bound, l.x1), (1, Limit::X2Bound, x2)] {
         if let Some([lo, hi]) = b {
             for i in 1..=s {
                 let (up, down) = [("x1", "-x1"), ("x2", "-x2")][axis];

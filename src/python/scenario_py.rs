@@ -193,7 +193,7 @@ impl PyScenario {
             inner: self.inner.ego.goal,
         }
     }
-    /// Ego footprint and speed: `{"length", "width", "speed", "heading_max"}`.
+    /// Ego footprint and speed: `{"length", "width", "speed", "heading_max", "tracking_margin"}`.
     fn ego<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let e = &self.inner.ego;
         let d = PyDict::new(py);
@@ -201,6 +201,7 @@ impl PyScenario {
         d.set_item("width", e.width)?;
         d.set_item("speed", e.speed)?;
         d.set_item("heading_max", e.heading_max)?;
+        d.set_item("tracking_margin", e.tracking_margin)?;
         Ok(d)
     }
     /// The road (a `Road`; `None` for scenarios of the plane, without `[road]`).

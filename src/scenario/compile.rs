@@ -238,6 +238,18 @@ fn compile_ego(
         None if has_footprint => Some(0.15f64.min(limit)),
         None => None,
     };
+    let tracking_margin = e.tracking_margin.unwrap_or(0.0);
+    if !(tracking_margin.is_finite() && tracking_margin >= 0.0) {
+        problems.push(format!(
+            "ego.tracking_margin = {tracking_margin}: expected a finite distance >= 0 [m]"
+        ));
+    } else if let Some([lo, hi]) = limits.x2 {
+        if lo + tracking_margin > hi - tracking_margin {
+            problems.push(format!(
+                "ego.tracking_margin = {tracking_margin}: limits.x2 = [{lo}, {hi}] shrunk by it is empty"
+            ));
+        }
+    }
     Ego {
         start: e.start,
         goal,
@@ -245,6 +257,7 @@ fn compile_ego(
         width,
         speed: e.speed,
         heading_max,
+        tracking_margin,
     }
 }
 
@@ -311,6 +324,9 @@ fn compile_vehicles(
     problems: &mut Vec<String>,
 ) -> Vec<(String, VehicleModel, Option<f64>)> {
     let (e1, e2) = ego_extent(ego.length, ego.width, ego.heading_max.unwrap_or(0.0));
+    // The tube: any centre within the margin of the plan is covered.
+    let m = ego.tracking_margin;
+    let (e1, e2) = (e1 + 2.0 * m, e2 + 2.0 * m);
     let mut models = Vec::new();
     for (i, v) in f.vehicles.iter().enumerate() {
         let at = format!("vehicle[{i}] '{}'", v.name);

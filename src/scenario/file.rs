@@ -69,6 +69,10 @@ pub struct EgoFile {
     /// when the ego has a footprint.
     #[serde(default)]
     pub heading_max: Option<f64>,
+    /// Stated bound [m] on the distance between the ego's centre and its plan
+    /// (the tracking tube): the planner inflates the footprint by it. Default 0.
+    #[serde(default)]
+    pub tracking_margin: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -75,6 +75,10 @@ pub struct Ego {
     pub speed: Option<f64>,
     /// Heading bound [rad] enforced by the planner (vehicle obstacles assume it).
     pub heading_max: Option<f64>,
+    /// Tracking tube radius m [m] (`ego.tracking_margin`, default 0): every
+    /// motion whose centre stays within m of the plan is certified, because the
+    /// vehicle obstacles' ego extents grow by 2m per axis and `limits.x2` shrinks by m.
+    pub tracking_margin: f64,
 }
 
 /// How Δ is shared between obstacles (`allocation` in a scenario's

@@ -27,6 +27,15 @@ def describe(sc) -> str:
         lines.append(f"  start {list(sc.start)} → goal {list(goal.point)}")
     else:
         lines.append(f"  start {list(sc.start)} → lane {goal.lane} with x1 in {list(goal.x1_window)} at tf")
+    ego = sc.ego()
+    if ego["length"] > 0 or ego["width"] > 0:
+        m = ego["tracking_margin"]
+        x2 = sc.bounds()[1]
+        shrunk = f", limits.x2 {list(x2)} shrunk to [{x2[0] + m:g}, {x2[1] - m:g}]" if x2 else ""
+        lines.append(
+            f"  ego {ego['length']:g} × {ego['width']:g} m, heading_max {ego['heading_max']:g} rad, "
+            f"tracking margin {m:g} m (vehicle ego extents + {2 * m:g} m per axis{shrunk})"
+        )
     lines.append("  parameters:")
     for p in sc.params():
         lines.append(
