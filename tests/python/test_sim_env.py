@@ -105,7 +105,7 @@ def test_reset_without_seed_takes_the_next_sample(scenario: deltalane.Scenario) 
         ({"config": {"policy_frequency": 5}}, ["policy_frequency=5", "equal"]),
         ({"config": {"duration": -1.0}}, ["duration=-1.0"]),
         ({"plan": "sos"}, ["plan='sos'", "deltalane.Plan"]),
-        ({"config": {"controller": {"gain": 1.0}}}, ["controller", "'gain'", "'heading_gain'"]),
+        ({"config": {"controller": {"gain": 1.0}}}, ["controller", "'gain'", "'blend_acceleration'"]),
     ],
 )
 def test_bad_arguments_are_named(scenario: deltalane.Scenario, kwargs: dict, words: list[str]) -> None:
@@ -334,8 +334,14 @@ def test_controller_tracking_drives_the_bicycle_model(
             assert isinstance(env.action_type.last_action, np.ndarray)  # through ContinuousAction
     finally:
         env.close()
-    assert max(cross) < 0.3  # lateral tracking is tight …
-    assert 0.5 < max(errors) < 6.0  # … the speed steps of the plan (25 → 30 → 32 m/s) lag at ≤ 5 m/s²
+    assert max(cross) < 0.05  # the course is set by the steering within a step: lateral tracking is tight …
+    # … and along the track the plan's first piece starts at 26.8 m/s, the ego at 25 m/s: with
+    # |a| ≤ 5 m/s² at 15 Hz no motion stays closer than 0.379 m (Σ of the speed deficits · dt)
+    v1, v2 = sos_plan.velocity(scenario.t0)
+    deficit = math.hypot(v1, v2) - scenario.ego()["speed"]
+    steps = math.ceil(deficit / (5.0 / 15.0))
+    least = sum(deficit - 5.0 / 15.0 * k for k in range(steps)) / 15.0
+    assert least <= max(errors) < least + 0.05
     assert info["ego"]["y"] == pytest.approx(scenario.goal_spec().point[1], abs=0.5)
 
 

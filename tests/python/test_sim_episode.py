@@ -117,7 +117,7 @@ def test_controller_tracking_error_is_recorded(
 ) -> None:
     r = run_episode(scenario, sos_plan, seed=0, k=0, tracking="controller")
     errors = [row["ego"]["tracking_error"] for row in r["trace"]]
-    assert errors[0] == pytest.approx(0.0, abs=1e-12) and r["max_tracking_error"] == max(errors) > 0.5
+    assert errors[0] == pytest.approx(0.0, abs=1e-12) and r["max_tracking_error"] == max(errors) > 0.1
     for i, row in enumerate(r["trace"]):
         ref = row["ego"]["reference"]
         if i <= 60:  # the horizon; then the run-out's lane keeping

@@ -78,7 +78,7 @@ from deltalane.sim.vehicles import BEHAVIOURS, ego_class, make_vehicle, resize
 __all__ = ["LaneChangeEnv", "lane_network"]
 
 
-_GAINS = frozenset(inspect.signature(PlanController).parameters) - {"reference"}
+_GAINS = frozenset(inspect.signature(PlanController).parameters) - {"reference", "dt", "heading_max"}
 """The gains ``config["controller"]`` may set (the parameters of :class:`PlanController`)."""
 
 
@@ -187,10 +187,11 @@ class LaneChangeEnv(AbstractEnv):
                 "other_vehicles_type": "highway_env.vehicle.behavior.IDMVehicle",  # class for "idm"
                 "road_start": -100.0,  # [m] x1 where the lanes begin (they are the road's length long)
                 "controller": {
-                    "speed_gain": 3.0,  # [1/s] acceleration per m/s of speed error
-                    "position_gain": 1.5,  # [1/s²] acceleration per m of along-track error
-                    "lateral_gain": 2.0,  # [1/s] cross-track error → heading correction (÷ speed)
-                    "heading_gain": 8.0,  # [1/s] heading rate per rad of heading error
+                    "speed_gain": 8.0,  # [1/s] acceleration per m/s of speed error
+                    "position_gain": 4.0,  # [1/s] speed per m of along-track error (near 0)
+                    "recovery_acceleration": 4.5,  # [m/s²] the along-track error closes at most at this
+                    "lateral_gain": 5.0,  # [1/s] share of the cross-track error removed per second
+                    "blend_acceleration": 4.5,  # [m/s²] look-ahead blends of the plan's velocity kinks
                 },
                 "baselines_need_certificate": False,  # [bool] also fall back for uncertified mean/grid plans
                 "terminate_on_crash": False,  # [bool] end at the ego's first crash (default: whole horizon)
@@ -313,7 +314,9 @@ class LaneChangeEnv(AbstractEnv):
             self.reference = self._plan_reference
         else:
             self.reference = LaneKeeping(tuple(sc.start), ego["speed"], sc.t0)
-        self.controller = PlanController(self.reference, **cfg["controller"])
+        self.controller = PlanController(
+            self.reference, dt=self.dt, heading_max=ego["heading_max"], **cfg["controller"]
+        )
         if cfg["tracking"] == "ideal":
             vehicle = PlannedEgo(self.road, self.reference, sc.t0)
         else:

@@ -5,9 +5,9 @@ the piece being driven ``velocity(t)`` [m/s] at absolute time ``t`` [s].
 
 * ``ideal``: :class:`PlannedEgo` sets its position, heading and speed from
   the reference at every simulation step (the planner's own assumption);
-* ``controller``: :class:`PlanController` computes highway-env
-  ``ContinuousAction`` commands (acceleration, steering) for the kinematic
-  bicycle of :class:`~deltalane.sim.vehicles.EgoVehicle`.
+* ``controller``: :class:`~deltalane.sim.controller.PlanController` computes
+  highway-env ``ContinuousAction`` commands (acceleration, steering) for the
+  kinematic bicycle of :class:`~deltalane.sim.vehicles.EgoVehicle`.
 
 A plan that must not be followed (see :func:`fallback_reason`) is replaced by
 :class:`LaneKeeping`: the ego's lane at its initial speed.
@@ -22,6 +22,7 @@ import numpy as np
 from highway_env.road.road import Road
 
 from deltalane._core import Plan, planner_kinds
+from deltalane.sim.controller import PlanController
 from deltalane.sim.vehicles import EgoVehicle, PlainSnapshots, take_impact
 
 __all__ = [
@@ -176,78 +177,3 @@ class PlannedEgo(PlainSnapshots, EgoVehicle):
         x, self.heading, self.speed = self._state(self.t0 + self.steps_taken * dt)
         self.position = np.array(x, dtype=np.float64)
         self.on_state_update()
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-class PlanController:
-    """Lateral (heading and cross-track) and longitudinal (speed and along-track) feedback.
-
-    With the reference position ``r``, velocity ``ṙ`` (speed ``v_r``, course
-    ``ψ_r``) and the errors ``e_lon``, ``e_lat`` of the ego's centre along and
-    across ``ṙ``:
-
-    * acceleration [m/s²] ``a = k_v (v_r − v) − k_s e_lon``;
-    * desired heading ``ψ_d = ψ_r − atan(k_y e_lat / max(v, 1))``, heading rate
-      ``ω = k_ψ (ψ_d − ψ)``, and the steering angle [rad] that gives ``ω`` on
-      highway-env's bicycle (``ω = v sin β / (L/2)``, ``tan β = tan(δ) / 2``).
-
-    Gains in SI: ``speed_gain`` k_v [1/s], ``position_gain`` k_s [1/s²],
-    ``lateral_gain`` k_y [1/s], ``heading_gain`` k_ψ [1/s].
-    """
-
-    def __init__(
-        self,
-        reference: Reference,
-        speed_gain: float = 3.0,
-        position_gain: float = 1.5,
-        lateral_gain: float = 2.0,
-        heading_gain: float = 8.0,
-    ) -> None:
-        self.reference = reference
-        self.speed_gain = float(speed_gain)
-        self.position_gain = float(position_gain)
-        self.lateral_gain = float(lateral_gain)
-        self.heading_gain = float(heading_gain)
-
-    def errors(self, vehicle: Any, t: float) -> tuple[float, float]:
-        """Along-track and cross-track errors [m] of the ego's centre at ``t`` [s]."""
-        r1, r2 = self.reference.position(t)
-        v1, v2 = self.reference.velocity(t)
-        course = math.atan2(v2, v1)
-        c, s = math.cos(course), math.sin(course)
-        e1, e2 = float(vehicle.position[0]) - r1, float(vehicle.position[1]) - r2
-        return c * e1 + s * e2, -s * e1 + c * e2
-
-    def command(self, vehicle: Any, t: float) -> tuple[float, float]:
-        """(acceleration [m/s²], steering angle [rad]) for ``vehicle`` at ``t`` [s]."""
-        v1, v2 = self.reference.velocity(t)
-        e_lon, e_lat = self.errors(vehicle, t)
-        speed = float(vehicle.speed)
-        acceleration = self.speed_gain * (math.hypot(v1, v2) - speed) - self.position_gain * e_lon
-        heading_wanted = math.atan2(v2, v1) - math.atan(self.lateral_gain * e_lat / max(speed, 1.0))
-        rate = self.heading_gain * _wrap(heading_wanted - float(vehicle.heading))
-        sin_beta = min(1.0, max(-1.0, rate * vehicle.LENGTH / (2.0 * max(speed, 1.0))))
-        steering = math.atan(2.0 * math.tan(math.asin(sin_beta)))
-        return acceleration, steering
-
-    def action(
-        self,
-        vehicle: Any,
-        t: float,
-        acceleration_range: tuple[float, float],
-        steering_range: tuple[float, float],
-    ) -> np.ndarray:
-        """The normalised ``ContinuousAction`` [throttle, steering] ∈ [−1, 1]² for the command."""
-        acceleration, steering = self.command(vehicle, t)
-
-        def normalise(value: float, bounds: tuple[float, float]) -> float:
-            lo, hi = float(bounds[0]), float(bounds[1])
-            return min(1.0, max(-1.0, 2.0 * (value - lo) / (hi - lo) - 1.0))
-
-        return np.array(
-            [normalise(acceleration, acceleration_range), normalise(steering, steering_range)],
-            dtype=np.float32,
-        )
