@@ -35,8 +35,8 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "24ab9cc02fae8d4c0e8389da7ed9aef8aaeb037749124ff288405968d4027c39"
-LOGS_SHA256 = "fff783e692370f163a171dbb1c5da33fa0b4b565d575f70b10d419273127470d"
+ROWS_SHA256 = "e304ee41c070247f6a64aa95f1c3c7107f200e3a77686c1645546ebd79f337ac"
+LOGS_SHA256 = "5a66cbec98627c5641fb7dd7ff8889cdf8938fecbcd1abba77d2e228ad181214"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.

@@ -33,6 +33,7 @@ __all__ = [
     "play",
     "play_episode",
     "run_episode",
+    "tube_summary",
 ]
 
 RUN_OUT_S = 3.0
@@ -84,7 +85,8 @@ def run_episode(
     some step), ``model_collision_vehicle`` (the first such obstacle),
     ``model_collision_time`` [s] (its first step), ``model_collision_steps``,
     ``containment_violations`` (vehicle-steps with overlap outside the model
-    set); ``max_tracking_error`` [m]; ``run_out`` [s] (played after tf: 0 when the
+    set); ``max_tracking_error`` [m]; ``tracking_margin`` [m], ``tube_exceeded``,
+    ``tube_exceeded_steps`` (:func:`tube_summary`); ``run_out`` [s] (played after tf: 0 when the
     episode terminated before), ``horizon_instants`` (the instants of [t0, tf]), ``dt`` [s];
     ``overlap_instants`` ({vehicle: trace rows with footprint overlap});
     ``final_lane``, ``goal_reached``, ``x1_progress`` [m] (at tf), ``goal_lane_time`` [s];
@@ -151,6 +153,18 @@ def keep_lane(env: LaneChangeEnv) -> None:
         env.vehicle.reference = hold
 
 
+def tube_summary(env: LaneChangeEnv, trace: EpisodeTrace, horizon: int) -> dict[str, Any]:
+    """The tracking tube over the horizon's first ``horizon`` rows (the certificate's [t0, tf]):
+    ``tracking_margin`` [m] (the scenario's ``[ego] tracking_margin``), ``tube_exceeded_steps``
+    (rows whose ``tracking_error`` is above it) and ``tube_exceeded``. Under ``ideal``
+    tracking the error is 0 by construction, so the rows are not read."""
+    margin = float(env.scenario.ego()["tracking_margin"])
+    steps = 0
+    if env.config["tracking"] == "controller":
+        steps = sum(trace.row(k)["ego"]["tracking_error"] > margin for k in range(horizon))
+    return {"tracking_margin": margin, "tube_exceeded": steps > 0, "tube_exceeded_steps": steps}
+
+
 def episode_summary(
     env: LaneChangeEnv,
     trace: EpisodeTrace,
@@ -190,6 +204,7 @@ def episode_summary(
         "model_collision_steps": s["model_steps"],
         "containment_violations": s["violations"],
         "max_tracking_error": s["max_tracking_error"],
+        **tube_summary(env, trace, min(len(trace), horizon)),
         "run_out": float(run_out) if len(trace) > horizon else 0.0,
         "horizon_instants": horizon,
         "dt": env.dt,
