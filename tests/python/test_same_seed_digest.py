@@ -35,7 +35,7 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "e304ee41c070247f6a64aa95f1c3c7107f200e3a77686c1645546ebd79f337ac"
+ROWS_SHA256 = "472e21166931ea2a3202246076f6bc284321b25eedf43daaa325cb3d741f0329"
 LOGS_SHA256 = "5a66cbec98627c5641fb7dd7ff8889cdf8938fecbcd1abba77d2e228ad181214"
 
 

@@ -57,6 +57,8 @@ def test_controller_keeps_a_certified_plan_within_the_stated_margin(
                 assert row["tube_exceeded"] == (row["tube_exceeded_steps"] > 0)
                 if row["sim_collision_time"] is None or row["sim_collision_time"] > tracked.tf:
                     assert not row["tube_exceeded"], (seed, k)
+                    assert row["horizon_tracking_error"] == max(r["ego"]["tracking_error"] for r in horizon)
+                    assert row["horizon_tracking_error"] <= margin
     finally:
         env.close()
 

@@ -85,9 +85,10 @@ def run_episode(
     some step), ``model_collision_vehicle`` (the first such obstacle),
     ``model_collision_time`` [s] (its first step), ``model_collision_steps``,
     ``containment_violations`` (vehicle-steps with overlap outside the model
-    set); ``max_tracking_error`` [m]; ``tracking_margin`` [m], ``tube_exceeded``,
-    ``tube_exceeded_steps`` (:func:`tube_summary`); ``run_out`` [s] (played after tf: 0 when the
-    episode terminated before), ``horizon_instants`` (the instants of [t0, tf]), ``dt`` [s];
+    set); ``max_tracking_error`` [m]; ``horizon_tracking_error`` [m], ``tracking_margin`` [m],
+    ``tube_exceeded``, ``tube_exceeded_steps`` (:func:`tube_summary`); ``run_out`` [s] (played
+    after tf: 0 when the episode terminated before), ``horizon_instants`` (the instants of
+    [t0, tf]), ``dt`` [s];
     ``overlap_instants`` ({vehicle: trace rows with footprint overlap});
     ``final_lane``, ``goal_reached``, ``x1_progress`` [m] (at tf), ``goal_lane_time`` [s];
     ``min_ttc`` [s], ``min_ttc_vehicle``, ``min_ttc_time`` [s];
@@ -155,14 +156,21 @@ def keep_lane(env: LaneChangeEnv) -> None:
 
 def tube_summary(env: LaneChangeEnv, trace: EpisodeTrace, horizon: int) -> dict[str, Any]:
     """The tracking tube over the horizon's first ``horizon`` rows (the certificate's [t0, tf]):
-    ``tracking_margin`` [m] (the scenario's ``[ego] tracking_margin``), ``tube_exceeded_steps``
-    (rows whose ``tracking_error`` is above it) and ``tube_exceeded``. Under ``ideal``
+    ``horizon_tracking_error`` [m] (the largest tracking error there), ``tracking_margin`` [m]
+    (the scenario's ``[ego] tracking_margin``), ``tube_exceeded_steps`` (rows whose
+    ``tracking_error`` is above it) and ``tube_exceeded``. Under ``ideal``
     tracking the error is 0 by construction, so the rows are not read."""
     margin = float(env.scenario.ego()["tracking_margin"])
-    steps = 0
+    errors = [0.0]
     if env.config["tracking"] == "controller":
-        steps = sum(trace.row(k)["ego"]["tracking_error"] > margin for k in range(horizon))
-    return {"tracking_margin": margin, "tube_exceeded": steps > 0, "tube_exceeded_steps": steps}
+        errors = [trace.row(k)["ego"]["tracking_error"] for k in range(horizon)]
+    steps = sum(e > margin for e in errors)
+    return {
+        "horizon_tracking_error": max(errors),
+        "tracking_margin": margin,
+        "tube_exceeded": steps > 0,
+        "tube_exceeded_steps": steps,
+    }
 
 
 def episode_summary(
