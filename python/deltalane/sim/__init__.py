@@ -8,6 +8,7 @@ deltalane.sim`` (or use the id ``"deltalane.sim:deltalane/LaneChange-v0"``).
 Modules: ``env`` (:class:`LaneChangeEnv`), ``observation`` (its default
 observation), ``vehicles`` (placing, resizing, scripted vehicles),
 ``tracking`` (references, ideal and controller tracking, the fallback rule),
+``controller`` (the plan controller on highway-env's bicycle, with look-ahead blends),
 ``footprint`` (rectangle overlap and clearance), ``mobil`` (the ``mobil``
 ego: highway-env's IDM/MOBIL driver), ``play`` (:func:`run_episode`,
 ``play`` and ``episode_summary``). The per-step measurements (footprint overlap and
