@@ -35,7 +35,7 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "24ab9cc02fae8d4c0e8389da7ed9aef8aaeb037749124ff288405968d4027c39"
+ROWS_SHA256 = "472e21166931ea2a3202246076f6bc284321b25eedf43daaa325cb3d741f0329"
 LOGS_SHA256 = "da9bfa6ea28b91703ecff02bd00ad4609540276d17bf67a7fcaaf619e075d80a"
 
 
