@@ -41,6 +41,7 @@ ROW_FIELDS = {
     "min_ttc", "min_ttc_vehicle", "min_ttc_time", "max_lateral_acceleration", "max_lateral_jerk",
     "off_road", "off_road_time",
     "final_lane", "goal_reached", "log", "wall_time",
+    "horizon_tracking_error", "tracking_margin", "tube_exceeded", "tube_exceeded_steps",
 }  # fmt: skip
 HORIZON, RUN_OUT = 61, 45  # trace rows in [t0, tf] and after it (3 s at 15 Hz)
 
@@ -127,6 +128,19 @@ def test_the_verdicts_of_sos_and_mean(summary: dict) -> None:
     assert sos["containment_violations"] == 0 and sos["sim_without_model"] == 0
     assert mean["verdict"] == "FAIL" and mean["guarantee"]["max_lower"] > DELTA
     assert mean["guarantee"]["max"]["t"] == pytest.approx(4.0)
+
+
+def test_mobil_reaches_the_goal_lane_though_not_by_tf(rows: list[dict], summary: dict) -> None:
+    """highway-env's MOBIL merges once the follower has passed, after tf: the goal at tf is
+    never reached, the goal lane is, in most episodes (the rate's lower confidence bound is
+    above one half), and the summary counts exactly the rows with a goal-lane time."""
+    mobil = summary["planners"]["mobil"]
+    mine = [r for r in rows if r["planner"] == "mobil"]
+    lane = mobil["goal_lane_reached"]
+    assert lane["count"] == sum(r["goal_lane_time"] is not None for r in mine) and lane["n"] == EPISODES
+    assert lane["ci"][0] > 0.5
+    assert all(r["goal_lane_time"] > 4.0 for r in mine if r["goal_lane_time"] is not None)
+    assert mobil["goal_reached"]["count"] == 0
 
 
 def test_the_verdict_is_recomputed_from_the_rows(rows: list[dict], summary: dict) -> None:

@@ -178,6 +178,7 @@ def planner_summary(
         },
         "model_collision": binomial(sum(r["model_collision"] for r in rows), n, confidence),
         "goal_reached": binomial(sum(bool(r["goal_reached"]) for r in rows), n, confidence),
+        "goal_lane_reached": binomial(sum(r["goal_lane_time"] is not None for r in rows), n, confidence),
         "plan_success": binomial(sum(not r["fallback"] for r in rows), n, confidence),
         "off_road_episodes": sum(bool(r["off_road"]) for r in rows),
         "progress": {
@@ -247,6 +248,7 @@ def format_table(per_planner: dict[str, dict[str, Any]], confidence: float = 0.9
         "Δ",
         f"collision episodes [{pct} CI]",
         f"goal reached [{pct} CI]",
+        "goal lane in episode",
         "sim crashes int/pred",
         "plan status",
     )
@@ -268,6 +270,7 @@ def format_table(per_planner: dict[str, dict[str, Any]], confidence: float = 0.9
                 f"{s['delta']:g}",
                 _interval(s["episode_collision"], 3),
                 _interval(s["goal_reached"], 3),
+                f"{s['goal_lane_reached']['rate']:.3f}",
                 f"{crash['intersecting']}/{crash['predicted']}",
                 status,
             )

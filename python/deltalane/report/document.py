@@ -76,7 +76,7 @@ def verdict_table(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     head = [
         "planner", "episodes", "verdict", "max per-instant freq.", f"simultaneous {pct} bounds", "at",
         "Δ", "episodes to decide", f"collision episodes [{pct}]", f"goal reached [{pct}]",
-        "sim crashes (intersecting/predicted)", "plan status",
+        f"goal lane in episode [{pct}]", "sim crashes (intersecting/predicted)", "plan status",
     ]  # fmt: skip
     body = []
     for name, s in summary["planners"].items():
@@ -97,6 +97,7 @@ def verdict_table(summary: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
                 "-" if g["episodes_to_decide"] is None else str(g["episodes_to_decide"]),
                 _rate(s["episode_collision"]),
                 _rate(s["goal_reached"]),
+                _rate(s["goal_lane_reached"]),
                 f"{s['sim_crash']['intersecting']}/{s['sim_crash']['predicted']}",
                 status,
             ]
