@@ -51,6 +51,7 @@ def plan(
     planner: str = "sos",
     segments: int | None = None,
     time_limit: float | None = None,
+    warm_start: Trajectory | Plan | None = None,
 ) -> Plan:
     """Plans a trajectory; ``delta`` and ``segments`` override the scenario's.
 
@@ -59,10 +60,17 @@ def plan(
     certificate of every piece × obstacle × constraint passed both
     independent checks and the trajectory keeps every limit of the scenario.
     ``time_limit`` is the wall-clock budget in seconds (default 60); when it
-    runs out the status is ``TimeLimit``.
+    runs out the status is ``TimeLimit``. ``warm_start``: a trajectory (typically the previous
+    plan of a replanning ego) resampled at the knot times and tried as the first start of the
+    SCP planners.
     """
     return plan_scenario(
-        as_scenario(scenario), delta=delta, planner=planner, segments=segments, time_limit=time_limit
+        as_scenario(scenario),
+        delta=delta,
+        planner=planner,
+        segments=segments,
+        time_limit=time_limit,
+        warm_start=warm_start,
     )
 
 

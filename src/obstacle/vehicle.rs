@@ -4,7 +4,9 @@
 //!
 //! Geometry (SI units, x1 longitudinal, x2 lateral, lane k centred at
 //! `x2 = lane_width · k`): the vehicle is an axis-aligned `L × W` rectangle
-//! centred at `c(t) = (x1 + offset + speed · t, lane_width · lane)`. The ego
+//! centred at `c(t) = (x1 + offset + speed · (t − t_obs), lane_width · lane)`,
+//! `t_obs` being the time its position was given (`observed_at`, 0 unless
+//! a replan observed it). The ego
 //! is an `L_e × W_e` rectangle centred at the planned point `x(t)` with a
 //! heading `|θ| ≤ θ_max`, so it lies in the axis-aligned box of extents
 //! `E1 = L_e cos θ_max + W_e sin θ_max` and `E2 = L_e sin θ_max + W_e cos θ_max`
@@ -45,6 +47,8 @@ pub struct VehicleModel {
     pub lane: i64,
     pub lane_width: f64,
     pub x1: f64,
+    /// The time [s] at which the centre is at `x1 + offset`.
+    pub observed_at: f64,
     pub offset: Quantity,
     pub speed: Quantity,
     pub length: Quantity,
@@ -113,11 +117,22 @@ impl VehicleModel {
         let width = quantity_poly(nvars, &self.width, self.width_var);
         let c1 = k(self.x1)
             .add(&offset)
-            .add(&speed.mul(&Poly::var(nvars, T)));
+            .add(&speed.mul(&self.elapsed(nvars)));
         let c2 = k(self.lane_width * self.lane as f64);
         let a = length.add(&k(self.ego_extent.0)).scale(0.5);
         let b = width.add(&k(self.ego_extent.1)).scale(0.5);
         (c1, c2, a, b)
+    }
+
+    /// `t − t_obs` as a polynomial (just `t` for a vehicle given at 0, so
+    /// that its polynomials are those of a plain scenario term for term).
+    fn elapsed(&self, nvars: usize) -> Poly {
+        let t = Poly::var(nvars, T);
+        if self.observed_at == 0.0 {
+            t
+        } else {
+            t.sub(&Poly::constant(nvars, self.observed_at))
+        }
     }
 
     /// Centre of the vehicle at time `t` for a sampled parameter vector
@@ -129,7 +144,7 @@ impl VehicleModel {
             (None, q) => q.mean(),
         };
         (
-            self.x1 + off + val(&self.speed, self.speed_var) * t,
+            self.x1 + off + val(&self.speed, self.speed_var) * (t - self.observed_at),
             self.lane_width * self.lane as f64,
         )
     }
@@ -150,7 +165,7 @@ impl VehicleModel {
     /// The centre at time `t` with every uncertain quantity at its mean.
     pub fn expected_centre(&self, t: f64) -> [f64; 2] {
         [
-            self.x1 + self.offset.mean() + self.speed.mean() * t,
+            self.x1 + self.offset.mean() + self.speed.mean() * (t - self.observed_at),
             self.lane_width * self.lane as f64,
         ]
     }

@@ -250,9 +250,9 @@ pub fn linear_limits(sc: &Scenario, times: &[f64]) -> Vec<LinearLimit> {
                         (wvar(i - 2, axis), 1.0 / hp),
                     ];
                     (terms, 0.0)
-                } else if let Some(v0) = sc.ego.speed {
+                } else if let Some(v0) = sc.ego.initial_velocity() {
                     let terms = vec![(wvar(1, axis), 1.0 / h), (wvar(0, axis), -1.0 / h)];
-                    (terms, if axis == 0 { v0 } else { 0.0 })
+                    (terms, v0[axis])
                 } else {
                     continue;
                 };

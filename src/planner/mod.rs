@@ -95,6 +95,11 @@ pub struct PlanOptions {
     /// trajectory from SCP, none from `rrt-sos`). The final certificate
     /// (one SDP) runs after the budget.
     pub time_limit: Duration,
+    /// An initial guess tried before the deterministic starts (SCP
+    /// planners): typically the previous plan of a replanning ego. It is
+    /// resampled at the plan's knot times ([`shifted_guess`]) and projected
+    /// onto the linear limits; the other starts follow as usual.
+    pub warm_start: Option<Trajectory>,
 }
 
 /// Default of [`PlanOptions::time_limit`].
@@ -108,6 +113,7 @@ impl Default for PlanOptions {
             rrt: rrt::RrtSettings::default(),
             extra_starts: 0,
             time_limit: DEFAULT_TIME_LIMIT,
+            warm_start: None,
         }
     }
 }
@@ -246,6 +252,27 @@ pub fn initial_guesses(sc: &Scenario, times: &[f64]) -> Result<Vec<Vec<[f64; 2]>
         }
     }
     Ok(out)
+}
+
+/// A previous trajectory as a start at knot times `times`: its positions
+/// at those times (before its start, its first point; after its end, its
+/// last piece extended at its velocity), the first replaced by `start`.
+pub fn shifted_guess(prev: &Trajectory, start: [f64; 2], times: &[f64]) -> Vec<[f64; 2]> {
+    let (t0, tf) = (prev.times[0], prev.times[prev.times.len() - 1]);
+    let end = prev.waypoints[prev.waypoints.len() - 1];
+    let v = prev.velocity(prev.pieces() - 1);
+    let mut out: Vec<[f64; 2]> = times
+        .iter()
+        .map(|&t| {
+            if t <= tf {
+                prev.position(t.max(t0))
+            } else {
+                [end[0] + v[0] * (t - tf), end[1] + v[1] * (t - tf)]
+            }
+        })
+        .collect();
+    out[0] = start;
+    out
 }
 
 /// The per-obstacle risk figures of `traj`: the largest bound along it
@@ -404,6 +431,13 @@ fn plan_scp(
             let (ka, kb) = (key(a), key(b));
             ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
         });
+        if let Some(prev) = &opts.warm_start {
+            let guess = shifted_guess(prev, sc.ego.start, &times);
+            if let Ok(w) = scp::project_to_limits(sc, &times, &guess) {
+                inits.retain(|o| o != &w);
+                inits.insert(0, w);
+            }
+        }
         inits
     };
     let mut extra = opts.extra_starts;

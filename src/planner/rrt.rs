@@ -237,7 +237,7 @@ impl<'a> Rrt<'a> {
     pub fn search(&self, deadline: Option<std::time::Instant>) -> Result<RrtOutcome, Stopped> {
         let sc = self.sc;
         let mut rng = SmallRng::seed_from_u64(sc.hash ^ 0x0005_EED0_FA11);
-        let v0 = sc.ego.speed.map(|s| [s, 0.0]);
+        let v0 = sc.ego.initial_velocity();
         let mut nodes = vec![Node {
             x: sc.ego.start,
             t: sc.t0,

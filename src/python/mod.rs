@@ -28,6 +28,7 @@ mod errors_py;
 mod mcap_py;
 mod montecarlo_py;
 mod plan_py;
+mod replan_py;
 mod scenario_py;
 mod sim_py;
 mod trajectory_py;
@@ -55,6 +56,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario_py::PyRoad>()?;
     m.add_class::<scenario_py::PyGoal>()?;
     m.add_class::<scenario_py::PyVehicleMotion>()?;
+    m.add_class::<replan_py::PyObservation>()?;
+    m.add_class::<replan_py::PyLimits>()?;
     m.add_function(wrap_pyfunction!(scenario_py::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_py::scenario_from_str, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_py::check_delta, m)?)?;

@@ -178,7 +178,7 @@ impl PyPlan {
 /// Plans on a scenario with the chosen planner; `delta` and `segments`
 /// override the scenario's.
 #[pyfunction]
-#[pyo3(signature = (scenario, delta = None, planner = None, segments = None, time_limit = None))]
+#[pyo3(signature = (scenario, delta = None, planner = None, segments = None, time_limit = None, warm_start = None))]
 pub fn plan_scenario(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
@@ -186,6 +186,7 @@ pub fn plan_scenario(
     planner: Option<&Bound<'_, PyAny>>,
     segments: Option<&Bound<'_, PyAny>>,
     time_limit: Option<&Bound<'_, PyAny>>,
+    warm_start: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     guard("plan", || {
         let sc = scenario_with(scenario, delta, segments)?;
@@ -202,7 +203,10 @@ pub fn plan_scenario(
         let time_limit = opt(time_limit, |t| {
             arg_f64_where("time_limit", t, |v| v > 0.0, "a positive number of seconds")
         })?;
-        let mut opts = PlanOptions::default();
+        let mut opts = PlanOptions {
+            warm_start: opt(warm_start, |w| PyTrajectory::arg("warm_start", w))?,
+            ..PlanOptions::default()
+        };
         if let Some(t) = time_limit {
             // Past `Duration`'s range (about 585 billion years) means no budget.
             opts.time_limit = Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX);

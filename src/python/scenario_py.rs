@@ -620,6 +620,44 @@ impl PyScenario {
             })
         })
     }
+    /// The kinematic limits of `[limits]` (a `Limits`).
+    fn limits(&self) -> super::replan_py::PyLimits {
+        super::replan_py::PyLimits {
+            inner: self.inner.limits.clone(),
+        }
+    }
+    /// `planner.replan_every` [s], None when the scenario plans once.
+    #[getter]
+    fn replan_every(&self) -> Option<f64> {
+        self.inner.replan_every
+    }
+    /// The observations of the true vehicle states `truth` (a sequence of
+    /// `Observation`) at replan `index` of sample `k` of `seed`: `x1` and
+    /// speed plus the `[sensor]` noises, drawn from a generator keyed by
+    /// `(seed, k, index)` alone.
+    fn observe(
+        &self,
+        seed: &Bound<'_, PyAny>,
+        k: &Bound<'_, PyAny>,
+        index: &Bound<'_, PyAny>,
+        truth: &Bound<'_, PyAny>,
+    ) -> PyResult<Vec<super::replan_py::PyObservation>> {
+        super::replan_py::observe(&self.inner, seed, k, index, truth)
+    }
+    /// The scenario the ego plans from at time `t` [s], at `ego_position`
+    /// [m] with `ego_velocity` [m/s], from `observations` (one
+    /// `Observation` per vehicle): never the sampled truth (see
+    /// `src/scenario/replan.rs` for the rules).
+    fn replanned(
+        &self,
+        t: &Bound<'_, PyAny>,
+        ego_position: &Bound<'_, PyAny>,
+        ego_velocity: &Bound<'_, PyAny>,
+        observations: &Bound<'_, PyAny>,
+    ) -> PyResult<PyScenario> {
+        super::replan_py::replanned(&self.inner, t, ego_position, ego_velocity, observations)
+            .map(PyScenario::new)
+    }
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, obstacles={}, params={}, delta={})",

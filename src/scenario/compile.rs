@@ -3,14 +3,16 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 
 use super::check::{self, Expect};
 use super::file::Exprs;
 use super::load::{valid_ident, RESERVED};
 use super::{
     allocate, Delta, Ego, EgoFile, Goal, Limits, LimitsFile, Param, PlannerSettings, Road,
-    RoadFile, Scenario, ScenarioError, ScenarioFile, VehicleFile, MAX_LANES, MAX_LANE_WIDTH,
-    MAX_OBSTACLES, MAX_OBSTACLE_POLYS, MAX_PARAMETERS, MAX_SEGMENTS,
+    RoadFile, Scenario, ScenarioError, ScenarioFile, Sensor, Source, VehicleFile, MAX_LANES,
+    MAX_LANE_WIDTH, MAX_OBSTACLES, MAX_OBSTACLE_POLYS, MAX_PARAMETERS, MAX_REPLAN_EVERY,
+    MAX_SEGMENTS,
 };
 use crate::obstacle::{ego_extent, BoundKind, Obstacle, ObstacleSource, Quantity, VehicleModel};
 use crate::poly::{parse_expr, FIRST_PARAM};
@@ -110,6 +112,16 @@ fn compile_ego(
     let size_ok = check::number(problems, "ego.length", e.length, Expect::AtLeastZero, "m")
         & check::number(problems, "ego.width", e.width, Expect::AtLeastZero, "m");
     check::optional(problems, "ego.speed", e.speed, Expect::AtLeastZero, "m/s");
+    if let Some(v) = e.velocity {
+        if check::point(problems, "ego.velocity", v) {
+            if let Some(s) = e.speed.filter(|s| *s != v[0]) {
+                problems.push(format!(
+                    "ego.velocity = [{}, {}]: its x1 component must equal ego.speed = {s} [m/s]",
+                    v[0], v[1]
+                ));
+            }
+        }
+    }
     let goal = match (e.goal, e.goal_lane, e.goal_x1) {
         (Some(g), None, None) => {
             check::point(problems, "ego.goal", g);
@@ -244,6 +256,7 @@ fn compile_ego(
         length,
         width,
         speed: e.speed,
+        velocity: e.velocity,
         heading_max,
     }
 }
@@ -334,10 +347,18 @@ fn compile_vehicles(
         let length_var = add("length", length, (Expect::Positive, "m"));
         let width_var = add("width", width, (Expect::Positive, "m"));
         check::number(problems, &format!("{at}.x1"), v.x1, Expect::Finite, "m");
+        check::optional(
+            problems,
+            &format!("{at}.observed_at"),
+            v.observed_at,
+            Expect::Finite,
+            "s",
+        );
         let model = VehicleModel {
             lane: v.lane,
             lane_width: road.map_or(NO_ROAD_LANE_WIDTH, |r| r.lane_width),
             x1: v.x1,
+            observed_at: v.observed_at.unwrap_or(0.0),
             offset,
             speed: *speed,
             length: *length,
@@ -442,6 +463,15 @@ fn check_poly_moments(
 
 pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenario, ScenarioError> {
     let mut problems: Vec<String> = Vec::new();
+    let source = Source(Arc::new(f.clone()));
+    let sensor = Sensor::compile(f.sensor.as_ref(), &mut problems);
+    check::optional(
+        &mut problems,
+        "planner.replan_every",
+        f.planner.replan_every,
+        Expect::PositiveUpTo(MAX_REPLAN_EVERY),
+        "s",
+    );
     let invalid = |problems| ScenarioError::Invalid {
         path: path.to_path_buf(),
         problems,
@@ -650,6 +680,9 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
         obstacles,
         own_delta,
         hash,
+        sensor,
+        replan_every: f.planner.replan_every,
+        source,
         moments: Default::default(),
         contours: Default::default(),
     })

@@ -29,6 +29,10 @@ pub struct ScenarioFile {
     pub obstacles: Vec<ObstacleFile>,
     #[serde(default, rename = "vehicle")]
     pub vehicles: Vec<VehicleFile>,
+    /// What the ego's sensor measures of the vehicles when it replans
+    /// (`[sensor]`; defaults in [`SensorFile`]).
+    #[serde(default)]
+    pub sensor: Option<SensorFile>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -64,6 +68,12 @@ pub struct EgoFile {
     /// `limits.velocity_change_max`, by the first piece).
     #[serde(default)]
     pub speed: Option<f64>,
+    /// Initial 2-D velocity `[v1, v2]` [m/s] (a replanned scenario's: the
+    /// ego's velocity where it replans). With `limits.velocity_change_max`
+    /// the first piece's change is taken against it; `speed`, if also
+    /// given, must equal `v1`.
+    #[serde(default)]
+    pub velocity: Option<[f64; 2]>,
     /// Heading bound [rad] under which the vehicle obstacles contain the
     /// footprint collision set; enforced by the planner. Default 0.15 rad
     /// when the ego has a footprint.
@@ -88,6 +98,10 @@ pub struct PlannerFile {
     /// eq. (10), what the seed's scenarios state).
     #[serde(default)]
     pub bound: Option<BoundKind>,
+    /// Replan every this many seconds during an episode (`deltalane run
+    /// --replan-every`); absent: plan once, at t0.
+    #[serde(default)]
+    pub replan_every: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -157,6 +171,12 @@ pub struct VehicleFile {
     pub offset: Option<Quantity>,
     /// Speed along x1 [m/s].
     pub speed: Quantity,
+    /// The time [s] at which the vehicle's centre is at `x1 + offset`
+    /// (default 0): its centre is `x1 + offset + speed · (t − observed_at)`.
+    /// A replanned scenario sets it to the observation's time, so the
+    /// uncertainty of the speed grows from there.
+    #[serde(default)]
+    pub observed_at: Option<f64>,
     /// Length [m].
     pub length: Quantity,
     /// Width [m].
@@ -192,4 +212,43 @@ impl Exprs {
 
 fn default_shape() -> VehicleShape {
     VehicleShape::Box
+}
+
+/// `[sensor]`: the noise of the ego's measurements of a vehicle when it
+/// replans. The measured centre `x1` is the true one plus `position_noise`
+/// [m], the measured speed the true one plus `speed_noise` [m/s], each
+/// drawn independently per vehicle and replan. Each is `constant`,
+/// `uniform` or `normal` (so that the truth given a measurement, the
+/// measurement minus the noise, is again one of them). Default: both
+/// Uniform(−0.5, 0.5).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorFile {
+    #[serde(default = "default_position_noise")]
+    pub position_noise: Distribution,
+    #[serde(default = "default_speed_noise")]
+    pub speed_noise: Distribution,
+}
+
+impl Default for SensorFile {
+    fn default() -> Self {
+        Self {
+            position_noise: default_position_noise(),
+            speed_noise: default_speed_noise(),
+        }
+    }
+}
+
+fn default_position_noise() -> Distribution {
+    Distribution::Uniform {
+        low: -0.5,
+        high: 0.5,
+    }
+}
+
+fn default_speed_noise() -> Distribution {
+    Distribution::Uniform {
+        low: -0.5,
+        high: 0.5,
+    }
 }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
 use super::compile::compile;
-use super::{allocate, Delta, ScenarioError, ScenarioFile};
+use super::{allocate, Delta, ScenarioError, ScenarioFile, Sensor, Source};
 use crate::contour::{FactorContour, RiskContour};
 use crate::obstacle::{BoundKind, FactorMoments, Obstacle};
 use crate::poly::FIRST_PARAM;
@@ -73,8 +73,19 @@ pub struct Ego {
     pub length: f64,
     pub width: f64,
     pub speed: Option<f64>,
+    /// `ego.velocity` (see [`Ego::initial_velocity`]).
+    pub velocity: Option<[f64; 2]>,
     /// Heading bound [rad] enforced by the planner (vehicle obstacles assume it).
     pub heading_max: Option<f64>,
+}
+
+impl Ego {
+    /// The ego's velocity at t0 [m/s], against which the first piece's
+    /// velocity change is limited: `ego.velocity`, else `[ego.speed, 0]`,
+    /// None when neither is given.
+    pub fn initial_velocity(&self) -> Option<[f64; 2]> {
+        self.velocity.or(self.speed.map(|s| [s, 0.0]))
+    }
 }
 
 /// How Δ is shared between obstacles (`allocation` in a scenario's
@@ -179,6 +190,12 @@ pub struct Scenario {
     pub own_delta: BTreeMap<String, Delta>,
     /// FNV-1a hash of the file's text (identifies the scenario in logs).
     pub hash: u64,
+    /// `[sensor]`: the noise of the observations of a replan.
+    pub sensor: Sensor,
+    /// `planner.replan_every` [s], None: plan once.
+    pub replan_every: Option<f64>,
+    /// The file compiled, for [`Scenario::replanned`].
+    pub source: Source,
     /// `E[P]`, `E[P²]` of each obstacle ([`Scenario::moments`]): they do
     /// not depend on Δ, so every scenario derived from this one shares them.
     pub(super) moments: Derived<Vec<Vec<FactorMoments>>>,
@@ -219,7 +236,7 @@ pub(super) fn valid_ident(s: &str) -> bool {
         && c.all(|ch| ch.is_alphanumeric() || ch == '_')
 }
 
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(super) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
     })
@@ -418,6 +435,8 @@ impl Scenario {
     }
 }
 
+/// [s] Largest `planner.replan_every` (a replan a minute is as good as none).
+pub const MAX_REPLAN_EVERY: f64 = 60.0;
 /// Largest number of pieces accepted.
 pub const MAX_SEGMENTS: usize = 64;
 /// Largest scenario file read [bytes] (the shipped ones are under 3 KiB).

@@ -9,8 +9,10 @@ mod delta;
 mod error;
 mod file;
 mod load;
+mod replan;
 
 pub use delta::*;
 pub use error::*;
 pub use file::*;
 pub use load::*;
+pub use replan::{Observation, ReplanState, Sensor, Source};

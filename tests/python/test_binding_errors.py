@@ -225,6 +225,31 @@ CASES = {
     "lane_of x2": (lambda b: b.hw.lane_of("4"), TYPE, "x2 = '4'"),
     "Road.lane_centre lane": (lambda b: b.hw.road().lane_centre(2), VALUE, "lane = 2 is out of range"),
     "goal_reached x": (lambda b: b.hw.goal_reached((math.nan, 0.0)), VALUE, "x[0] = NaN"),
+    "Observation name int": (lambda b: core.Observation(3, (0.0, 0.0), 1.0), TYPE, "name = 3"),
+    "Observation position nan": (
+        lambda b: core.Observation("leader", (math.nan, 0.0), 1.0),
+        VALUE,
+        "position[0] = NaN",
+    ),
+    "Observation speed inf": (lambda b: core.Observation("leader", (0.0, 0.0), math.inf), VALUE, "speed"),
+    "Scenario.observe k negative": (lambda b: b.hw.observe(0, -1, 0, []), VALUE, "k = -1"),
+    "Scenario.observe truth str": (lambda b: b.hw.observe(0, 0, 0, "leader"), TYPE, "truth"),
+    "Scenario.replanned t nan": (
+        lambda b: b.hw.replanned(math.nan, (0.0, 0.0), (25.0, 0.0), []),
+        VALUE,
+        "t = NaN",
+    ),
+    "Scenario.replanned ego_velocity short": (
+        lambda b: b.hw.replanned(1.0, (0.0, 0.0), (25.0,), []),
+        VALUE,
+        "ego_velocity",
+    ),
+    "Scenario.replanned observations missing": (
+        lambda b: b.hw.replanned(1.0, (25.0, 0.0), (25.0, 0.0), []),
+        VALUE,
+        "observations: none of vehicle 'leader'",
+    ),
+    "plan warm_start str": (lambda b: deltalane.plan(b.sc, warm_start="prev"), TYPE, "warm_start"),
     "vehicle_motion vehicle": (lambda b: b.hw.vehicle_motion(3, b.eta), VALUE, "vehicle = 3 is out of range"),
     "vehicle_motion eta": (lambda b: b.hw.vehicle_motion(0, [0.0]), VALUE, "eta has 1 values"),
     "VehicleMotion.track steps": (
@@ -438,6 +463,7 @@ def test_every_binding_is_in_the_table():
         "Estimate": core.Estimate,
         "ValidationSettings": core.ValidationSettings,
         "PlanSummary": core.PlanSummary,
+        "Observation": core.Observation,
     }
     # Methods without arguments, or whose only arguments are the ones above.
     takes_nothing = {
@@ -455,6 +481,7 @@ def test_every_binding_is_in_the_table():
         "vehicle_deltas",
         "plans_made",
         "to_bytes",
+        "limits",
     }
     takes_nothing |= {"bounds", "var_names", "params", "obstacles"}
     missing = [

@@ -147,6 +147,7 @@ def resume_campaign(
         progress=progress,
         executor=executor or doc.get("executor", "local"),
         address=address,
+        replan_every=doc.get("replan_every"),
     )
     if c.address is None and c.executor == "ray":
         c.address = doc.get("address")  # the run's cluster, unless told otherwise

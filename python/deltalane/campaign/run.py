@@ -90,6 +90,7 @@ def run_doc(
         "logs": log_mode(c.logs),
         "confidence": c.confidence,
         "run_out": run_out,
+        "replan_every": replan_every(c, scenario),
         "plans": {p: json.loads(plan.to_json(certificate=False)) for p, plan in plans.items()},
     }
 
@@ -161,7 +162,13 @@ def run_spec(
         run_dir=str(run_dir) if log_mode(c.logs) != "none" else None,
         logs=log_mode(c.logs),
         run_out=run_out,
+        replan_every=replan_every(c, scenario),
     )
+
+
+def replan_every(c: Campaign, scenario: Any) -> float | None:
+    """The run's replanning period [s]: ``--replan-every``, else the scenario's, else None."""
+    return c.replan_every if c.replan_every is not None else scenario.replan_every
 
 
 def vehicle_deltas(scenario: Any, delta: float) -> dict[str, float]:
@@ -198,6 +205,7 @@ def summary_maker(
             "tracking": c.tracking,
             "workers": workers,
             "run_out": run_out,
+            "replan_every": replan_every(c, scenario),
             "episodes_per_planner": c.episodes,
             "episodes_total": total,
             "episodes_done": len(rows),

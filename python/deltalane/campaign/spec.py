@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from deltalane._core import DeltalaneError, check_delta
 from deltalane.commands._args import U64_MAX, check_integer
 from deltalane.plugins import plugin, registered
+from deltalane.sim.replan import check_replan_every
 from deltalane.sim.tracking import TRACKINGS
 from deltalane.sim.vehicles import BEHAVIOURS
 
@@ -73,6 +74,8 @@ class Campaign:
     :param executor: ``local`` (this process or a process pool) | ``ray`` (Ray tasks in batches, see
         :mod:`deltalane.campaign.ray_executor`; ``workers`` CPUs for a local Ray runtime).
     :param address: with ``ray``: the cluster to connect to; None: start a local Ray runtime.
+    :param replan_every: replan every this many seconds during each episode
+        (:mod:`deltalane.sim.replan`); None: the scenario's ``[planner] replan_every``, if any.
     """
 
     scenario: str | os.PathLike[str]
@@ -89,6 +92,7 @@ class Campaign:
     progress: bool = True
     executor: str = "local"
     address: str | None = None
+    replan_every: float | None = None
 
 
 LOG_MODES = ("all", "events", "none")
@@ -124,6 +128,8 @@ def check_campaign(c: Campaign) -> list[str]:
             raise DeltalaneError(f"--address={c.address!r}: only with --executor ray")
         if not isinstance(c.address, str) or not c.address.strip():
             raise DeltalaneError(f"--address={c.address!r}: expected a Ray cluster address (host:port)")
+    if c.replan_every is not None:
+        check_replan_every("--replan-every", c.replan_every)
     if not c.planners:
         raise DeltalaneError("--planner: expected at least one planner")
     for p in c.planners:

@@ -65,6 +65,8 @@ class RunSpec:
     run_dir: str | None = None
     logs: str = "all"
     run_out: float = RUN_OUT_S
+    replan_every: float | None = None
+    """[s] The replanning period of every episode (:mod:`deltalane.sim.replan`); None: none."""
 
 
 def has_events(episode: dict[str, Any]) -> bool:
@@ -139,7 +141,11 @@ class EpisodeRunner:
             spec = self.spec
             if planner in self.plans:
                 env = LaneChangeEnv(
-                    self.scenario, plan=self.plans[planner], vehicles=spec.vehicles, tracking=spec.tracking
+                    self.scenario,
+                    plan=self.plans[planner],
+                    vehicles=spec.vehicles,
+                    tracking=spec.tracking,
+                    config={"replan_every": spec.replan_every},
                 )
             else:
                 p = plugin(planner)

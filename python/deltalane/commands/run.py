@@ -43,6 +43,14 @@ def add(sub) -> None:
         "(default 3; collisions then count too)",
     )
     p.add_argument(
+        "--replan-every",
+        type=float,
+        default=None,
+        metavar="S",
+        help="replan every S seconds during each episode from noisy observations of the vehicles "
+        "(default: the scenario's [planner] replan_every; none: plan once)",
+    )
+    p.add_argument(
         "--workers",
         type=positive_int,
         help="worker processes (default: one per 200 episodes, at most the CPU count)",
@@ -82,6 +90,8 @@ def run(args) -> int:
             raise DeltalaneError("--resume: give the run folder only, not a scenario (run.json has it)")
         if args.run_out is not None:
             raise DeltalaneError("--resume: --run-out is the run's own (run.json has it)")
+        if args.replan_every is not None:
+            raise DeltalaneError("--resume: --replan-every is the run's own (run.json has it)")
         result = resume_campaign(
             args.resume,
             progress=not args.no_progress,
@@ -106,6 +116,7 @@ def run(args) -> int:
         progress=not args.no_progress,
         executor=args.executor or "local",
         address=args.address,
+        replan_every=args.replan_every,
     )
     from deltalane.sim.play import RUN_OUT_S
 

@@ -61,10 +61,11 @@ from highway_env.envs.common.action import ContinuousAction, action_factory
 from highway_env.road.lane import LineType, StraightLane
 from highway_env.road.road import Road, RoadNetwork
 
-from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario
+from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario, planners
 from deltalane._core import Road as ScenarioRoad
 from deltalane.planning import as_scenario, default_scenario
 from deltalane.sim.observation import SceneObservation
+from deltalane.sim.replan import REPLAN_TIME_LIMIT_S, Replanner, check_replan_every
 from deltalane.sim.tracking import (
     TRACKINGS,
     LaneKeeping,
@@ -149,6 +150,7 @@ class LaneChangeEnv(AbstractEnv):
         self._road_spec, self._ego_spec = road, ego  # the scenario's, fixed: read once
         self._idm_classes: dict[str, type] = {}
         self._plan_reference: PlanReference | None = None  # made on first use, reused by every episode
+        self.replanner: Replanner | None = None  # with replanning: made on first use, begun per episode
         self._t0 = self.scenario.t0
         self._seed = 0
         self._sample: int | None = None
@@ -193,6 +195,8 @@ class LaneChangeEnv(AbstractEnv):
                     "heading_gain": 8.0,  # [1/s] heading rate per rad of heading error
                 },
                 "baselines_need_certificate": False,  # [bool] also fall back for uncertified mean/grid plans
+                "replan_every": None,  # [s] replanning period (deltalane.sim.replan); None: the scenario's
+                "replan_time_limit": REPLAN_TIME_LIMIT_S,  # [s] wall-clock budget of one replan
                 "terminate_on_crash": False,  # [bool] end at the ego's first crash (default: whole horizon)
                 "terminate_off_road": True,  # [bool] end when the ego's centre leaves the road
                 "collision_reward": -1.0,  # [-] reward of a step where the ego is crashed (0 otherwise)
@@ -314,6 +318,7 @@ class LaneChangeEnv(AbstractEnv):
         else:
             self.reference = LaneKeeping(tuple(sc.start), ego["speed"], sc.t0)
         self.controller = PlanController(self.reference, **cfg["controller"])
+        self._begin_replanner()
         if cfg["tracking"] == "ideal":
             vehicle = PlannedEgo(self.road, self.reference, sc.t0)
         else:
@@ -337,6 +342,26 @@ class LaneChangeEnv(AbstractEnv):
         self.collision_vehicle: str | None = None
         self.collision_kind: str | None = None
         self.start_trace()
+
+    def _begin_replanner(self) -> None:
+        """With a replanning period (``replan_every``, else the scenario's) and a plan of a built-in
+        planner, the episode's :class:`~deltalane.sim.replan.Replanner` (made once, begun here)."""
+        cfg, plan = self.config, self.plan
+        every = cfg["replan_every"] if cfg["replan_every"] is not None else self.scenario.replan_every
+        if every is None or plan is None or plan.planner not in planners():
+            self.replanner = None
+            return
+        every = check_replan_every("replan_every", every)
+        if self.replanner is None or self.replanner.every != every:
+            self.replanner = Replanner(
+                self.scenario,
+                plan.planner,
+                plan.delta,
+                every,
+                cfg["baselines_need_certificate"],
+                cfg["replan_time_limit"],
+            )
+        self.replanner.begin(self._seed, self._sample or 0)
 
     def start_trace(self) -> None:
         """A new :attr:`trace` for the episode's ego and vehicles (their sizes are fixed), with the

@@ -10,7 +10,8 @@ lane from tf on, at its final speed (:func:`keep_lane`), so that a collision
 just after the manoeuvre is seen and counted; a self-driving ego (``mobil``)
 keeps driving itself. The goal, the final lane and the progress are read at
 tf, the end of the horizon; contacts, time-to-collision and the comfort
-measures over the whole episode.
+measures over the whole episode. With replanning (:mod:`deltalane.sim.replan`) the replans keep
+driving the ego through the run-out instead of the keep-lane rule.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from typing import Any
 from deltalane._core import DeltalaneError, EpisodeTrace, Plan, Scenario
 from deltalane.planning import as_scenario
 from deltalane.sim.env import LaneChangeEnv
+from deltalane.sim.replan import Replanner, replan_summary
 from deltalane.sim.tracking import LaneKeeping, PlannedEgo, PlanReference
 
 __all__ = [
@@ -127,13 +129,22 @@ def play(
     here). An episode that terminated before tf (``terminate_on_crash``) has no run-out.
     """
     env.begin(seed, k)
+    replanner = getattr(env, "replanner", None)
     while not env.episode_over:
-        env.advance()
+        _advance(env, replanner)
     if run_out > 0.0 and not env._is_terminated():
-        keep_lane(env)
+        if replanner is None:
+            keep_lane(env)
         for _ in range(round(run_out * env.config["simulation_frequency"])):
-            env.advance()
+            _advance(env, replanner)
     return env.trace, env._info(None)
+
+
+def _advance(env: LaneChangeEnv, replanner: Replanner | None) -> None:
+    """One step of ``env``, after the replan due at its current time, if any."""
+    if replanner is not None and replanner.due(env.t, env.dt):
+        replanner.replan(env)
+    env.advance()
 
 
 def keep_lane(env: LaneChangeEnv) -> None:
@@ -206,4 +217,5 @@ def episode_summary(
         "off_road": s["off_road_steps"] > 0,
         "off_road_time": s["first_off_road_time"],
         "steps": len(trace) - 1,
+        **replan_summary(getattr(env, "replanner", None)),
     }
