@@ -92,6 +92,31 @@ class Scenario:
     ) -> list[tuple[float, float]]: ...
     def sample(self, seed: int, k: int) -> dict[str, Any]: ...
     def contains(self, obstacle: int, x: tuple[float, float], t: float, eta: list[float]) -> bool: ...
+    def limits(self) -> Limits: ...
+    replan_every: float | None  # [planner] replan_every [s]
+    def observe(self, seed: int, k: int, index: int, truth: Sequence[Observation]) -> list[Observation]: ...
+    def replanned(
+        self,
+        t: float,
+        ego_position: tuple[float, float],
+        ego_velocity: tuple[float, float],
+        observations: Sequence[Observation],
+    ) -> Scenario: ...  # built from the observations only (src/scenario/replan.rs)
+
+class Observation:
+    """A vehicle's measured centre [m] and speed along x1 [m/s]."""
+
+    def __init__(self, name: str, position: tuple[float, float], speed: float) -> None: ...
+    name: str
+    position: tuple[float, float]
+    speed: float
+
+class Limits:
+    speed_max: float | None
+    x1_speed_min: float | None
+    x1_speed_max: float | None
+    lateral_speed_max: float | None
+    velocity_change_max: float | None
 
 def load_scenario(path: str | PathLike[str]) -> Scenario: ...
 def scenario_from_str(text: str, name: str = "<string>") -> Scenario: ...
@@ -149,6 +174,7 @@ def plan_scenario(
     planner: str = "sos",
     segments: int | None = None,
     time_limit: float | None = None,
+    warm_start: Trajectory | Plan | None = None,  # the first SCP start, resampled at the knot times
 ) -> Plan: ...
 
 class VerifyReport:
@@ -335,6 +361,7 @@ class EpisodeLog:
         plan_status: str,
         eta: dict[str, float] | list[tuple[str, float]],
         events: list[tuple[float, str, str]],
+        replans: Sequence[Plan] | None = None,  # followed after replanning, in time order
     ) -> None: ...
 
 def footprint_contact(a: Footprint, b: Footprint) -> tuple[bool, float]: ...

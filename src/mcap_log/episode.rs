@@ -222,6 +222,22 @@ impl RunLog {
         trace: &Trace,
         events: &[Event],
     ) -> Result<(), McapLogError> {
+        self.write_replanned(path, episode, plan, &[], trace, events)
+    }
+
+    /// [`EpisodeLog::write`] for an episode that replanned: each plan of
+    /// `replans` (those the ego followed, in time order) is published on
+    /// the plan topic again at its first knot time, just before the step
+    /// at that time, so the plan a viewer shows changes over time.
+    pub fn write_replanned(
+        &mut self,
+        path: &Path,
+        episode: &EpisodeInfo<'_>,
+        plan: Option<&Plan>,
+        replans: &[Plan],
+        trace: &Trace,
+        events: &[Event],
+    ) -> Result<(), McapLogError> {
         let invalid = |problem: String| McapLogError::Invalid {
             path: path.to_path_buf(),
             what: "write_episode",
@@ -272,7 +288,11 @@ impl RunLog {
         let m = self.vehicles.len();
         let mut vehicles = Vec::with_capacity(m);
         let mut clearances = Vec::with_capacity(m);
+        let mut next_replan = replans.iter().peekable();
         for (k, &t) in times.iter().enumerate() {
+            while let Some(p) = next_replan.next_if(|p| p.times[0] <= t + REPLAN_TIME_SLACK) {
+                w.log_plan(p.times[0], &p.waypoints, &p.times)?;
+            }
             vehicles.clear();
             vehicles.extend((0..m).map(|i| {
                 (
@@ -311,6 +331,10 @@ impl RunLog {
         w.finish()
     }
 }
+
+/// [s] A replan made at a step's time is published with that step even if
+/// the two times differ by rounding.
+const REPLAN_TIME_SLACK: f64 = 1e-9;
 
 /// The Cantelli bound of every vehicle obstacle at the ego's centre,
 /// step-major (`[k·m + i]`).

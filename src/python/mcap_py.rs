@@ -13,6 +13,7 @@ use crate::mcap_log::{
     EpisodeInfo, EpisodeMeta, EpisodeWriter, Event, Footprint, Level, McapLogError, RoadGeometry,
     RunLog,
 };
+use crate::planner::Plan;
 
 /// The latest time origin accepted \[ns since the Unix epoch\] (the year
 /// 2096): MCAP stamps count seconds in 32 bits.
@@ -370,7 +371,10 @@ impl PyEpisodeLog {
     /// simulator collision), every step of `trace` (an `EpisodeTrace`) with
     /// its footprints, risk bounds, clearances and contours, and the events
     /// the trace records. The file is complete when this returns.
-    #[pyo3(signature = (path, *, trace, plan, seed, sample, planner, plan_status, eta, events))]
+    /// `replans`: the plans the ego followed after replanning (a sequence of
+    /// `Plan`, in time order), each published again on the plan topic at its
+    /// first knot time.
+    #[pyo3(signature = (path, *, trace, plan, seed, sample, planner, plan_status, eta, events, replans = None))]
     #[allow(clippy::too_many_arguments)]
     fn write_episode(
         &mut self,
@@ -383,6 +387,7 @@ impl PyEpisodeLog {
         plan_status: &Bound<'_, PyAny>,
         eta: &Bound<'_, PyAny>,
         events: &Bound<'_, PyAny>,
+        replans: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         guard("EpisodeLog.write_episode", || {
             let at = |name: &str| format!("EpisodeLog.write_episode: {name}");
@@ -418,10 +423,21 @@ impl PyEpisodeLog {
                 plan_status: &plan_status,
                 eta,
             };
+            let replans: Vec<Bound<'_, PyPlan>> = opt(replans, |r| {
+                args_py::arg(&at("replans"), r, "a sequence of deltalane.Plan")
+            })?
+            .unwrap_or_default();
+            let replans: Vec<Plan> = replans.iter().map(|p| p.get().inner.clone()).collect();
+            if replans.windows(2).any(|w| w[1].times[0] < w[0].times[0]) {
+                return Err(DeltalaneError::new_err(format!(
+                    "{}: expected the plans in time order",
+                    at("replans")
+                )));
+            }
             let trace = trace.borrow();
             let plan = plan.as_ref().map(|p| &p.get().inner);
             self.inner
-                .write(&path, &episode, plan, &trace.inner, &events)
+                .write_replanned(&path, &episode, plan, &replans, &trace.inner, &events)
                 .map_err(err)
         })
     }

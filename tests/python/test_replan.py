@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 
 import deltalane
+import numpy as np
 import pytest
 from deltalane import DeltalaneError
 from deltalane._core import Observation
@@ -116,7 +117,9 @@ def _run(out: Path, workers: int, *extra: str) -> list[dict]:
 
 def _without_clock(row: dict) -> dict:
     kept = {k: v for k, v in row.items() if k not in WALL_CLOCK}
-    kept["replan_records"] = [{k: v for k, v in r.items() if k != "planning_time"} for r in row["replan_records"]]
+    kept["replan_records"] = [
+        {k: v for k, v in r.items() if k != "planning_time"} for r in row["replan_records"]
+    ]
     return kept
 
 
@@ -153,3 +156,25 @@ def test_check_replan_every_names_its_argument() -> None:
     for bad in (0.0, math.inf, True, "1"):
         with pytest.raises(DeltalaneError, match="p="):
             check_replan_every("p", bad)
+
+
+def test_every_followed_plan_is_in_the_episode_log(tmp_path: Path) -> None:
+    """The plan topic is published again at each adopted replan (Rerun's plan entity changes over
+    time), and each replan has an event line; read back from the MCAP."""
+    from deltalane.replay.episode import read_episode, read_events
+
+    out = tmp_path / "run"
+    argv = ["run", str(HIGHWAY), "--episodes", "1", "--planner", "sos", "--replan-every", "0.5"]
+    assert main([*argv, "--no-progress", "--out", str(out)]) == 0
+    (row,) = read_jsonl(out / "episodes.jsonl")
+    ep = read_episode(out / row["log"])
+    assert ep.complete
+    adopted = [r for r in row["replan_records"] if r["action"] == "adopted"]
+    assert len(adopted) >= 2
+    assert len(ep.plans) == 1 + len(adopted)
+    assert [p.t for p in ep.plans[1:]] == pytest.approx([r["t"] for r in adopted], abs=1e-6)
+    # Each plan starts where the ego was when it was made: the plans differ.
+    starts = {tuple(np.round(p.waypoints[0], 6)) for p in ep.plans}
+    assert len(starts) == len(ep.plans)
+    lines = [e.text for e in read_events(out / row["log"]) if e.text.startswith("replan ")]
+    assert len(lines) == row["replans"]

@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from collections.abc import Sequence
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -100,9 +101,12 @@ class EpisodeLogger:
         trace: EpisodeTrace,
         plan: Plan | None,
         delta: float,
+        replans: Sequence[Plan] = (),
     ) -> Path:
         """Writes the log of ``episode`` (its summary, :func:`deltalane.sim.play.episode_summary`)
-        and its ``trace`` to ``path``; the file is complete when this returns."""
+        and its ``trace`` to ``path``; the file is complete when this returns. ``replans``: the
+        plans the ego followed after replanning, in time order, each published on the plan topic
+        at its start (:mod:`deltalane.sim.replan`)."""
         path = Path(path)
         log = self._logs.get(float(delta))
         if log is None:
@@ -130,6 +134,7 @@ class EpisodeLogger:
             plan_status=str(episode["plan_status"]),
             eta=episode["eta"],
             events=_simulator_events(episode, trace),
+            replans=list(replans),
         )
         return path
 
@@ -140,6 +145,10 @@ def _simulator_events(ep: dict[str, Any], trace: EpisodeTrace) -> list[tuple[flo
     events = [(t0, "info", f"{ep['planner']} plan {ep['plan_status']}")]
     if ep["fallback"]:
         events.append((t0, "warning", f"fallback, the ego keeps its lane: {ep['fallback_reason']}"))
+    for r in ep.get("replan_records", ()):
+        level = "info" if r["action"] == "adopted" else "warning"
+        bound = "no bound" if r["max_bound"] is None else f"max bound {r['max_bound']:.3g}"
+        events.append((r["t"], level, f"replan {r['status']} ({bound}): {r['action']}"))
     if ep["sim_collision"]:
         text = f"simulator collision with {ep['sim_collision_vehicle']} ({ep['sim_collision_kind']})"
         events.append((ep["sim_collision_time"], "error", text))

@@ -181,7 +181,9 @@ class EpisodeRunner:
         wanted = spec.logs == "all" or (spec.logs == "events" and has_events(episode))
         if wanted and self.logger is not None and self.run_dir is not None:
             log = self.log_path(planner, k)
-            self.logger.write(self.run_dir / log, episode, trace, plan, spec.delta)
+            replanner = getattr(env, "replanner", None)
+            replans = replanner.plans if replanner is not None else ()
+            self.logger.write(self.run_dir / log, episode, trace, plan, spec.delta, replans)
         wall = time.perf_counter() - start
         return episode_row(episode, trace, spec.delta, planning_time, log, wall)
 
