@@ -10,6 +10,7 @@ usage errors naming the field.
 from __future__ import annotations
 
 import math
+import shutil
 from pathlib import Path
 
 import deltalane
@@ -178,3 +179,16 @@ def test_every_followed_plan_is_in_the_episode_log(tmp_path: Path) -> None:
     assert len(starts) == len(ep.plans)
     lines = [e.text for e in read_events(out / row["log"]) if e.text.startswith("replan ")]
     assert len(lines) == row["replans"]
+
+
+def test_a_replanning_run_resumes_with_its_own_period(tmp_path: Path) -> None:
+    finished = tmp_path / "finished"
+    rows = _run(finished, 1)
+    run = tmp_path / "run"
+    shutil.copytree(finished, run)
+    lines = (run / "episodes.jsonl").read_text().splitlines()
+    (run / "episodes.jsonl").write_text("".join(line + "\n" for line in lines[:2]))
+    assert main(["run", "--resume", str(run), "--no-progress"]) == 0
+    resumed = read_jsonl(run / "episodes.jsonl")
+    assert [_without_clock(r) for r in resumed] == [_without_clock(r) for r in rows]
+    assert all(r["replans"] == 27 for r in resumed)
