@@ -413,14 +413,10 @@ fn plan_scp(
     let lower_bound = path_length(&free);
     let pb = scp::Problem::new(sc, constraints, times.clone(), &free);
     let shortcut = pb.violation(&free, enforcement, opts.scp.margin).0 == 0.0;
-    let inits = if shortcut {
-        vec![free]
-    } else {
-        let mut inits = match initial_guesses(sc, &times) {
-            Ok(v) => v,
-            Err(e) => return infeasible_limits(e),
-        };
-        // Most promising starts first: least exact violation, then shortest.
+    // The deterministic starts, most promising first (least exact
+    // violation, then shortest), without `exclude`.
+    let deterministic = |exclude: Option<&Vec<[f64; 2]>>| -> Result<Vec<Vec<[f64; 2]>>, String> {
+        let mut inits = initial_guesses(sc, &times)?;
         let key = |w: &Vec<[f64; 2]>| {
             (
                 pb.violation(w, enforcement, opts.scp.margin).0,
@@ -431,21 +427,51 @@ fn plan_scp(
             let (ka, kb) = (key(a), key(b));
             ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
         });
-        if let Some(prev) = &opts.warm_start {
-            let guess = shifted_guess(prev, sc.ego.start, &times);
-            if let Ok(w) = scp::project_to_limits(sc, &times, &guess) {
-                inits.retain(|o| o != &w);
-                inits.insert(0, w);
-            }
-        }
-        inits
+        inits.retain(|w| Some(w) != exclude);
+        Ok(inits)
     };
+    // A warm start is tried first; the deterministic starts are only made
+    // when it does not settle the plan.
+    let warm = match &opts.warm_start {
+        Some(prev) if !shortcut => {
+            let guess = shifted_guess(prev, sc.ego.start, &times);
+            scp::project_to_limits(sc, &times, &guess).ok()
+        }
+        _ => None,
+    };
+    let mut queue: std::collections::VecDeque<Vec<[f64; 2]>> = if shortcut {
+        vec![free].into()
+    } else if let Some(w) = &warm {
+        vec![w.clone()].into()
+    } else {
+        match deterministic(None) {
+            Ok(v) => v.into(),
+            Err(e) => return infeasible_limits(e),
+        }
+    };
+    let mut deterministic_pending = warm.is_some();
     let mut extra = opts.extra_starts;
     let mut best: Option<scp::ScpOutcome> = None;
     let mut iterations = 0;
-    let n_starts = inits.len();
+    let mut n_starts = queue.len();
     let mut timed_out = false;
-    for init in inits {
+    loop {
+        let init = match queue.pop_front() {
+            Some(init) => init,
+            None if deterministic_pending => {
+                deterministic_pending = false;
+                match deterministic(warm.as_ref()) {
+                    Ok(v) => {
+                        n_starts += v.len();
+                        queue.extend(v);
+                        continue;
+                    }
+                    Err(e) if best.is_none() => return infeasible_limits(e),
+                    Err(_) => break,
+                }
+            }
+            None => break,
+        };
         if best.is_some() && out_of_time(deadline) {
             timed_out = true;
             break;
