@@ -35,7 +35,7 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "24ab9cc02fae8d4c0e8389da7ed9aef8aaeb037749124ff288405968d4027c39"
+ROWS_SHA256 = "e938b010de0695d8c15121cae0b98fcf336dcafe2d082f1b8d423dbe24158768"
 LOGS_SHA256 = "fff783e692370f163a171dbb1c5da33fa0b4b565d575f70b10d419273127470d"
 
 
