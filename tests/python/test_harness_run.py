@@ -41,6 +41,7 @@ ROW_FIELDS = {
     "min_ttc", "min_ttc_vehicle", "min_ttc_time", "max_lateral_acceleration", "max_lateral_jerk",
     "off_road", "off_road_time",
     "final_lane", "goal_reached", "log", "wall_time",
+    "replans", "replans_certified", "replan_time_p50", "replan_time_p95", "replan_time_max", "replan_records",
 }  # fmt: skip
 HORIZON, RUN_OUT = 61, 45  # trace rows in [t0, tf] and after it (3 s at 15 Hz)
 
