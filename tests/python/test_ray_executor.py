@@ -188,3 +188,26 @@ def test_resume_runs_only_the_missing_episodes(
     assert run["resumed"][-1]["executor"] == executor
     assert main(["run", "--resume", str(out), "--no-progress"]) == 0  # nothing left: a no-op
     assert read_jsonl(out / "episodes.jsonl") == rows
+
+
+def test_replanning_rows_are_the_same_on_ray_and_locally(tmp_path: Path, ray_runtime: None) -> None:
+    """The replans' observation noise is keyed by (seed, k, replan index): the executor does not matter."""
+    clock = IGNORE | {"replan_time_p50", "replan_time_p95", "replan_time_max"}
+
+    def rows(out: Path, *extra: str) -> list[dict]:
+        argv = ["run", str(HIGHWAY), "--seed", str(SEED), "--out", str(out), "--no-progress", "--no-logs"]
+        argv += ["--episodes", "3", "--planner", "sos", "mean", "--replan-every", "0.5", *extra]
+        assert main(argv) == 0
+        out_rows = []
+        for r in read_jsonl(out / "episodes.jsonl"):
+            kept = {f: v for f, v in r.items() if f not in clock}
+            kept["replan_records"] = [
+                {k: v for k, v in x.items() if k != "planning_time"} for x in r["replan_records"]
+            ]
+            out_rows.append(kept)
+        return out_rows
+
+    local = rows(tmp_path / "local", "--workers", "1")
+    on_ray = rows(tmp_path / "ray", "--workers", "2", "--executor", "ray")
+    assert local == on_ray
+    assert all(r["replans"] == 13 for r in local)
