@@ -246,3 +246,36 @@ fn bad_sensor_and_replan_values_are_named() {
         "{e}"
     );
 }
+
+#[test]
+fn an_uncertain_acceleration_makes_the_obstacle_quadratic_in_time_and_is_certified() {
+    let sc = highway_with(
+        "[planner]",
+        "[sensor]\nacceleration = { dist = \"uniform\", low = -1.0, high = 1.0 }\n\n[planner]",
+    )
+    .unwrap();
+    let r = sc.replanned(&state([25.0, 0.0])).unwrap();
+    let leader = &r.obstacles[0];
+    // Behind and ahead (the half-planes in x1) are quadratic in t.
+    let degrees: Vec<usize> = leader
+        .polys
+        .iter()
+        .map(|p| p.degree_in(deltalane::poly::T))
+        .collect();
+    assert_eq!(degrees, [2, 2, 0, 0]);
+    let before = highway().replanned(&state([25.0, 0.0])).unwrap();
+    let degrees: Vec<usize> = before.obstacles[0]
+        .polys
+        .iter()
+        .map(|p| p.degree_in(deltalane::poly::T))
+        .collect();
+    assert_eq!(degrees, [1, 1, 0, 0]);
+    // The acceleration is a parameter of its own, drawn from the sensor's distribution.
+    assert!(r.params.iter().any(|p| p.name == "leader_acceleration"));
+    // Its expected centre moves at the observed speed (mean acceleration 0).
+    let v = leader.vehicle().unwrap();
+    assert!((v.expected_centre(3.0)[0] - (53.2 + 17.6 * 2.0)).abs() < 1e-9);
+    // The contours widen with the acceleration's spread; the plan stays certified.
+    let p = plan(&r, PlannerKind::Sos, &PlanOptions::default());
+    assert_eq!(p.status, PlanStatus::Certified, "{}", p.message);
+}

@@ -4,9 +4,10 @@
 //!
 //! Geometry (SI units, x1 longitudinal, x2 lateral, lane k centred at
 //! `x2 = lane_width · k`): the vehicle is an axis-aligned `L × W` rectangle
-//! centred at `c(t) = (x1 + offset + speed · (t − t_obs), lane_width · lane)`,
-//! `t_obs` being the time its position was given (`observed_at`, 0 unless
-//! a replan observed it). The ego
+//! centred at `c(t) = (x1 + offset + speed · τ + acceleration · τ²/2, lane_width · lane)`
+//! with `τ = t − t_obs`, `t_obs` being the time its position was given
+//! (`observed_at`, 0 unless a replan observed it) and the acceleration 0
+//! unless given (a replan's `[sensor] acceleration`: `P` is then quadratic in t). The ego
 //! is an `L_e × W_e` rectangle centred at the planned point `x(t)` with a
 //! heading `|θ| ≤ θ_max`, so it lies in the axis-aligned box of extents
 //! `E1 = L_e cos θ_max + W_e sin θ_max` and `E2 = L_e sin θ_max + W_e cos θ_max`
@@ -51,6 +52,8 @@ pub struct VehicleModel {
     pub observed_at: f64,
     pub offset: Quantity,
     pub speed: Quantity,
+    /// Constant acceleration along x1 from `observed_at` [m/s²], if any.
+    pub acceleration: Option<Quantity>,
     pub length: Quantity,
     pub width: Quantity,
     pub shape: VehicleShape,
@@ -59,6 +62,7 @@ pub struct VehicleModel {
     pub speed_var: Option<usize>,
     pub length_var: Option<usize>,
     pub width_var: Option<usize>,
+    pub acceleration_var: Option<usize>,
     /// Ego footprint extents `(E1, E2)` after the heading enlargement.
     pub ego_extent: (f64, f64),
 }
@@ -115,9 +119,12 @@ impl VehicleModel {
         let speed = quantity_poly(nvars, &self.speed, self.speed_var);
         let length = quantity_poly(nvars, &self.length, self.length_var);
         let width = quantity_poly(nvars, &self.width, self.width_var);
-        let c1 = k(self.x1)
-            .add(&offset)
-            .add(&speed.mul(&self.elapsed(nvars)));
+        let tau = self.elapsed(nvars);
+        let mut c1 = k(self.x1).add(&offset).add(&speed.mul(&tau));
+        if let Some(q) = &self.acceleration {
+            let a = quantity_poly(nvars, q, self.acceleration_var);
+            c1 = c1.add(&a.mul(&tau.pow(2)).scale(0.5));
+        }
         let c2 = k(self.lane_width * self.lane as f64);
         let a = length.add(&k(self.ego_extent.0)).scale(0.5);
         let b = width.add(&k(self.ego_extent.1)).scale(0.5);
@@ -143,10 +150,12 @@ impl VehicleModel {
             (Some(i), _) => vars[i],
             (None, q) => q.mean(),
         };
-        (
-            self.x1 + off + val(&self.speed, self.speed_var) * (t - self.observed_at),
-            self.lane_width * self.lane as f64,
-        )
+        let tau = t - self.observed_at;
+        let mut x = self.x1 + off + val(&self.speed, self.speed_var) * tau;
+        if let Some(q) = &self.acceleration {
+            x += 0.5 * val(q, self.acceleration_var) * tau * tau;
+        }
+        (x, self.lane_width * self.lane as f64)
     }
 
     /// The centre's `x1` after each of `steps` steps of `dt` from `t0`, for
@@ -154,7 +163,13 @@ impl VehicleModel {
     /// `c1(t0) + speed · (n · dt)` — the model's `c1(t0 + n · dt)`, summed as
     /// a simulator that steps a vehicle from its place at `t0` sums it (the
     /// same floating-point operations, so the same bits). `x2` is constant.
+    /// With an acceleration, each value is the model's `c1(t0 + n · dt)`.
     pub fn track(&self, vars: &[f64], t0: f64, dt: f64, steps: usize) -> Vec<f64> {
+        if self.acceleration.is_some() {
+            return (0..=steps)
+                .map(|n| self.centre(vars, t0 + n as f64 * dt).0)
+                .collect();
+        }
         let start = self.centre(vars, t0).0;
         let speed = self.speed_of(vars);
         (0..=steps)
@@ -164,8 +179,10 @@ impl VehicleModel {
 
     /// The centre at time `t` with every uncertain quantity at its mean.
     pub fn expected_centre(&self, t: f64) -> [f64; 2] {
+        let tau = t - self.observed_at;
+        let a = self.acceleration.map_or(0.0, |q| q.mean());
         [
-            self.x1 + self.offset.mean() + self.speed.mean() * (t - self.observed_at),
+            self.x1 + self.offset.mean() + self.speed.mean() * tau + 0.5 * a * tau * tau,
             self.lane_width * self.lane as f64,
         ]
     }

@@ -346,6 +346,10 @@ fn compile_vehicles(
         let speed_var = add("speed", speed, (Expect::AtLeastZero, "m/s"));
         let length_var = add("length", length, (Expect::Positive, "m"));
         let width_var = add("width", width, (Expect::Positive, "m"));
+        let acceleration_var = v
+            .acceleration
+            .as_ref()
+            .and_then(|q| add("acceleration", q, (Expect::Finite, "m/s²")));
         check::number(problems, &format!("{at}.x1"), v.x1, Expect::Finite, "m");
         check::optional(
             problems,
@@ -361,6 +365,7 @@ fn compile_vehicles(
             observed_at: v.observed_at.unwrap_or(0.0),
             offset,
             speed: *speed,
+            acceleration: v.acceleration,
             length: *length,
             width: *width,
             shape: v.shape,
@@ -368,6 +373,7 @@ fn compile_vehicles(
             speed_var,
             length_var,
             width_var,
+            acceleration_var,
             ego_extent: (e1, e2),
         };
         models.push((v.name.clone(), model, v.delta));

@@ -177,6 +177,11 @@ pub struct VehicleFile {
     /// uncertainty of the speed grows from there.
     #[serde(default)]
     pub observed_at: Option<f64>,
+    /// Constant acceleration along x1 from `observed_at` [m/s²] (a number
+    /// or a distribution; default none). The simulator's scripted vehicles
+    /// follow it in position; their reported speed stays `speed`.
+    #[serde(default)]
+    pub acceleration: Option<Quantity>,
     /// Length [m].
     pub length: Quantity,
     /// Width [m].
@@ -220,7 +225,10 @@ fn default_shape() -> VehicleShape {
 /// drawn independently per vehicle and replan. Each is `constant`,
 /// `uniform` or `normal` (so that the truth given a measurement, the
 /// measurement minus the noise, is again one of them). Default: both
-/// Uniform(−0.5, 0.5).
+/// Uniform(−0.5, 0.5). `acceleration` (optional, any distribution) is the
+/// uncertain future acceleration [m/s²] of an observed vehicle: a replanned
+/// scenario's vehicles then move with it from the observation (their
+/// obstacle polynomials become quadratic in t).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorFile {
@@ -228,6 +236,8 @@ pub struct SensorFile {
     pub position_noise: Distribution,
     #[serde(default = "default_speed_noise")]
     pub speed_noise: Distribution,
+    #[serde(default)]
+    pub acceleration: Option<Distribution>,
 }
 
 impl Default for SensorFile {
@@ -235,6 +245,7 @@ impl Default for SensorFile {
         Self {
             position_noise: default_position_noise(),
             speed_noise: default_speed_noise(),
+            acceleration: None,
         }
     }
 }

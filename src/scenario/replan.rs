@@ -14,7 +14,8 @@
 //! - **each vehicle** at its observation at `t`: centre
 //!   `x1_obs + offset + speed · (t' − t)` with `offset = −position noise`
 //!   and `speed = speed_obs − speed noise` (the truth given the measurement),
-//!   lane the observed one; length and width keep their prior.
+//!   lane the observed one; length and width keep their prior; with
+//!   `[sensor] acceleration`, plus `acceleration · (t' − t)²/2`.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -54,6 +55,8 @@ pub struct ReplanState {
 pub struct Sensor {
     pub position_noise: Distribution,
     pub speed_noise: Distribution,
+    /// The observed vehicles' uncertain future acceleration [m/s²], if any.
+    pub acceleration: Option<Distribution>,
 }
 
 impl Default for Sensor {
@@ -62,6 +65,7 @@ impl Default for Sensor {
         Self {
             position_noise: f.position_noise,
             speed_noise: f.speed_noise,
+            acceleration: f.acceleration,
         }
     }
 }
@@ -85,9 +89,15 @@ impl Sensor {
                 ));
             }
         }
+        if let Some(d) = f.acceleration {
+            for p in d.problems() {
+                problems.push(format!("sensor.acceleration: {p}"));
+            }
+        }
         Self {
             position_noise: f.position_noise,
             speed_noise: f.speed_noise,
+            acceleration: f.acceleration,
         }
     }
 }
@@ -233,6 +243,10 @@ impl Scenario {
                 observed_at: Some(t),
                 offset: Some(truth_given(0.0, self.sensor.position_noise)),
                 speed: truth_given(o.speed, self.sensor.speed_noise),
+                acceleration: self.sensor.acceleration.map(|d| match d {
+                    Distribution::Constant { value } => Quantity::Fixed(value),
+                    d => Quantity::Uncertain(d),
+                }),
                 ..v.clone()
             };
         }
