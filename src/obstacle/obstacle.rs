@@ -31,8 +31,8 @@ impl BoundKind {
 pub enum ObstacleSource {
     /// A `[[obstacle]]` with its expressions.
     Expr(Vec<String>),
-    /// A `[[vehicle]]`.
-    Vehicle(VehicleModel),
+    /// A `[[vehicle]]` (boxed: it is much larger than the other variant).
+    Vehicle(Box<VehicleModel>),
 }
 
 /// One uncertain obstacle `{x : P_i(x, t, η) ≥ 0 for every i}`: one
@@ -60,7 +60,7 @@ impl Obstacle {
     /// The vehicle model, for `[[vehicle]]` obstacles.
     pub fn vehicle(&self) -> Option<&VehicleModel> {
         match &self.source {
-            ObstacleSource::Vehicle(v) => Some(v),
+            ObstacleSource::Vehicle(v) => Some(v.as_ref()),
             ObstacleSource::Expr(_) => None,
         }
     }

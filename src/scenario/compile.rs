@@ -636,7 +636,7 @@ pub(super) fn compile(f: ScenarioFile, path: &Path, hash: u64) -> Result<Scenari
     }
     for (i, (name, model, _)) in vehicle_models.into_iter().enumerate() {
         places.push(format!("vehicle[{i}] '{name}'"));
-        let source = ObstacleSource::Vehicle(model.clone());
+        let source = ObstacleSource::Vehicle(Box::new(model.clone()));
         obstacles.push(Obstacle {
             name,
             polys: model.polynomials(nvars),
