@@ -31,7 +31,7 @@ impl BoundKind {
 pub enum ObstacleSource {
     /// A `[[obstacle]]` with its expressions.
     Expr(Vec<String>),
-    /// A `[[vehicle]]`.
+    /// A `[[vehicle]]` (boxed: it is much larger than the other variant).
     Vehicle(Box<VehicleModel>),
 }
 
@@ -60,7 +60,7 @@ impl Obstacle {
     /// The vehicle model, for `[[vehicle]]` obstacles.
     pub fn vehicle(&self) -> Option<&VehicleModel> {
         match &self.source {
-            ObstacleSource::Vehicle(v) => Some(v),
+            ObstacleSource::Vehicle(v) => Some(v.as_ref()),
             ObstacleSource::Expr(_) => None,
         }
     }

@@ -4,8 +4,13 @@
 //!
 //! Geometry (SI units, x1 longitudinal, x2 lateral, lane k centred at
 //! `x2 = lane_width · k`): the vehicle is an axis-aligned `L × W` rectangle
-//! centred at `c(t) = (x1 + offset + speed · t, lane_width · lane + lateral_speed · t)`
-//! (`lateral_speed` 0 by default; a cut-in is a vehicle with one). The ego
+//! centred at `c(t) = (x1 + offset + speed · τ + acceleration · τ²/2,
+//! lane_width · lane + lateral_offset + lateral_speed · τ)` with `τ = t − t_obs`,
+//! `t_obs` being the time its position was given (`observed_at`, 0 unless a
+//! replan observed it), the acceleration 0 unless given (a replan's `[sensor]
+//! acceleration`: `P` is then quadratic in t), `lateral_offset` 0 unless a
+//! replan observed the vehicle off its lane's centre, and `lateral_speed` 0
+//! by default (a cut-in is a vehicle with one). The ego
 //! is an `L_e × W_e` rectangle centred at the planned point `x(t)` with a
 //! heading `|θ| ≤ θ_max`, so it lies in the axis-aligned box of extents
 //! `E1 = L_e cos θ_max + W_e sin θ_max` and `E2 = L_e sin θ_max + W_e cos θ_max`
@@ -46,12 +51,19 @@ pub struct VehicleModel {
     pub lane: i64,
     pub lane_width: f64,
     pub x1: f64,
+    /// The time [s] at which the centre is at `x1 + offset`.
+    pub observed_at: f64,
     pub offset: Quantity,
     pub speed: Quantity,
+    /// Constant acceleration along x1 from `observed_at` [m/s²], if any.
+    pub acceleration: Option<Quantity>,
     pub length: Quantity,
     pub width: Quantity,
     /// Speed along x2 [m/s] (positive towards higher lanes).
     pub lateral_speed: Quantity,
+    /// The centre's `x2` at `observed_at` relative to its lane's centre [m]
+    /// (0 unless a replan observed the vehicle between lanes).
+    pub lateral_offset: f64,
     pub shape: VehicleShape,
     /// Variable indices of the uncertain offset, speed, length, width and lateral speed.
     pub offset_var: Option<usize>,
@@ -59,6 +71,7 @@ pub struct VehicleModel {
     pub length_var: Option<usize>,
     pub width_var: Option<usize>,
     pub lateral_speed_var: Option<usize>,
+    pub acceleration_var: Option<usize>,
     /// Ego footprint extents `(E1, E2)` after the heading enlargement.
     pub ego_extent: (f64, f64),
 }
@@ -115,14 +128,29 @@ impl VehicleModel {
         let speed = quantity_poly(nvars, &self.speed, self.speed_var);
         let length = quantity_poly(nvars, &self.length, self.length_var);
         let width = quantity_poly(nvars, &self.width, self.width_var);
-        let c1 = k(self.x1)
-            .add(&offset)
-            .add(&speed.mul(&Poly::var(nvars, T)));
+        let tau = self.elapsed(nvars);
+        let mut c1 = k(self.x1).add(&offset).add(&speed.mul(&tau));
+        if let Some(q) = &self.acceleration {
+            let a = quantity_poly(nvars, q, self.acceleration_var);
+            c1 = c1.add(&a.mul(&tau.pow(2)).scale(0.5));
+        }
         let lateral = quantity_poly(nvars, &self.lateral_speed, self.lateral_speed_var);
-        let c2 = k(self.lane_width * self.lane as f64).add(&lateral.mul(&Poly::var(nvars, T)));
+        let c2 =
+            k(self.lane_width * self.lane as f64 + self.lateral_offset).add(&lateral.mul(&tau));
         let a = length.add(&k(self.ego_extent.0)).scale(0.5);
         let b = width.add(&k(self.ego_extent.1)).scale(0.5);
         (c1, c2, a, b)
+    }
+
+    /// `t − t_obs` as a polynomial (just `t` for a vehicle given at 0, so
+    /// that its polynomials are those of a plain scenario term for term).
+    fn elapsed(&self, nvars: usize) -> Poly {
+        let t = Poly::var(nvars, T);
+        if self.observed_at == 0.0 {
+            t
+        } else {
+            t.sub(&Poly::constant(nvars, self.observed_at))
+        }
     }
 
     /// Centre of the vehicle at time `t` for a sampled parameter vector
@@ -133,10 +161,17 @@ impl VehicleModel {
             (Some(i), _) => vars[i],
             (None, q) => q.mean(),
         };
-        (
-            self.x1 + off + val(&self.speed, self.speed_var) * t,
-            self.lane_width * self.lane as f64 + self.lateral_speed_of(vars) * t,
-        )
+        let tau = t - self.observed_at;
+        let mut x = self.x1 + off + val(&self.speed, self.speed_var) * tau;
+        if let Some(q) = &self.acceleration {
+            x += 0.5 * val(q, self.acceleration_var) * tau * tau;
+        }
+        (x, self.lane_x2() + self.lateral_speed_of(vars) * tau)
+    }
+
+    /// The centre's `x2` at `τ = 0`: the lane's centre, moved by `lateral_offset`.
+    fn lane_x2(&self) -> f64 {
+        self.lane_width * self.lane as f64 + self.lateral_offset
     }
 
     /// The centre's `x1` and `x2` after each of `steps` steps of `dt` from
@@ -144,8 +179,14 @@ impl VehicleModel {
     /// n-th `c1(t0) + speed · (n · dt)` and `c2(t0) + lateral_speed · (n · dt)`
     /// — the model's `c(t0 + n · dt)`, summed as a simulator that steps a
     /// vehicle from its place at `t0` sums it (the same floating-point
-    /// operations, so the same bits).
+    /// operations, so the same bits). With an acceleration, each value is the
+    /// model's `c(t0 + n · dt)`.
     pub fn track(&self, vars: &[f64], t0: f64, dt: f64, steps: usize) -> (Vec<f64>, Vec<f64>) {
+        if self.acceleration.is_some() {
+            return (0..=steps)
+                .map(|n| self.centre(vars, t0 + n as f64 * dt))
+                .unzip();
+        }
         let (start1, start2) = self.centre(vars, t0);
         let (speed, lateral) = (self.speed_of(vars), self.lateral_speed_of(vars));
         (0..=steps)
@@ -158,9 +199,11 @@ impl VehicleModel {
 
     /// The centre at time `t` with every uncertain quantity at its mean.
     pub fn expected_centre(&self, t: f64) -> [f64; 2] {
+        let tau = t - self.observed_at;
+        let a = self.acceleration.map_or(0.0, |q| q.mean());
         [
-            self.x1 + self.offset.mean() + self.speed.mean() * t,
-            self.lane_width * self.lane as f64 + self.lateral_speed.mean() * t,
+            self.x1 + self.offset.mean() + self.speed.mean() * tau + 0.5 * a * tau * tau,
+            self.lane_x2() + self.lateral_speed.mean() * tau,
         ]
     }
 

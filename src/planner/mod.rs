@@ -96,6 +96,11 @@ pub struct PlanOptions {
     /// trajectory from SCP, none from `rrt-sos`). The final certificate
     /// (one SDP) runs after the budget.
     pub time_limit: Duration,
+    /// An initial guess tried before the deterministic starts (SCP
+    /// planners): typically the previous plan of a replanning ego. It is
+    /// resampled at the plan's knot times ([`shifted_guess`]) and projected
+    /// onto the linear limits; the other starts follow as usual.
+    pub warm_start: Option<Trajectory>,
 }
 
 /// Default of [`PlanOptions::time_limit`].
@@ -109,6 +114,7 @@ impl Default for PlanOptions {
             rrt: rrt::RrtSettings::default(),
             extra_starts: 0,
             time_limit: DEFAULT_TIME_LIMIT,
+            warm_start: None,
         }
     }
 }
@@ -247,6 +253,27 @@ pub fn initial_guesses(sc: &Scenario, times: &[f64]) -> Result<Vec<Vec<[f64; 2]>
         }
     }
     Ok(out)
+}
+
+/// A previous trajectory as a start at knot times `times`: its positions
+/// at those times (before its start, its first point; after its end, its
+/// last piece extended at its velocity), the first replaced by `start`.
+pub fn shifted_guess(prev: &Trajectory, start: [f64; 2], times: &[f64]) -> Vec<[f64; 2]> {
+    let (t0, tf) = (prev.times[0], prev.times[prev.times.len() - 1]);
+    let end = prev.waypoints[prev.waypoints.len() - 1];
+    let v = prev.velocity(prev.pieces() - 1);
+    let mut out: Vec<[f64; 2]> = times
+        .iter()
+        .map(|&t| {
+            if t <= tf {
+                prev.position(t.max(t0))
+            } else {
+                [end[0] + v[0] * (t - tf), end[1] + v[1] * (t - tf)]
+            }
+        })
+        .collect();
+    out[0] = start;
+    out
 }
 
 /// The per-obstacle risk figures of `traj`: the largest bound along it
@@ -454,14 +481,10 @@ fn plan_scp(
     let lower_bound = path_length(&free);
     let pb = scp::Problem::new(sc, constraints, times.clone(), &free);
     let shortcut = pb.violation(&free, enforcement, opts.scp.margin).0 == 0.0;
-    let inits = if shortcut {
-        vec![free]
-    } else {
-        let mut inits = match initial_guesses(sc, &times) {
-            Ok(v) => v,
-            Err(e) => return infeasible_limits(e),
-        };
-        // Most promising starts first: least exact violation, then shortest.
+    // The deterministic starts, most promising first (least exact
+    // violation, then shortest), without `exclude`.
+    let deterministic = |exclude: Option<&Vec<[f64; 2]>>| -> Result<Vec<Vec<[f64; 2]>>, String> {
+        let mut inits = initial_guesses(sc, &times)?;
         let key = |w: &Vec<[f64; 2]>| {
             (
                 pb.violation(w, enforcement, opts.scp.margin).0,
@@ -472,14 +495,51 @@ fn plan_scp(
             let (ka, kb) = (key(a), key(b));
             ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
         });
-        inits
+        inits.retain(|w| Some(w) != exclude);
+        Ok(inits)
     };
+    // A warm start is tried first; the deterministic starts are only made
+    // when it does not settle the plan.
+    let warm = match &opts.warm_start {
+        Some(prev) if !shortcut => {
+            let guess = shifted_guess(prev, sc.ego.start, &times);
+            scp::project_to_limits(sc, &times, &guess).ok()
+        }
+        _ => None,
+    };
+    let mut queue: std::collections::VecDeque<Vec<[f64; 2]>> = if shortcut {
+        vec![free].into()
+    } else if let Some(w) = &warm {
+        vec![w.clone()].into()
+    } else {
+        match deterministic(None) {
+            Ok(v) => v.into(),
+            Err(e) => return infeasible_limits(e),
+        }
+    };
+    let mut deterministic_pending = warm.is_some();
     let mut extra = opts.extra_starts;
     let mut best: Option<scp::ScpOutcome> = None;
     let mut iterations = 0;
-    let n_starts = inits.len();
+    let mut n_starts = queue.len();
     let mut timed_out = false;
-    for init in inits {
+    loop {
+        let init = match queue.pop_front() {
+            Some(init) => init,
+            None if deterministic_pending => {
+                deterministic_pending = false;
+                match deterministic(warm.as_ref()) {
+                    Ok(v) => {
+                        n_starts += v.len();
+                        queue.extend(v);
+                        continue;
+                    }
+                    Err(e) if best.is_none() => return infeasible_limits(e),
+                    Err(_) => break,
+                }
+            }
+            None => break,
+        };
         if best.is_some() && out_of_time(deadline) {
             timed_out = true;
             break;

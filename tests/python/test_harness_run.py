@@ -42,6 +42,7 @@ ROW_FIELDS = {
     "off_road", "off_road_time",
     "final_lane", "goal_reached", "log", "wall_time",
     "horizon_tracking_error", "tracking_margin", "tube_exceeded", "tube_exceeded_steps",
+    "replans", "replans_certified", "replan_time_p50", "replan_time_p95", "replan_time_max", "replan_records",
 }  # fmt: skip
 HORIZON, RUN_OUT = 61, 45  # trace rows in [t0, tf] and after it (3 s at 15 Hz)
 

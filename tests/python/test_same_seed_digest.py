@@ -40,7 +40,7 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "472e21166931ea2a3202246076f6bc284321b25eedf43daaa325cb3d741f0329"
+ROWS_SHA256 = "dc619d4026af147032c76556e5d1fa37f86cac46ddbac97cf731015d376ecb4e"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.

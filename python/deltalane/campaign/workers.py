@@ -65,6 +65,8 @@ class RunSpec:
     run_dir: str | None = None
     logs: str = "all"
     run_out: float = RUN_OUT_S
+    replan_every: float | None = None
+    """[s] The replanning period of every episode (:mod:`deltalane.sim.replan`); None: none."""
 
 
 def has_events(episode: dict[str, Any]) -> bool:
@@ -139,7 +141,11 @@ class EpisodeRunner:
             spec = self.spec
             if planner in self.plans:
                 env = LaneChangeEnv(
-                    self.scenario, plan=self.plans[planner], vehicles=spec.vehicles, tracking=spec.tracking
+                    self.scenario,
+                    plan=self.plans[planner],
+                    vehicles=spec.vehicles,
+                    tracking=spec.tracking,
+                    config={"replan_every": spec.replan_every},
                 )
             else:
                 p = plugin(planner)
@@ -175,7 +181,9 @@ class EpisodeRunner:
         wanted = spec.logs == "all" or (spec.logs == "events" and has_events(episode))
         if wanted and self.logger is not None and self.run_dir is not None:
             log = self.log_path(planner, k)
-            self.logger.write(self.run_dir / log, episode, trace, plan, spec.delta)
+            replanner = getattr(env, "replanner", None)
+            replans = replanner.plans if replanner is not None else ()
+            self.logger.write(self.run_dir / log, episode, trace, plan, spec.delta, replans)
         wall = time.perf_counter() - start
         return episode_row(episode, trace, spec.delta, planning_time, log, wall)
 
