@@ -279,3 +279,41 @@ fn an_uncertain_acceleration_makes_the_obstacle_quadratic_in_time_and_is_certifi
     let p = plan(&r, PlannerKind::Sos, &PlanOptions::default());
     assert_eq!(p.status, PlanStatus::Certified, "{}", p.message);
 }
+
+#[test]
+fn a_vehicle_observed_between_lanes_is_replanned_from_where_it_is() {
+    // A cut-in: the vehicle ahead moves towards lane 0 at 1 m/s; observed at x2 = 2.6 (lane 1,
+    // 1.4 m off its centre) it must be modelled there, moving on from there.
+    let sc = highway_with(
+        "name = \"ahead\"           # vehicle ahead in the target lane\nlane = 1",
+        "name = \"ahead\"\nlateral_speed = -1.0\nlane = 1",
+    )
+    .unwrap();
+    let mut s = state([25.0, 0.0]);
+    s.observations[2] = observation("ahead", 73.7, 2.6, 24.2);
+    let r = sc.replanned(&s).unwrap();
+    let ahead = r.obstacles[2].vehicle().unwrap();
+    for (t, x2) in [(1.0, 2.6), (3.0, 0.6)] {
+        let [_, c2] = ahead.expected_centre(t);
+        assert!(
+            (c2 - x2).abs() < 1e-12,
+            "x2 at t = {t}: {c2}, expected {x2}"
+        );
+    }
+    // Its "below in x2" half-plane at the replanning time sits at the observed centre minus
+    // the overlap half-width b = (W + E2)/2 (the widths' means), so a point 1 mm below that
+    // keeps the half-plane negative in mean.
+    let (_, e2) = ahead.ego_extent;
+    let b = (ahead.width.mean() + e2) / 2.0;
+    let below = &r.obstacles[2].polys[2];
+    let mut v = vec![0.0; r.nvars()];
+    (v[0], v[1], v[2]) = (73.7, 2.6 - b - 1e-3, 1.0);
+    for (i, p) in r.params.iter().enumerate() {
+        v[3 + i] = p.dist.mean();
+    }
+    assert!(
+        below.eval(&v) < 0.0 && below.eval(&v) > -2e-3,
+        "{}",
+        below.eval(&v)
+    );
+}
