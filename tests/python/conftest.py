@@ -1,3 +1,5 @@
+import os
+import secrets
 from pathlib import Path
 
 import deltalane
@@ -24,3 +26,23 @@ def sos_plan(scenario: deltalane.Scenario) -> deltalane.Plan:
     plan = deltalane.plan(scenario, planner="sos")
     assert plan.status == "Certified", plan.message
     return plan
+
+
+@pytest.fixture(scope="session")
+def ray_auth_token():
+    """One Ray token for the whole test session, in RAY_AUTH_TOKEN.
+
+    Ray 2.60 protects a local runtime with a token and writes one into ~/.ray/auth_token unless
+    RAY_AUTH_TOKEN gives it (a later run would take that file for the user's). A process reads
+    the token once, so every local runtime the tests start in this process must share it: a
+    second ``ray.init`` with another token starts a cluster its own client cannot talk to."""
+    saved = {v: os.environ.get(v) for v in ("RAY_AUTH_MODE", "RAY_AUTH_TOKEN")}
+    os.environ["RAY_AUTH_TOKEN"] = secrets.token_hex(32)
+    try:
+        yield os.environ["RAY_AUTH_TOKEN"]
+    finally:
+        for v, old in saved.items():
+            if old is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = old

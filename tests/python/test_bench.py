@@ -5,8 +5,6 @@ executors, and an interrupted bench resumes without losing or redoing a scenario
 from __future__ import annotations
 
 import json
-import os
-import secrets
 import shutil
 from pathlib import Path
 
@@ -152,21 +150,14 @@ def test_an_interrupted_bench_resumes_without_losing_or_redoing(
     assert "planners is ['sos', 'mean']" in capsys.readouterr().err
 
 
-def test_ray_and_local_give_the_same_rows(tmp_path: Path, one_worker: Path) -> None:
+def test_ray_and_local_give_the_same_rows(tmp_path: Path, one_worker: Path, ray_auth_token: str) -> None:
     ray = pytest.importorskip("ray")
-    saved = {v: os.environ.get(v) for v in ("RAY_AUTH_MODE", "RAY_AUTH_TOKEN")}
-    os.environ["RAY_AUTH_TOKEN"] = secrets.token_hex(32)  # its own token: no ~/.ray/auth_token written
     try:
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)  # the session's token
         out = tmp_path / "ray"
         assert bench(out, "--executor", "ray", "--workers", "2") == 0
     finally:
         ray.shutdown()
-        for v, old in saved.items():
-            if old is None:
-                os.environ.pop(v, None)
-            else:
-                os.environ[v] = old
     assert strip(read_jsonl(out / "rows.jsonl"), WALL_CLOCK | {"run_dir"}) == strip(
         read_jsonl(one_worker / "rows.jsonl"), WALL_CLOCK | {"run_dir"}
     )

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import secrets
 import shutil
 import signal
 import threading
@@ -42,24 +41,14 @@ def strip(rows: list[dict]) -> list[dict]:
 
 
 @pytest.fixture(scope="module")
-def ray_runtime():
-    """A local Ray runtime for the whole module: the executor uses it rather than starting its own.
-
-    Ray 2.60 protects a local runtime with a token, and writes one into ~/.ray/auth_token unless
-    RAY_AUTH_TOKEN gives it: the module gives one made for it, so that no file is left behind
-    (a later run would take it for the user's)."""
-    saved = {v: os.environ.get(v) for v in ("RAY_AUTH_MODE", "RAY_AUTH_TOKEN")}
-    os.environ["RAY_AUTH_TOKEN"] = secrets.token_hex(32)
+def ray_runtime(ray_auth_token: str):
+    """A local Ray runtime for the whole module: the executor uses it rather than starting its own,
+    with the session's token (``ray_auth_token``), so that no file is left behind."""
     try:
         ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)  # sets RAY_AUTH_MODE=token
         yield
     finally:
         ray.shutdown()
-        for v, old in saved.items():
-            if old is None:
-                os.environ.pop(v, None)
-            else:
-                os.environ[v] = old
 
 
 @pytest.fixture(scope="module")
