@@ -54,13 +54,15 @@ def rate(r: dict) -> str:
 
 
 def replan_columns(rows: list[dict]) -> str:
-    counts = [r.get("replans", 0) or 0 for r in rows]
-    if not any(counts):
-        return "– | – | –"
-    certified = sum(r.get("replans_certified", 0) or 0 for r in rows) / max(1, sum(counts))
-    times = [p["planning_time"] for r in rows for p in r.get("replan_records", []) or []]
-    t = f"{statistics.median(times) * 1e3:.1f} / {sorted(times)[int(0.95 * (len(times) - 1))] * 1e3:.1f}"
-    return f"{statistics.mean(counts):.1f} | {certified:.3f} | {t if times else '–'}"
+    """Replans per episode, their certified share, the adopted share, planning p50 / p95 [ms]."""
+    records = [p for r in rows for p in r.get("replan_records") or []]
+    if not records:
+        return "– | – | – | –"
+    certified = sum(p["status"] == "Certified" for p in records) / len(records)
+    adopted = sum(p["action"] == "adopted" for p in records) / len(records)
+    times = sorted(p["planning_time"] for p in records)
+    t = f"{statistics.median(times) * 1e3:.1f} / {times[int(0.95 * (len(times) - 1))] * 1e3:.1f}"
+    return f"{len(records) / len(rows):.1f} | {certified:.3f} | {adopted:.3f} | {t}"
 
 
 def main() -> None:
@@ -75,10 +77,10 @@ def main() -> None:
     for vehicles in a.vehicles:
         print(f"\n### {vehicles} vehicles, Δ = {a.delta}, {a.episodes} episodes, seed {a.seed}\n")
         print(
-            "| configuration | episode collision [95 % CI] | verdict | goal | replans/episode "
-            "| certified | replan ms p50 / p95 | ms per episode |"
+            "| configuration | episode collision [95 % CI] | verdict | goal at tf | replans/episode "
+            "| certified | adopted | replan ms p50 / p95 | ms per episode |"
         )
-        print("|---|---|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|")
         results = {}
         for name, extra in CONFIGS:
             out = base / vehicles / name.replace(" ", "_")
