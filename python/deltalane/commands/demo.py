@@ -24,6 +24,18 @@ def add(sub) -> None:
     p.add_argument("--episodes", type=positive_int, default=300, help="episodes per planner (default 300)")
     p.add_argument("--delta", type=float, default=0.01, help="risk bound Δ (default 0.01)")
     p.add_argument("--out", default=None, help="run folder (default logs/<scenario>-<timestamp>)")
+    p.add_argument(
+        "--tracking",
+        default="ideal",
+        help="ideal (default: the ego on its plan) or controller (highway-env's bicycle, within the "
+        "scenario's tracking_margin)",
+    )
+    p.add_argument(
+        "--replan-every",
+        type=float,
+        default=None,
+        help="replan every SECONDS during each episode (default: the scenario's, else plan once)",
+    )
     p.set_defaults(func=run)
 
 
@@ -43,6 +55,8 @@ def run(args) -> int:
             delta=args.delta,
             planners=("sos", "mean", "mobil"),
             out=args.out,
+            tracking=args.tracking,
+            replan_every=args.replan_every,
         )
     )
     out = result.run_dir
