@@ -35,12 +35,12 @@ __all__ = [
     "probe",
 ]
 
-WORKER_START_S = 1.3
+WORKER_START_S = 1.7
 """[s] Wall time from starting a pool of local workers to their first rows (the fork server's
 highway-env import, then each worker's scenario and environments), measured with
 ``python/benchmarks/worker_cost.py``."""
 
-PARALLEL_EFFICIENCY = 0.85
+PARALLEL_EFFICIENCY = 0.95
 """[-] The share of a core each of ``W`` local workers gets for its episodes (the campaign's
 process orders and writes the rows meanwhile), measured with the same script."""
 
