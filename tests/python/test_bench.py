@@ -180,3 +180,17 @@ def test_bad_bench_options_are_exit_2_before_anything_is_written(
     assert main(["bench", str(TINY), "--episodes", "2", "--out", str(out), "--no-progress", *extra]) == 2
     assert named in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_replan_every_reaches_every_scenarios_episodes(tmp_path: Path) -> None:
+    """``--replan-every`` is passed to each scenario's campaign: every episode of every scenario
+    replans at the step nearest each t0 + i·S, and the bench records the period."""
+    out = tmp_path / "replan"
+    assert bench(out, "--workers", "1", "--replan-every", "2") == 0
+    doc = json.loads((out / "bench.json").read_text())
+    assert doc["options"]["replan_every"] == 2.0
+    for name, rows in episode_rows(out).items():
+        assert rows, name
+        for r in rows:
+            assert r["replans"] == len(r["replan_records"]) > 0, (name, r["planner"], r["k"])
+            assert all(p["action"] in ("adopted", "kept_previous", "fallback") for p in r["replan_records"])

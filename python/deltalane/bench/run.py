@@ -45,9 +45,10 @@ __all__ = ["Bench", "BenchResult", "RunOptions", "run_bench"]
 @dataclass(frozen=True)
 class RunOptions:
     """The options of ``deltalane run`` a bench passes to every scenario's campaign unchanged
-    (a new run option — ``--replan-every`` — is added here and in :meth:`campaign`)."""
+    (a new run option is added here and in :meth:`Bench.campaign`)."""
 
     delta: float | None = None
+    replan_every: float | None = None
     vehicles: str = "scripted"
     tracking: str = "ideal"
     logs: str = "none"
@@ -80,6 +81,7 @@ class Bench:
             planners=self.planners,
             vehicles=o.vehicles,
             tracking=o.tracking,
+            replan_every=o.replan_every,
             seed=self.seed,
             workers=self.workers,
             out=run_dir,

@@ -35,6 +35,13 @@ def add(sub) -> None:
     p.add_argument("--vehicles", default="scripted", help="surrounding vehicles: scripted (default) or idm")
     p.add_argument("--tracking", default="ideal", help="plan tracking: ideal (default) or controller")
     p.add_argument(
+        "--replan-every",
+        type=float,
+        default=None,
+        metavar="S",
+        help="replan every S seconds during each episode (default: each scenario's; none: plan once)",
+    )
+    p.add_argument(
         "--run-out",
         type=float,
         default=None,
@@ -90,6 +97,7 @@ def run(args) -> int:
             delta=args.delta,
             vehicles=args.vehicles,
             tracking=args.tracking,
+            replan_every=args.replan_every,
             logs=args.logs,
             run_out=RUN_OUT_S if args.run_out is None else args.run_out,
         )
