@@ -1,7 +1,8 @@
 """Logging episodes to Rerun, on the ``sim_time`` timeline, with a blueprint that answers "what
 happened, and was the risk bounded?": a top view (road edges and lane lines, the plan, the ego's
 trail, every vehicle's footprint rotated by its heading, each obstacle's Δ_j-contour as a closed
-line), the risk bound of each obstacle against Δ, the clearances and the events. Each vehicle has
+line), the risk bound of each obstacle against its Δ_j on a log scale, the clearances and the
+events. Each vehicle has
 the colour its log gives it, in every view. Several episodes (one per planner, of the same sample)
 go into one recording side by side, each under its own prefix, sharing the timeline.
 
@@ -13,9 +14,10 @@ Entity paths, below an episode's prefix (none for a single episode): ``world/roa
 ``metrics/clearance/<obstacle>`` (with ``metrics/clearance/events``), ``events``, ``episode`` (the
 metadata).
 
-Rerun 0.41's time series have no logarithmic axis, so the log view plots ``log10(bound / Δ_j)``:
+Rerun 0.41's time series have no logarithmic axis, so the risk view plots ``log10(bound / Δ_j)``:
 every obstacle against its own Δ_j on one axis, the guarantee being "below the 0 line", and bounds
-decades below Δ_j visible. Each event has a marker, at its time, on that view's 0 line and on the
+decades below Δ_j visible (the bounds themselves, ``metrics/risk``, are in the recording for a
+view of one's own). Each event has a marker, at its time, on that view's 0 line and on the
 clearance view's 0 line (a collision red, a warning orange, anything else grey).
 """
 
@@ -39,8 +41,6 @@ PLAN_COLOR = [40, 200, 80]
 ROAD_EDGE_COLOR = [90, 90, 90]
 LANE_LINE_COLOR = [170, 170, 170]
 DELTA_COLOR = [40, 40, 40]
-RISK_AXIS = 4.0
-"""The risk plots show 0 to this many times the largest Δ_j, so that Δ and the bound near it show."""
 RATIO_FLOOR = -12.0
 """[log10] Bounds more than 12 decades below Δ_j (and bounds of 0) are drawn at this floor."""
 EVENT_COLORS = {"collision": [220, 30, 30], "warning": [255, 140, 0], "other": [120, 120, 120]}
@@ -79,18 +79,13 @@ def first_event_time(ep: Episode) -> float | None:
     return None
 
 
-def _largest_delta(ep: Episode) -> float:
-    deltas = [v for v in ep.delta.value if math.isfinite(v)]
-    deltas += [float(v) for v in ep.meta.get("obstacle_delta", {}).values()]
-    return max(deltas, default=float(ep.meta.get("delta", 0.05)))
-
-
 def blueprint(
     episodes: Episode | list[Episode] | None = None, prefixes: list[str] | None = None
 ) -> rrb.Blueprint:
     """One top view per episode (stacked: a highway is long and narrow), then per episode its risk
-    bounds against Δ and its clearances, and the events; the time panel selects the second around
-    the first event (a collision, else a warning) of any episode and plays it in a loop."""
+    bounds against Δ_j (log10 of their ratio) and its clearances, and the events; the time panel
+    selects the second around the first event (a collision, else a warning) of any episode and
+    plays it in a loop."""
     if episodes is None:
         episodes = []
     if isinstance(episodes, Episode):
@@ -103,12 +98,6 @@ def blueprint(
         who = f"{prefix.strip('/')}: " if prefix else ""
         tops.append(
             rrb.Spatial2DView(origin=f"/{prefix}world", name=f"{who}top view", visual_bounds=_bounds(ep))
-        )
-        risk_axis = rrb.ScalarAxis(range=(0.0, RISK_AXIS * _largest_delta(ep)), zoom_lock=False)
-        plots.append(
-            rrb.TimeSeriesView(
-                origin=f"/{prefix}metrics/risk", name=f"{who}risk bound vs Δ", axis_y=risk_axis
-            )
         )
         plots.append(
             rrb.TimeSeriesView(origin=f"/{prefix}metrics/risk_ratio", name=f"{who}log10(bound / Δ_j)")
