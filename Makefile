@@ -42,9 +42,11 @@ demo: setup
 ## test: set up, then lint and all tests
 test: setup lint rust-test py-test
 
+# clippy in the release profile reuses the build scripts and proc macros that `build` compiled
+# (in the dev profile it compiled them again at opt-level 2: 5.5 min against 45 s here)
 lint: venv
 	cargo fmt --all -- --check
-	cargo clippy --all-targets --features python -- -D warnings
+	cargo clippy --release --all-targets --features python -- -D warnings
 	$(VENV)/bin/ruff check python tests
 	$(VENV)/bin/ruff format --check python tests
 
