@@ -127,6 +127,7 @@ class Plan:
     planner: str
     status: str
     certified: bool
+    allocation: str  # "per_obstacle" or "total" (the Δ_j chosen are in obstacles)
     message: str
     waypoints: list[tuple[float, float]]
     times: list[float]
@@ -176,6 +177,8 @@ def plan_scenario(
     segments: int | None = None,
     time_limit: float | None = None,
     warm_start: Trajectory | Plan | None = None,  # the first SCP start, resampled at the knot times
+    deltas: Sequence[float] | None = None,  # each obstacle's Δ_j, kept to the allocation rule
+    reallocate: bool = True,  # sos under allocation = "total": choose the Δ_j (iterative risk allocation)
 ) -> Plan: ...
 
 class VerifyReport:
@@ -349,7 +352,16 @@ class EpisodeLog:
 
     delta: float
     vehicle_deltas: list[tuple[str, float]]
-    def __init__(self, scenario: Scenario, delta: float, road_x: tuple[float, float]) -> None: ...
+    def __init__(
+        self,
+        scenario: Scenario,
+        delta: float,
+        road_x: tuple[float, float],
+        *,
+        time_origin_ns: int | None = None,
+        run_file: bool | None = None,
+        deltas: Sequence[float] | None = None,  # a plan's chosen Δ_j (allocation = "total")
+    ) -> None: ...
     def write_episode(
         self,
         path: str | PathLike[str],

@@ -3,6 +3,7 @@ planners), and the planners' certificate for any trajectory."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from os import PathLike
 
 from deltalane._core import (
@@ -52,6 +53,8 @@ def plan(
     segments: int | None = None,
     time_limit: float | None = None,
     warm_start: Trajectory | Plan | None = None,
+    deltas: Sequence[float] | None = None,
+    reallocate: bool = True,
 ) -> Plan:
     """Plans a trajectory; ``delta`` and ``segments`` override the scenario's.
 
@@ -62,7 +65,9 @@ def plan(
     ``time_limit`` is the wall-clock budget in seconds (default 60); when it
     runs out the status is ``TimeLimit``. ``warm_start``: a trajectory (typically the previous
     plan of a replanning ego) resampled at the knot times and tried as the first start of the
-    SCP planners.
+    SCP planners. Under ``allocation = "total"``, ``sos`` chooses each obstacle's Δ_j (iterative
+    risk allocation, Σ Δ_j ≤ Δ) unless ``reallocate`` is False; ``deltas`` sets the Δ_j to start
+    from (one per obstacle, kept to the scenario's allocation rule).
     """
     return plan_scenario(
         as_scenario(scenario),
@@ -71,6 +76,8 @@ def plan(
         segments=segments,
         time_limit=time_limit,
         warm_start=warm_start,
+        deltas=deltas,
+        reallocate=reallocate,
     )
 
 

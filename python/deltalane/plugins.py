@@ -91,8 +91,8 @@ class RustPlanner:
     def __init__(self, name: str) -> None:
         self.name = name
 
-    def plan(self, scenario: Scenario, delta: float) -> Plan:
-        return plan(scenario, delta=delta, planner=self.name)
+    def plan(self, scenario: Scenario, delta: float, reallocate: bool = True) -> Plan:
+        return plan(scenario, delta=delta, planner=self.name, reallocate=reallocate)
 
     def __repr__(self) -> str:
         return f"RustPlanner({self.name!r})"
@@ -169,7 +169,7 @@ def plugin(name: str) -> Plugin:
     )
 
 
-def plan_with(p: Plugin, scenario: Scenario, delta: float) -> Plan:
+def plan_with(p: Plugin, scenario: Scenario, delta: float, reallocate: bool = True) -> Plan:
     """The plan of the open-loop planner ``p`` on ``scenario`` at ``delta``, named ``p.name``.
 
     A :class:`Trajectory` (or a :class:`Plan` of another name, whose trajectory is taken) is
@@ -177,7 +177,10 @@ def plan_with(p: Plugin, scenario: Scenario, delta: float) -> Plan:
     (a built-in planner's, made by the same certificate path) is kept with its status.
     """
     try:
-        out = p.obj.plan(scenario, delta)
+        if isinstance(p.obj, RustPlanner):
+            out = p.obj.plan(scenario, delta, reallocate=reallocate)
+        else:
+            out = p.obj.plan(scenario, delta)
     except DeltalaneError:
         raise
     except Exception as e:
@@ -199,11 +202,14 @@ def plan_with(p: Plugin, scenario: Scenario, delta: float) -> Plan:
         raise DeltalaneError(f"planner {p.name!r}: {e}") from None
 
 
-def plan_all(scenario: Scenario, names: list[str], delta: float) -> dict[str, Plan]:
-    """The plans of the open-loop planners among ``names`` at ``delta`` (:func:`plan_with`), by name."""
+def plan_all(scenario: Scenario, names: list[str], delta: float, reallocate: bool = True) -> dict[str, Plan]:
+    """The plans of the open-loop planners among ``names`` at ``delta`` (:func:`plan_with`), by name.
+
+    ``reallocate=False``: the built-in planners keep the scenario's even split of Δ under
+    ``allocation = "total"`` (a replanning run, whose replans plan at the rule's Δ_j)."""
     out = {}
     for name in names:
         p = plugin(name)
         if p.kind == "planner":
-            out[name] = plan_with(p, scenario, delta)
+            out[name] = plan_with(p, scenario, delta, reallocate)
     return out

@@ -127,6 +127,26 @@ pub fn validate_plan(
             })?;
         &at_delta
     };
+    // … and at the plan's own Δ_j, when it chose them (`allocation = "total"`).
+    let chosen: Vec<f64> = plan.obstacles.iter().map(|o| o.delta).collect();
+    let at_chosen;
+    let scenario = if plan.allocation == crate::scenario::Allocation::Total
+        && !chosen.is_empty()
+        && scenario
+            .obstacles
+            .iter()
+            .zip(&chosen)
+            .any(|(o, &d)| o.delta != d)
+    {
+        at_chosen = scenario
+            .with_deltas(&chosen)
+            .map_err(|e| MonteCarloError::Plan {
+                problem: format!("its Δ_j {chosen:?}: {e}"),
+            })?;
+        &at_chosen
+    } else {
+        scenario
+    };
     let mut report = validate_trajectory(scenario, &traj, settings)?;
     for (o, p) in report.per_obstacle.iter_mut().zip(&plan.obstacles) {
         o.delta = p.delta;

@@ -13,6 +13,7 @@
 //! only if both independent checks pass and it keeps every limit of the
 //! scenario ([`limits::check`]). [`verify::verify`] re-checks a saved plan.
 
+pub mod allocation;
 pub mod certificate;
 mod certify;
 pub mod conic;
@@ -37,7 +38,7 @@ pub use plan::*;
 pub use scp::{Enforcement, ScpSettings};
 
 use crate::poly::{Poly, UPoly, T, X1, X2};
-use crate::scenario::{Goal, Scenario};
+use crate::scenario::{Allocation, Goal, Scenario};
 use crate::trajectory::{path_length, Trajectory};
 
 /// The planners.
@@ -101,6 +102,10 @@ pub struct PlanOptions {
     /// resampled at the plan's knot times ([`shifted_guess`]) and projected
     /// onto the linear limits; the other starts follow as usual.
     pub warm_start: Option<Trajectory>,
+    /// Under `allocation = "total"`, let `sos` choose the Δ_j by iterative
+    /// risk allocation ([`allocation`]; default true). False keeps the even
+    /// split of the scenario's rule.
+    pub reallocate: bool,
 }
 
 /// Default of [`PlanOptions::time_limit`].
@@ -115,16 +120,34 @@ impl Default for PlanOptions {
             extra_starts: 0,
             time_limit: DEFAULT_TIME_LIMIT,
             warm_start: None,
+            reallocate: true,
         }
     }
 }
 
-/// Plans with the chosen planner on the scenario's Δ and number of pieces.
+/// Plans with the chosen planner on the scenario's Δ and number of pieces;
+/// under `allocation = "total"`, `sos` then chooses the Δ_j
+/// ([`PlanOptions::reallocate`]).
 pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
     plan::count_plan();
     let t = Instant::now();
     // A budget too large for `Instant` is no budget.
     let deadline = t.checked_add(opts.time_limit);
+    let mut p = plan_once(sc, kind, opts, deadline);
+    if kind == PlannerKind::Sos && opts.reallocate && sc.planner.allocation == Allocation::Total {
+        p = allocation::reallocate(sc, p, opts, |at, o| plan_once(at, kind, o, deadline));
+    }
+    p.solve_time_s = t.elapsed().as_secs_f64();
+    p
+}
+
+/// One plan at the scenario's own Δ_j.
+fn plan_once(
+    sc: &Scenario,
+    kind: PlannerKind,
+    opts: &PlanOptions,
+    deadline: Option<Instant>,
+) -> Plan {
     let contours = Contours::of(sc);
     let scp_plan = |constraints, enforcement| {
         plan_scp(
@@ -137,12 +160,10 @@ pub fn plan(sc: &Scenario, kind: PlannerKind, opts: &PlanOptions) -> Plan {
             deadline,
         )
     };
-    let mut p = match scp_acceptance(sc, &contours, kind, opts) {
+    match scp_acceptance(sc, &contours, kind, opts) {
         Some((constraints, enforcement)) => scp_plan(constraints, enforcement),
         None => plan_rrt(sc, &contours, opts, deadline),
-    };
-    p.solve_time_s = t.elapsed().as_secs_f64();
-    p
+    }
 }
 
 /// The constraints and their enforcement an SCP planner optimises with and

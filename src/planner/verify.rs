@@ -4,7 +4,9 @@
 //! ([`certificate::verify`]), the exact minima, the limits
 //! ([`limits::check`]) and the risk figures recomputed, and every stored
 //! figure (status, message, the planner's own acceptance, Δ, allocation,
-//! knots, scenario hash) compared with what the checks give.
+//! knots, scenario hash) compared with what the checks give. A plan that
+//! chose its own Δ_j under `allocation = "total"` is checked at them, once
+//! they are shown to keep the rule.
 
 use std::time::Instant;
 
@@ -16,7 +18,7 @@ use super::{
     knot_times, report, scp_acceptance, scp_accepts, status_of, Contours, Plan, PlanOptions,
     PlanStatus, PlannerKind,
 };
-use crate::scenario::Scenario;
+use crate::scenario::{check_chosen, Allocation, Delta, Scenario};
 
 /// Relative tolerance for stored figures recomputed by the same code on the
 /// same inputs (they agree to the last bit on one machine; the slack allows
@@ -110,6 +112,21 @@ pub fn verify(plan: &Plan, sc: &Scenario) -> VerifyReport {
             sc.planner.allocation.as_str()
         ));
     }
+    // A plan under `allocation = "total"` may have chosen its own Δ_j
+    // (iterative risk allocation): they must keep the rule, and the
+    // certificate is then checked at them.
+    let chosen_at;
+    let sc = match chosen_deltas(plan, sc) {
+        Ok(Some(at)) => {
+            chosen_at = at;
+            &chosen_at
+        }
+        Ok(None) => sc,
+        Err(p) => {
+            problems.push(p);
+            sc
+        }
+    };
     let knots = knot_problems(plan, sc, kind);
     let knots_ok = knots.is_empty();
     problems.extend(knots);
@@ -119,6 +136,36 @@ pub fn verify(plan: &Plan, sc: &Scenario) -> VerifyReport {
     report_out.problems = problems;
     report_out.verify_time_s = t.elapsed().as_secs_f64();
     report_out
+}
+
+/// The scenario at the plan's own Δ_j, when the plan is under
+/// `allocation = "total"` and chose Δ_j other than the even split;
+/// `Ok(None)` when the scenario's Δ_j are the plan's (or the plan's
+/// obstacles do not match, which the figures check reports).
+fn chosen_deltas(plan: &Plan, sc: &Scenario) -> Result<Option<Scenario>, String> {
+    let same_obstacles = plan.obstacles.len() == sc.obstacles.len()
+        && plan
+            .obstacles
+            .iter()
+            .zip(&sc.obstacles)
+            .all(|(a, b)| a.name == b.name);
+    if sc.planner.allocation != Allocation::Total
+        || plan.allocation != Allocation::Total
+        || !same_obstacles
+        || plan
+            .obstacles
+            .iter()
+            .zip(&sc.obstacles)
+            .all(|(a, b)| a.delta == b.delta)
+    {
+        return Ok(None);
+    }
+    let chosen: Vec<f64> = plan.obstacles.iter().map(|o| o.delta).collect();
+    let names: Vec<&str> = sc.obstacles.iter().map(|o| o.name.as_str()).collect();
+    let delta = Delta::new(sc.planner.delta).map_err(|e| e.to_string())?;
+    check_chosen(delta, sc.planner.allocation, &names, &sc.own_delta, &chosen)
+        .map_err(|p| format!("the plan's Δ_j: {p}"))?;
+    sc.with_deltas(&chosen).map(Some).map_err(|e| e.to_string())
 }
 
 /// Times and waypoints: finite, as many of each, increasing times from the

@@ -323,13 +323,14 @@ pub struct PyEpisodeLog {
 #[pymethods]
 impl PyEpisodeLog {
     #[new]
-    #[pyo3(signature = (scenario, delta, road_x, *, time_origin_ns = None, run_file = None))]
+    #[pyo3(signature = (scenario, delta, road_x, *, time_origin_ns = None, run_file = None, deltas = None))]
     fn new(
         scenario: &Bound<'_, PyAny>,
         delta: &Bound<'_, PyAny>,
         road_x: &Bound<'_, PyAny>,
         time_origin_ns: Option<&Bound<'_, PyAny>>,
         run_file: Option<&Bound<'_, PyAny>>,
+        deltas: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         guard("EpisodeLog", || {
             let scenario = PyScenario::arg("EpisodeLog: scenario", scenario)?;
@@ -345,7 +346,8 @@ impl PyEpisodeLog {
                 args_py::arg("EpisodeLog: run_file", r, "True or False")
             })?
             .unwrap_or(false);
-            let inner = RunLog::new(&sc.inner, delta, road_x)
+            let at = super::plan_py::with_chosen_deltas(&sc.inner, delta, deltas)?;
+            let inner = RunLog::new(&at, delta, road_x)
                 .map_err(scenario_err)?
                 .with_time_origin(origin)
                 .with_run_file(run_file);

@@ -64,6 +64,11 @@ impl PyPlan {
     fn certified(&self) -> bool {
         self.inner.is_certified()
     }
+    /// How Δ was shared: "per_obstacle" or "total" (its Δ_j are in `obstacles`).
+    #[getter]
+    fn allocation(&self) -> &'static str {
+        self.inner.allocation.as_str()
+    }
     #[getter]
     fn message(&self) -> &str {
         &self.inner.message
@@ -178,7 +183,11 @@ impl PyPlan {
 /// Plans on a scenario with the chosen planner; `delta` and `segments`
 /// override the scenario's.
 #[pyfunction]
-#[pyo3(signature = (scenario, delta = None, planner = None, segments = None, time_limit = None, warm_start = None))]
+#[pyo3(signature = (
+    scenario, delta = None, planner = None, segments = None, time_limit = None, warm_start = None,
+    deltas = None, reallocate = None
+))]
+#[allow(clippy::too_many_arguments)]
 pub fn plan_scenario(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
@@ -187,9 +196,12 @@ pub fn plan_scenario(
     segments: Option<&Bound<'_, PyAny>>,
     time_limit: Option<&Bound<'_, PyAny>>,
     warm_start: Option<&Bound<'_, PyAny>>,
+    deltas: Option<&Bound<'_, PyAny>>,
+    reallocate: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     guard("plan", || {
         let sc = scenario_with(scenario, delta, segments)?;
+        let sc = with_chosen_deltas(&sc, sc.planner.delta, deltas)?;
         let planner: String = opt(planner, |p| arg("planner", p, "a planner name"))?
             .unwrap_or_else(|| PlannerKind::Sos.as_str().into());
         let planner = planner.as_str();
@@ -207,6 +219,9 @@ pub fn plan_scenario(
             warm_start: opt(warm_start, |w| PyTrajectory::arg("warm_start", w))?,
             ..PlanOptions::default()
         };
+        if let Some(r) = opt(reallocate, |r| arg("reallocate", r, "True or False"))? {
+            opts.reallocate = r;
+        }
         if let Some(t) = time_limit {
             // Past `Duration`'s range (about 585 billion years) means no budget.
             opts.time_limit = Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX);
@@ -269,6 +284,28 @@ pub(crate) fn scenario_with(
         sc = sc.with_segments(s).map_err(scenario_err)?;
     }
     Ok(sc)
+}
+
+/// `sc` at Δ = `delta` with each obstacle's Δ_j set to `deltas` (a
+/// sequence of numbers in obstacle order, kept to the scenario's allocation
+/// rule), or unchanged when `deltas` is None.
+pub(crate) fn with_chosen_deltas(
+    sc: &Scenario,
+    delta: f64,
+    deltas: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Scenario> {
+    let Some(deltas) = opt(deltas, |d| {
+        arg::<Vec<f64>>("deltas", d, "a sequence of Δ_j, one per obstacle")
+    })?
+    else {
+        return Ok(sc.clone());
+    };
+    let at = if delta == sc.planner.delta {
+        sc.clone()
+    } else {
+        sc.with_delta(delta).map_err(scenario_err)?
+    };
+    at.with_deltas(&deltas).map_err(scenario_err)
 }
 
 /// `__eq__` of a pyclass `T` (`NotImplemented` when `other` is not a `T`).

@@ -89,3 +89,63 @@ pub fn allocate(
     };
     Ok(names.iter().map(|n| own_of(n).unwrap_or(shared)).collect())
 }
+
+/// Whether `chosen` is a Δ_j per obstacle (in the order of `names`) that the
+/// rule of `allocation` allows, for a plan that chose its own Δ_j
+/// (iterative risk allocation, `planner::allocation`):
+/// - `per_obstacle`: exactly [`allocate`]'s;
+/// - `total`: an obstacle's own Δ kept, every other Δ_j in (0, 1), and
+///   Σ Δ_j ≤ Δ as summed in floating point (the union bound over obstacles).
+pub fn check_chosen(
+    delta: Delta,
+    allocation: Allocation,
+    names: &[&str],
+    own: &BTreeMap<String, Delta>,
+    chosen: &[f64],
+) -> Result<(), String> {
+    if chosen.len() != names.len() {
+        return Err(format!(
+            "{} Δ_j for {} obstacles",
+            chosen.len(),
+            names.len()
+        ));
+    }
+    let rule = allocate(delta, allocation, names, own)?;
+    if allocation == Allocation::PerObstacle {
+        return match names
+            .iter()
+            .zip(chosen)
+            .zip(&rule)
+            .find(|((_, c), r)| c != r)
+        {
+            Some(((n, c), r)) => Err(format!(
+                "obstacle '{n}': Δ_j = {c}, but allocation = \"per_obstacle\" gives {r}"
+            )),
+            None => Ok(()),
+        };
+    }
+    for (n, &c) in names.iter().zip(chosen) {
+        match own.get(*n) {
+            Some(d) if c != d.get() => {
+                return Err(format!(
+                    "obstacle '{n}': Δ_j = {c}, but its own delta is {}",
+                    d.get()
+                ))
+            }
+            _ if Delta::new(c).is_err() => {
+                return Err(format!(
+                    "obstacle '{n}': Δ_j = {c}: expected {}",
+                    Delta::EXPECTED
+                ))
+            }
+            _ => {}
+        }
+    }
+    let sum: f64 = chosen.iter().sum();
+    if sum > delta.get() {
+        return Err(format!(
+            "allocation = \"total\": the Δ_j sum to {sum} > Δ = {delta}"
+        ));
+    }
+    Ok(())
+}

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
 use super::compile::compile;
-use super::{allocate, Delta, ScenarioError, ScenarioFile, Sensor, Source};
+use super::{allocate, check_chosen, Delta, ScenarioError, ScenarioFile, Sensor, Source};
 use crate::contour::{FactorContour, RiskContour};
 use crate::obstacle::{BoundKind, FactorMoments, Obstacle};
 use crate::poly::FIRST_PARAM;
@@ -418,6 +418,37 @@ impl Scenario {
             s.contours = Derived::default();
         }
         for (o, d) in s.obstacles.iter_mut().zip(deltas) {
+            o.delta = d;
+        }
+        Ok(s)
+    }
+
+    /// The same scenario with each obstacle's Δ_j set to `deltas` (in the
+    /// order of `obstacles`), as a plan that chose its own allocation was
+    /// made with; the choice must keep the scenario's rule
+    /// ([`check_chosen`]).
+    pub fn with_deltas(&self, deltas: &[f64]) -> Result<Self, ScenarioError> {
+        let names: Vec<&str> = self.obstacles.iter().map(|o| o.name.as_str()).collect();
+        let delta = Delta::new(self.planner.delta).map_err(|e| ScenarioError::Invalid {
+            path: self.path.clone(),
+            problems: vec![e.to_string()],
+        })?;
+        check_chosen(
+            delta,
+            self.planner.allocation,
+            &names,
+            &self.own_delta,
+            deltas,
+        )
+        .map_err(|p| ScenarioError::Invalid {
+            path: self.path.clone(),
+            problems: vec![p],
+        })?;
+        let mut s = self.clone();
+        if s.obstacles.iter().zip(deltas).any(|(o, &d)| o.delta != d) {
+            s.contours = Derived::default();
+        }
+        for (o, &d) in s.obstacles.iter_mut().zip(deltas) {
             o.delta = d;
         }
         Ok(s)

@@ -130,6 +130,13 @@ CASES = {
         TYPE,
         "scenario = 'example_c.toml'",
     ),
+    "plan_scenario deltas": (
+        lambda b: core.plan_scenario(b.hw, deltas=[0.1, 0.1, 0.1]),
+        VALUE,
+        "obstacle 'leader': Δ_j = 0.1, but allocation = \"per_obstacle\" gives 0.05",
+    ),
+    "plan_scenario deltas type": (lambda b: core.plan_scenario(b.hw, deltas="0.1"), TYPE, "deltas = '0.1'"),
+    "plan_scenario reallocate": (lambda b: core.plan_scenario(b.hw, reallocate=1), TYPE, "reallocate = 1"),
     "Trajectory times str": (lambda b: core.Trajectory("0 1", WAYPOINTS), TYPE, "times = '0 1'"),
     "Trajectory waypoints count": (
         lambda b: core.Trajectory([0.0, 1.0, 2.0], [(0.0, 0.0), (1.0, 0.0)]),
@@ -411,6 +418,11 @@ CASES = {
         lambda b: core.EpisodeLog(b.hw, 0.05, (0.0, 100.0), run_file=1),
         TYPE,
         "EpisodeLog: run_file = 1",
+    ),
+    "EpisodeLog deltas": (
+        lambda b: core.EpisodeLog(b.hw, 0.05, (0.0, 100.0), deltas=[0.05]),
+        VALUE,
+        "1 Δ_j for 3 obstacles",
     ),
     "EpisodeLog.write_run trace": (
         lambda b: core.EpisodeLog(b.hw, 0.05, (0.0, 100.0)).write_run(b.tmp / "r.mcap", seed=0, trace=3),

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from deltalane._core import DeltalaneError, EpisodeLog, EpisodeTrace, Plan, Scenario
+from deltalane.sim.replan import chosen_deltas
 
 __all__ = ["RUN_LOG", "EpisodeLogger", "run_started", "started_of", "time_origin_ns"]
 
@@ -91,8 +92,22 @@ class EpisodeLogger:
         self.road_x = (float(road_x[0]), float(road_x[1]))
         self.time_origin_ns = time_origin_ns(started)
         self.run_dir = None if run_dir is None else Path(run_dir)
-        self._logs: dict[float, EpisodeLog] = {}
+        self._logs: dict[tuple[float, tuple[float, ...] | None], EpisodeLog] = {}
         self._run_written = False
+
+    def _log(self, delta: float, chosen: tuple[float, ...] | None) -> EpisodeLog:
+        """The episode log writer at ``delta``, at the scenario's Δ_j or at a plan's ``chosen``."""
+        key = (delta, chosen)
+        if key not in self._logs:
+            self._logs[key] = EpisodeLog(
+                self.scenario,
+                delta,
+                self.road_x,
+                time_origin_ns=self.time_origin_ns,
+                run_file=self.run_dir is not None and chosen is None,
+                deltas=chosen,
+            )
+        return self._logs[key]
 
     def write(
         self,
@@ -108,16 +123,17 @@ class EpisodeLogger:
         plans the ego followed after replanning, in time order, each published on the plan topic
         at its start (:mod:`deltalane.sim.replan`)."""
         path = Path(path)
-        log = self._logs.get(float(delta))
-        if log is None:
-            log = self._logs[float(delta)] = EpisodeLog(
-                self.scenario,
-                float(delta),
-                self.road_x,
-                time_origin_ns=self.time_origin_ns,
-                run_file=self.run_dir is not None,
-            )
-        if self.run_dir is not None and not self._run_written:
+        # A plan that chose its own Δ_j (allocation = "total") draws its contours at them, in its
+        # own episode logs: the run log's are the scenario's rule.
+        log = self._log(float(delta), None)
+        chosen = chosen_deltas(plan) if plan is not None and float(plan.delta) == float(delta) else None
+        if chosen is not None:
+            rule = dict(log.vehicle_deltas)
+            if {o.name: float(o.delta) for o in plan.obstacles if o.name in rule} == rule:
+                chosen = None
+            else:
+                log = self._log(float(delta), chosen)
+        if self.run_dir is not None and not self._run_written and chosen is None:
             out = self.run_dir / RUN_LOG
             if not out.exists():
                 tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")

@@ -22,7 +22,15 @@ from typing import Any
 from deltalane._core import DeltalaneError
 from deltalane.campaign.output import numbered_rows, type_problem, write_json_atomic, write_jsonl_atomic
 from deltalane.campaign.recorder import Progress, Recorder
-from deltalane.campaign.run import CampaignResult, execute, plan_all, run_spec, summary_maker, worker_count
+from deltalane.campaign.run import (
+    CampaignResult,
+    execute,
+    plan_all,
+    replan_every,
+    run_spec,
+    summary_maker,
+    worker_count,
+)
 from deltalane.campaign.spec import Campaign, check_campaign
 from deltalane.campaign.summary import row_problem
 from deltalane.commands._args import in_range
@@ -164,7 +172,7 @@ def resume_campaign(
             f"(hash {scenario.hash}, expected {doc['scenario_hash']})"
         )
     delta = float(c.delta)
-    plans = plan_all(scenario, names, delta)
+    plans = plan_all(scenario, names, delta, replan_every(c, scenario) is not None)
     for name, p in plans.items():
         want = doc["plans"].get(name, {})
         mine = {"status": p.status, "waypoints": [[float(a), float(b)] for a, b in p.waypoints]}
@@ -184,7 +192,9 @@ def resume_campaign(
     run_out = check_run_out(f"{run_dir / 'run.json'}: run_out", doc.get("run_out", 0.0))
     spec = run_spec(c, scenario, delta, plans, run_dir, run_out)
     # wall_time_s counts this session only.
-    summary_of = summary_maker(c, scenario, names, delta, workers, len(all_tasks), run_out, resumed=True)
+    summary_of = summary_maker(
+        c, scenario, names, delta, workers, len(all_tasks), run_out, plans, resumed=True
+    )
     bar = Progress(len(all_tasks), names, scenario.name, c.confidence, c.progress)
     record = Recorder(run_dir, summary_of, bar)
     for row in prior:

@@ -56,10 +56,13 @@ class CampaignResult:
         return len(self.rows)
 
 
-def plan_all(scenario: Any, names: list[str], delta: float) -> dict[str, Plan]:
+def plan_all(scenario: Any, names: list[str], delta: float, replanning: bool = False) -> dict[str, Plan]:
     """The plans of the open-loop planners among ``names`` at ``delta``, by planner, each with its
-    certificate status (``mobil`` and policies decide while driving): :func:`deltalane.plugins.plan_all`."""
-    return plugin_plans(scenario, names, delta)
+    certificate status (``mobil`` and policies decide while driving): :func:`deltalane.plugins.plan_all`.
+
+    A replanning run keeps the scenario's Δ_j throughout (its replans re-observe the traffic, and
+    Δ_j chosen for the prior at t0 would not suit them), so its plans do not choose their own."""
+    return plugin_plans(scenario, names, delta, reallocate=not replanning)
 
 
 def run_doc(
@@ -124,7 +127,7 @@ def run_campaign(
             "--workers > 1 and --executor ray need a scenario loaded from a file (workers load it by path)"
         )
     delta = float(c.delta if c.delta is not None else scenario.delta)
-    plans = plan_all(scenario, names, delta)
+    plans = plan_all(scenario, names, delta, replan_every(c, scenario) is not None)
     for name, p in plans.items():
         ms = p.solve_time_s * 1e3
         echo(f"plan {name:7} {p.status:13} length {p.length:8.2f} m  {ms:7.1f} ms  {p.message}")
@@ -138,7 +141,7 @@ def run_campaign(
         run_dir / "run.json", run_doc(c, scenario, names, delta, plans, workers.asked, started, run_out)
     )
     spec = run_spec(c, scenario, delta, plans, run_dir, run_out)
-    summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks), run_out)
+    summary_of = summary_maker(c, scenario, names, delta, workers, len(tasks), run_out, plans)
     record = Recorder(
         run_dir, summary_of, Progress(len(tasks), names, scenario.name, c.confidence, c.progress)
     )
@@ -179,6 +182,17 @@ def vehicle_deltas(scenario: Any, delta: float) -> dict[str, float]:
     return dict(EpisodeLog(scenario, delta, (0.0, 1.0)).vehicle_deltas)
 
 
+def planner_deltas(plans: dict[str, Plan], rule: dict[str, float]) -> dict[str, dict[str, float]]:
+    """The vehicles' Δ_j of each plan that chose its own (``allocation = "total"``, iterative risk
+    allocation; its replans keep them), by planner; the others follow ``rule``."""
+    out = {}
+    for name, p in plans.items():
+        chosen = {o.name: float(o.delta) for o in p.obstacles if o.name in rule}
+        if p.allocation == "total" and chosen and chosen != rule:
+            out[name] = chosen
+    return out
+
+
 def summary_maker(
     c: Campaign,
     scenario: Any,
@@ -187,15 +201,17 @@ def summary_maker(
     workers: WorkerCount,
     total: int,
     run_out: float = RUN_OUT_S,
+    plans: dict[str, Plan] | None = None,
     **extra: Any,
 ) -> Callable[[list[dict[str, Any]], bool], dict[str, Any]]:
     """The ``summary.json`` document of the rows so far (``extra`` keys are added as they are);
     ``wall_time_s`` counts from this call."""
     started = time.perf_counter()
     deltas = vehicle_deltas(scenario, delta)
+    chosen = planner_deltas(plans or {}, deltas)
 
     def summary_of(rows: list[dict[str, Any]], interrupted: bool) -> dict[str, Any]:
-        per_planner = summarise(rows, names, delta, c.confidence, deltas, scenario.t0)
+        per_planner = summarise(rows, names, delta, c.confidence, deltas, scenario.t0, chosen)
         return {
             "scenario": scenario.name,
             "scenario_path": str(scenario.path),

@@ -209,10 +209,15 @@ def summarise(
     confidence: float = 0.95,
     deltas: dict[str, float] | None = None,
     t0: float = 0.0,
+    planner_deltas: dict[str, dict[str, float]] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    """``{planner: planner_summary}`` in the order of ``planners`` (rows of other planners are ignored)."""
+    """``{planner: planner_summary}`` in the order of ``planners`` (rows of other planners are ignored).
+
+    Each vehicle's guarantee is checked against its Δ_j: the planner's own in ``planner_deltas``
+    (a plan that chose its Δ_j under ``allocation = "total"``), else ``deltas``, else Δ."""
+    own = planner_deltas or {}
     return {
-        p: planner_summary([r for r in rows if r["planner"] == p], delta, confidence, deltas, t0)
+        p: planner_summary([r for r in rows if r["planner"] == p], delta, confidence, own.get(p, deltas), t0)
         for p in planners
     }
 

@@ -113,6 +113,14 @@ def _max_bound(plan: Plan) -> float | None:
     return max(finite) if finite else None
 
 
+def chosen_deltas(plan: Plan | None) -> tuple[float, ...] | None:
+    """Every obstacle's Δ_j in a plan under ``allocation = "total"`` (chosen by iterative risk
+    allocation, or the even split); None under ``per_obstacle``."""
+    if plan is None or plan.allocation != "total" or not plan.obstacles:
+        return None
+    return tuple(float(o.delta) for o in plan.obstacles)
+
+
 class Replanner:
     """Replans the ego of a :class:`~deltalane.sim.env.LaneChangeEnv` every ``every`` seconds
     with ``planner`` at ``delta`` (see the module docstring); one per environment, restarted by
@@ -177,7 +185,12 @@ class Replanner:
         try:
             sc = self.scenario.replanned(t, position, velocity, seen)
             plan = plan_scenario(
-                sc, delta=self.delta, planner=self.planner, time_limit=self.time_limit, warm_start=warm
+                sc,
+                delta=self.delta,
+                planner=self.planner,
+                time_limit=self.time_limit,
+                warm_start=warm,
+                reallocate=False,
             )
         except DeltalaneError:
             plan = None
