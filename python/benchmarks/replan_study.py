@@ -1,9 +1,10 @@
 """The closed-loop study: open-loop sos against replanning sos, replanning mean and MOBIL.
 
-Usage: ``.venv/bin/python python/benchmarks/replan_study.py [--episodes 200] [--delta 0.01]
-[--seed 0] [--vehicles idm scripted] [--out DIR]``
+Usage: ``.venv/bin/python python/benchmarks/replan_study.py [--scenario FILE] [--episodes 200]
+[--delta 0.01] [--seed 0] [--vehicles idm scripted] [--out DIR]``
 
-Each configuration is one ``deltalane run`` of the highway scenario on the same seed, so episode
+Each configuration is one ``deltalane run`` of the scenario (default: the highway lane change)
+on the same seed, so episode
 k is the same traffic in every configuration and the comparisons with open-loop sos are paired
 (:mod:`deltalane.campaign.paired`: McNemar's exact one-sided test on the discordant episodes).
 Printed as Markdown, for BENCHMARKS.md: per configuration the episode collision rate with its
@@ -36,7 +37,7 @@ CONFIGS = [
 
 
 def run(out: Path, vehicles: str, extra: list[str], a: argparse.Namespace) -> tuple[dict, list[dict], float]:
-    argv = ["run", str(SCENARIO), "--episodes", str(a.episodes), "--delta", str(a.delta)]
+    argv = ["run", str(a.scenario), "--episodes", str(a.episodes), "--delta", str(a.delta)]
     argv += ["--seed", str(a.seed), "--vehicles", vehicles, "--out", str(out), "--no-progress"]
     argv += ["--no-logs", *extra]
     started = time.perf_counter()
@@ -67,6 +68,7 @@ def replan_columns(rows: list[dict]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", type=Path, default=SCENARIO)
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--delta", type=float, default=0.01)
     ap.add_argument("--seed", type=int, default=0)
@@ -75,7 +77,10 @@ def main() -> None:
     a = ap.parse_args()
     base = a.out or Path(tempfile.mkdtemp(prefix="replan-study-"))
     for vehicles in a.vehicles:
-        print(f"\n### {vehicles} vehicles, Δ = {a.delta}, {a.episodes} episodes, seed {a.seed}\n")
+        print(
+            f"\n### {a.scenario.stem}, {vehicles} vehicles, Δ = {a.delta}, "
+            f"{a.episodes} episodes, seed {a.seed}\n"
+        )
         print(
             "| configuration | episode collision [95 % CI] | verdict | goal at tf | replans/episode "
             "| certified | adopted | replan ms p50 / p95 | ms per episode |"
