@@ -128,25 +128,9 @@ pub fn validate_plan(
         &at_delta
     };
     // … and at the plan's own Δ_j, when it chose them (`allocation = "total"`).
-    let chosen: Vec<f64> = plan.obstacles.iter().map(|o| o.delta).collect();
-    let at_chosen;
-    let scenario = if plan.allocation == crate::scenario::Allocation::Total
-        && !chosen.is_empty()
-        && scenario
-            .obstacles
-            .iter()
-            .zip(&chosen)
-            .any(|(o, &d)| o.delta != d)
-    {
-        at_chosen = scenario
-            .with_deltas(&chosen)
-            .map_err(|e| MonteCarloError::Plan {
-                problem: format!("its Δ_j {chosen:?}: {e}"),
-            })?;
-        &at_chosen
-    } else {
-        scenario
-    };
+    let at_chosen = crate::planner::verify::chosen_deltas(plan, scenario)
+        .map_err(|problem| MonteCarloError::Plan { problem })?;
+    let scenario = at_chosen.as_ref().unwrap_or(scenario);
     let mut report = validate_trajectory(scenario, &traj, settings)?;
     for (o, p) in report.per_obstacle.iter_mut().zip(&plan.obstacles) {
         o.delta = p.delta;

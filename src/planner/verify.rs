@@ -142,7 +142,7 @@ pub fn verify(plan: &Plan, sc: &Scenario) -> VerifyReport {
 /// `allocation = "total"` and chose Δ_j other than the even split;
 /// `Ok(None)` when the scenario's Δ_j are the plan's (or the plan's
 /// obstacles do not match, which the figures check reports).
-fn chosen_deltas(plan: &Plan, sc: &Scenario) -> Result<Option<Scenario>, String> {
+pub fn chosen_deltas(plan: &Plan, sc: &Scenario) -> Result<Option<Scenario>, String> {
     let same_obstacles = plan.obstacles.len() == sc.obstacles.len()
         && plan
             .obstacles

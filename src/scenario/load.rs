@@ -411,15 +411,8 @@ impl Scenario {
         let names: Vec<&str> = self.obstacles.iter().map(|o| o.name.as_str()).collect();
         let deltas = allocate(delta, self.planner.allocation, &names, &self.own_delta)
             .map_err(|p| invalid(format!("with delta = {delta}: {p}")))?;
-        let mut s = self.clone();
+        let mut s = self.at_deltas(&deltas);
         s.planner.delta = delta.get();
-        if s.obstacles.iter().zip(&deltas).any(|(o, &d)| o.delta != d) {
-            // The moments stay shared; the contours are those of other Δ_j.
-            s.contours = Derived::default();
-        }
-        for (o, d) in s.obstacles.iter_mut().zip(deltas) {
-            o.delta = d;
-        }
         Ok(s)
     }
 
@@ -444,6 +437,12 @@ impl Scenario {
             path: self.path.clone(),
             problems: vec![p],
         })?;
+        Ok(self.at_deltas(deltas))
+    }
+
+    /// The same scenario with these Δ_j (unchecked): the moments stay
+    /// shared, the contours are rebuilt when a Δ_j changes.
+    fn at_deltas(&self, deltas: &[f64]) -> Self {
         let mut s = self.clone();
         if s.obstacles.iter().zip(deltas).any(|(o, &d)| o.delta != d) {
             s.contours = Derived::default();
@@ -451,7 +450,7 @@ impl Scenario {
         for (o, &d) in s.obstacles.iter_mut().zip(deltas) {
             o.delta = d;
         }
-        Ok(s)
+        s
     }
 
     /// The same scenario with a different number of pieces.
