@@ -95,13 +95,7 @@ impl RunLog {
     /// when `delta` is not a risk bound or the scenario's allocation cannot
     /// share it.
     pub fn new(scenario: &Scenario, delta: f64, road_x: (f64, f64)) -> Result<Self, ScenarioError> {
-        // At its own Δ the scenario keeps its Δ_j (they may be a plan's
-        // chosen ones, `Scenario::with_deltas`); at another Δ they follow the rule.
-        let at_delta = if delta == scenario.planner.delta {
-            scenario.clone()
-        } else {
-            scenario.with_delta(delta)?
-        };
+        let at_delta = scenario.with_delta(delta)?;
         let vehicles = at_delta
             .obstacles
             .iter()

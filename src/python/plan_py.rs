@@ -300,12 +300,9 @@ pub(crate) fn with_chosen_deltas(
     else {
         return Ok(sc.clone());
     };
-    let at = if delta == sc.planner.delta {
-        sc.clone()
-    } else {
-        sc.with_delta(delta).map_err(scenario_err)?
-    };
-    at.with_deltas(&deltas).map_err(scenario_err)
+    sc.with_delta(delta)
+        .and_then(|at| at.with_deltas(&deltas))
+        .map_err(scenario_err)
 }
 
 /// `__eq__` of a pyclass `T` (`NotImplemented` when `other` is not a `T`).

@@ -401,8 +401,13 @@ impl Scenario {
 
     /// The same scenario with a different default risk bound Δ: the
     /// obstacles whose Δ is set in the file keep it, the others are
-    /// allocated from the new Δ by the scenario's rule ([`allocate`]).
+    /// allocated from the new Δ by the scenario's rule ([`allocate`]). At
+    /// the scenario's own Δ it is unchanged, Δ_j included (they may be a
+    /// plan's chosen ones, [`Self::with_deltas`]).
     pub fn with_delta(&self, delta: f64) -> Result<Self, ScenarioError> {
+        if delta == self.planner.delta {
+            return Ok(self.clone());
+        }
         let invalid = |problem: String| ScenarioError::Invalid {
             path: self.path.clone(),
             problems: vec![problem],
