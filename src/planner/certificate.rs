@@ -8,7 +8,8 @@
 //! from the trajectory and the scenario, recomputes the residual `r` from the
 //! stored Gram matrices, and checks two things:
 //! 1. **rigorous SOS bound**: on [0,1], `z_bᵀ Q_b z_b ≥ λ_min(Q_b) ‖z_b‖²`,
-//!    `‖z_b‖² ≤ size_b`, `0 ≤ w_b ≤ max w_b` and `|r| ≤ Σ|r_k|`, so
+//!    `‖z_b‖² ≤ size_b`, `0 ≤ w_b ≤ max w_b` and `|r| ≤ Σ|r_k|` (every basis
+//!    polynomial, `τ^k` or `T_k(2τ − 1)`, is bounded by 1 there), so
 //!    `p ≥ γ + Σ_b min(0, λ_min) size_b max w_b − Σ|r_k| − rounding =: margin`;
 //!    it passes when `margin ≥ 0`;
 //! 2. **exact minimum**: the minimum of `p` on [0,1] over the end points and
@@ -23,7 +24,9 @@ use super::plan::{nullable_f64, nullable_f64s};
 
 use super::conic::{Conic, Row};
 use super::constraint::{ConstraintKind, ConstraintSet, PathConstraint};
-use super::sos::{add_interval_sos, blocks_for_degree, reconstruct, Weight};
+use super::sos::{
+    add_interval_sos, blocks_for_degree, normalisation, reconstruct, Basis, Weight, BASIS,
+};
 use crate::poly::UPoly;
 use crate::trajectory::Trajectory;
 
@@ -46,6 +49,10 @@ pub struct CertEntry {
     /// Normalisation: the certified polynomial is `scale · g(x(τ), t(τ))`.
     pub scale: f64,
     pub gamma: f64,
+    /// The basis of `z_b` and of the matched coefficients (a certificate
+    /// saved without one is in monomials).
+    #[serde(default)]
+    pub basis: Basis,
     pub blocks: Vec<(usize, Weight)>,
     /// Gram matrices, row-major.
     pub grams: Vec<Vec<f64>>,
@@ -103,12 +110,7 @@ fn normalised(
     let (ta, tb) = traj.cell_times(i, k, q);
     let offset = g.offset(ta, tb);
     p.c[0] -= offset;
-    let m = p.c.iter().fold(0.0f64, |a, c| a.max(c.abs()));
-    let scale = if m > 0.0 && m.is_finite() {
-        1.0 / m
-    } else {
-        1.0
-    };
+    let scale = normalisation(&p);
     (
         UPoly {
             c: p.c.iter().map(|c| c * scale).collect(),
@@ -182,6 +184,7 @@ pub fn certify(set: &ConstraintSet, traj: &Trajectory) -> Result<Certificate, St
                     offset,
                     scale,
                     gamma,
+                    basis: BASIS,
                     blocks: blocks.clone(),
                     grams: blocks.iter().map(|(n, _)| vec![0.0; n * n]).collect(),
                     residual_l1: f64::INFINITY,
@@ -369,9 +372,13 @@ pub fn verify(cert: &mut Certificate, set: &ConstraintSet, traj: &Trajectory) ->
                     (&q + q.transpose()) * 0.5
                 })
                 .collect();
-            let sos = reconstruct(&e.blocks, &grams).add(&UPoly::new(vec![e.gamma]));
-            let r = p.sub(&sos);
-            e.residual_l1 = r.abs_sum();
+            // r = p − γ − Σ_b w_b z_bᵀ Q_b z_b, in the certificate's basis.
+            let mut r = e.basis.from_monomial(&p.c);
+            r[0] -= e.gamma;
+            for (rk, sk) in r.iter_mut().zip(reconstruct(e.basis, &e.blocks, &grams)) {
+                *rk -= sk;
+            }
+            e.residual_l1 = r.iter().map(|x| x.abs()).sum();
             e.min_eigenvalues = grams
                 .iter()
                 .map(|q| SymmetricEigen::new(q.clone()).eigenvalues.min())

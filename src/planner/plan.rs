@@ -211,7 +211,8 @@ same_by_eq!(
     PlanStatus,
     crate::scenario::Allocation,
     super::ConstraintKind,
-    super::sos::Weight
+    super::sos::Weight,
+    super::sos::Basis
 );
 
 impl<T: Same> Same for Option<T> {
@@ -304,6 +305,7 @@ same_fields!(super::certificate::CertEntry {
     offset,
     scale,
     gamma,
+    basis,
     blocks,
     grams,
     residual_l1,

@@ -4,14 +4,80 @@
 //! - `n = 2d`:     `p = z_dᵀ Q0 z_d + τ(1−τ) z_{d−1}ᵀ Q1 z_{d−1}`,
 //! - `n = 2d + 1`: `p = τ z_dᵀ Q0 z_d + (1−τ) z_dᵀ Q1 z_d`,
 //!
-//! with `z_k = (1, τ, …, τ^k)` and Gram matrices `Q0, Q1 ⪰ 0`. Each piece of
-//! a trajectory is mapped to local time `τ ∈ [0, 1]`, so this is the
-//! time-varying SOS constraint of seed eq. (11b)/(12b) on that piece.
+//! with `z_k` a basis of the polynomials of degree `≤ k` and Gram matrices
+//! `Q0, Q1 ⪰ 0`. Each piece of a trajectory is mapped to local time
+//! `τ ∈ [0, 1]`, so this is the time-varying SOS constraint of seed
+//! eq. (11b)/(12b) on that piece.
+//!
+//! The seed writes `z_k = (1, τ, …, τ^k)`. The certificates here use the
+//! shifted Chebyshev polynomials `z_k = (T_0, …, T_k)(2τ − 1)` instead
+//! ([`Basis::Chebyshev`], `crate::poly::chebyshev`): the same cone of
+//! polynomials, but Gram matrices that stay well conditioned at the degrees
+//! of higher-order moment bounds and of Cantelli's bound on a high-degree
+//! obstacle, where the monomial (Hilbert-like) ones make the conic solver
+//! fail. The coefficient rows are matched in the same basis.
 
 use nalgebra::DMatrix;
 
 use super::conic::{Conic, Row};
-use crate::poly::UPoly;
+use crate::poly::{chebyshev, UPoly};
+
+/// The polynomial basis of a certificate's vectors `z_k` and coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Basis {
+    /// `τ^k` (the seed's; certificates saved before the Chebyshev basis).
+    #[default]
+    Monomial,
+    /// `T_k(2τ − 1)`: what every new certificate uses.
+    Chebyshev,
+}
+
+/// The basis [`add_interval_sos`] writes certificates in.
+pub const BASIS: Basis = Basis::Chebyshev;
+
+impl Basis {
+    /// The coefficients in this basis of the polynomial `Σ_k c_k τ^k`.
+    pub fn from_monomial(&self, c: &[f64]) -> Vec<f64> {
+        match self {
+            Basis::Monomial => c.to_vec(),
+            Basis::Chebyshev => chebyshev::from_monomial(c),
+        }
+    }
+
+    /// The product of two polynomials given in this basis.
+    pub fn mul(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
+        match self {
+            Basis::Monomial => UPoly::new(a.to_vec()).mul(&UPoly::new(b.to_vec())).c,
+            Basis::Chebyshev => chebyshev::mul(a, b),
+        }
+    }
+
+    /// The `k`-th basis polynomial, as coefficients.
+    fn unit(k: usize) -> Vec<f64> {
+        let mut e = vec![0.0; k + 1];
+        e[k] = 1.0;
+        e
+    }
+}
+
+/// The factor that normalises a constraint polynomial `p` (in monomials):
+/// the reciprocal of its largest coefficient in [`BASIS`] (1 when `p` is 0).
+/// In the Chebyshev basis that is within a factor `2(n + 1)` of `p`'s largest
+/// value on `[0, 1]`, so a margin relative to it is a margin relative to the
+/// polynomial itself; its largest monomial coefficient can be larger by
+/// orders of magnitude (`T_n(2τ − 1)`'s is about `2^{2n−1}`).
+pub fn normalisation(p: &UPoly) -> f64 {
+    let m = BASIS
+        .from_monomial(&p.c)
+        .iter()
+        .fold(0.0f64, |a, c| a.max(c.abs()));
+    if m > 0.0 && m.is_finite() {
+        1.0 / m
+    } else {
+        1.0
+    }
+}
 
 /// The multiplier of one Gram block.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -27,12 +93,13 @@ pub enum Weight {
 }
 
 impl Weight {
-    pub fn poly(&self) -> UPoly {
+    /// The weight's coefficients in monomials.
+    pub fn monomial(&self) -> Vec<f64> {
         match self {
-            Weight::One => UPoly::new(vec![1.0]),
-            Weight::TauOneMinusTau => UPoly::new(vec![0.0, 1.0, -1.0]),
-            Weight::Tau => UPoly::new(vec![0.0, 1.0]),
-            Weight::OneMinusTau => UPoly::new(vec![1.0, -1.0]),
+            Weight::One => vec![1.0],
+            Weight::TauOneMinusTau => vec![0.0, 1.0, -1.0],
+            Weight::Tau => vec![0.0, 1.0],
+            Weight::OneMinusTau => vec![1.0, -1.0],
         }
     }
 
@@ -97,31 +164,59 @@ impl SosVars {
     }
 }
 
+/// The coefficients in `basis` of `weight(τ) · b_i(τ) · b_j(τ)`, the basis
+/// polynomials `b_i`, `b_j` of a Gram entry.
+fn gram_term(basis: Basis, weight: Weight, i: usize, j: usize) -> Vec<f64> {
+    let w = basis.from_monomial(&weight.monomial());
+    basis.mul(&w, &basis.mul(&Basis::unit(i), &Basis::unit(j)))
+}
+
 /// Adds the constraint "`target` is SOS on [0,1] in Markov–Lukács form",
 /// where `target[k]` is the affine expression (`Σ a x + rhs`) of the
-/// coefficient of `τ^k` and `degree = target.len() − 1`.
+/// coefficient of `τ^k` and `degree = target.len() − 1`. The Gram matrices
+/// and the matched coefficients are in [`BASIS`].
 pub fn add_interval_sos(conic: &mut Conic, target: &[Row]) -> SosVars {
     let n = target.len() - 1;
     let mut blocks = Vec::new();
+    // The target's coefficients in the basis: row j = Σ_k m_jk target_k.
+    let columns: Vec<Vec<f64>> = (0..=n)
+        .map(|k| BASIS.from_monomial(&Basis::unit(k)))
+        .collect();
     // Coefficient rows: Σ gram contributions − Σ a x = rhs.
-    let mut rows: Vec<Row> = target
-        .iter()
-        .map(|r| Row::new(r.terms.iter().map(|&(j, a)| (j, -a)).collect(), r.rhs))
+    let mut rows: Vec<Row> = (0..=n)
+        .map(|j| {
+            let mut terms: Vec<(usize, f64)> = Vec::new();
+            let mut rhs = 0.0;
+            for (k, r) in target.iter().enumerate() {
+                let m = columns[k].get(j).copied().unwrap_or(0.0);
+                if m == 0.0 {
+                    continue;
+                }
+                rhs += m * r.rhs;
+                for &(var, a) in &r.terms {
+                    match terms.iter_mut().find(|(v, _)| *v == var) {
+                        Some(t) => t.1 -= m * a,
+                        None => terms.push((var, -m * a)),
+                    }
+                }
+            }
+            Row::new(terms, rhs)
+        })
         .collect();
     for (size, weight) in blocks_for_degree(n) {
         let first = conic.add_vars(size * (size + 1) / 2);
-        let w = weight.poly();
         for j in 0..size {
             for i in 0..=j {
                 let var = first + svec_index(i, j);
+                // Q_ij and Q_ji, one variable: × 2 / √2 off the diagonal.
                 let f = if i == j {
                     1.0
                 } else {
                     std::f64::consts::SQRT_2
                 };
-                for (k, &wk) in w.c.iter().enumerate() {
-                    if wk != 0.0 {
-                        rows[i + j + k].terms.push((var, f * wk));
+                for (k, c) in gram_term(BASIS, weight, i, j).into_iter().enumerate() {
+                    if c != 0.0 {
+                        rows[k].terms.push((var, f * c));
                     }
                 }
             }
@@ -136,17 +231,22 @@ pub fn add_interval_sos(conic: &mut Conic, target: &[Row]) -> SosVars {
     SosVars { blocks }
 }
 
-/// `Σ_b weight_b(τ) · z_bᵀ Q_b z_b` as a polynomial.
-pub fn reconstruct(blocks: &[(usize, Weight)], grams: &[DMatrix<f64>]) -> UPoly {
-    let mut out = UPoly::new(vec![0.0]);
+/// `Σ_b weight_b(τ) · z_bᵀ Q_b z_b`, as coefficients in `basis` (of length
+/// `degree + 1`, the degree the blocks are for).
+pub fn reconstruct(basis: Basis, blocks: &[(usize, Weight)], grams: &[DMatrix<f64>]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
     for ((size, weight), q) in blocks.iter().zip(grams) {
-        let mut c = vec![0.0; 2 * size - 1];
         for i in 0..*size {
             for j in 0..*size {
-                c[i + j] += q[(i, j)];
+                let t = gram_term(basis, *weight, i, j);
+                if out.len() < t.len() {
+                    out.resize(t.len(), 0.0);
+                }
+                for (o, c) in out.iter_mut().zip(t) {
+                    *o += q[(i, j)] * c;
+                }
             }
         }
-        out = out.add(&UPoly::new(c).mul(&weight.poly()));
     }
     out
 }
