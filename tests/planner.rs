@@ -8,7 +8,8 @@ use common::scenario;
 use std::path::Path;
 
 use deltalane::planner::{
-    certify, contour_constraints, plan, verify, PlanOptions, PlanStatus, PlannerKind,
+    certify, certify_trajectory, contour_constraints, plan, verify, PlanOptions, PlanStatus,
+    PlannerKind,
 };
 use deltalane::scenario::{Goal, Scenario};
 use deltalane::trajectory::Trajectory;
@@ -321,4 +322,70 @@ fn a_goal_window_left_partly_clear_is_not_decided_at_once() {
     let p = sos(&highway_with_wall(120.0));
     assert!(p.iterations > 0, "{:?}: {}", p.status, p.message);
     assert!(!p.message.contains("goal window"), "{}", p.message);
+}
+
+/// The static obstacle `eta1 + eta2 − (x1² + x2²)^k − x1^{2k}/2 ≥ 0` of degree `2k` (the family
+/// of `scenarios/sextic_obstacle.toml`) under `bound`, at `delta`, with two pieces from
+/// (−1, −1) to (1, 1) in the box [−1.5, 1.5]².
+fn polynomial_obstacle(k: u32, bound: &str, delta: f64) -> Scenario {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sextic_obstacle.toml"),
+    )
+    .unwrap()
+    .replace(
+        "segments = 2",
+        &format!("segments = 2\nbound = \"{bound}\""),
+    )
+    .replace("delta = 0.05", &format!("delta = {delta}"))
+    .replace(
+        "(x1^2 + x2^2)^3 - 0.5*x1^6",
+        &format!("(x1^2 + x2^2)^{k} - 0.5*x1^{}", 2 * k),
+    );
+    Scenario::from_toml_str(&text, Path::new("polynomial_obstacle.toml")).unwrap()
+}
+
+/// With two pieces the only free waypoint is the middle one, so a grid over the limits box is a
+/// brute-force search of every path the planner could return. Wherever that search finds a
+/// certified path, `sos` must return a certified plan too, never `Infeasible`. (For the degree-8
+/// obstacle under Cantelli at Δ = 10⁻³, 12 of the 625 middle waypoints of a 25 × 25 grid are
+/// certified: a thin region beyond the starts, which the SCP must reach without walking into the
+/// contour for the length it saves.)
+#[test]
+fn sos_certifies_wherever_a_grid_search_finds_a_certified_path() {
+    let grid: Vec<f64> = (0..13).map(|i| -1.5 + 0.25 * i as f64).collect();
+    let mut cases = 0;
+    for k in [2, 3, 4] {
+        for bound in ["moments", "cantelli"] {
+            for delta in [0.05, 1e-3] {
+                let sc = polynomial_obstacle(k, bound, delta);
+                let found = grid
+                    .iter()
+                    .flat_map(|&a| grid.iter().map(move |&b| [a, b]))
+                    .filter_map(|mid| {
+                        let traj = Trajectory {
+                            times: vec![0.0, 0.5, 1.0],
+                            waypoints: vec![[-1.0, -1.0], mid, [1.0, 1.0]],
+                        };
+                        let p = certify_trajectory(&sc, traj).unwrap();
+                        p.is_certified().then_some(p.length)
+                    })
+                    .fold(None, |best: Option<f64>, l| {
+                        Some(best.map_or(l, |b| b.min(l)))
+                    });
+                let Some(grid_length) = found else {
+                    continue;
+                };
+                cases += 1;
+                let p = sos(&sc);
+                assert_eq!(
+                    p.status,
+                    PlanStatus::Certified,
+                    "degree {}, {bound}, Δ = {delta}: the grid certifies a path of length {grid_length:.4}, sos says {}",
+                    2 * k,
+                    p.message
+                );
+            }
+        }
+    }
+    assert_eq!(cases, 12, "the grid certifies a path in every case");
 }

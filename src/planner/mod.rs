@@ -187,9 +187,9 @@ pub(crate) fn scp_acceptance(
 
 /// Whether an SCP planner's own acceptance test passes on `waypoints` at
 /// knot times `times`: every constraint keeps the margin under its
-/// enforcement, normalised on the obstacle-free shortest path as in
-/// `plan_scp`. `None` when that path does not exist (the planner then
-/// returns no trajectory).
+/// enforcement, normalised on this path itself, as `plan_scp` accepts its
+/// result. `None` when the obstacle-free shortest path does not exist (the
+/// planner then returns no trajectory).
 pub(crate) fn scp_accepts(
     sc: &Scenario,
     constraints: ConstraintSet,
@@ -198,8 +198,8 @@ pub(crate) fn scp_accepts(
     waypoints: &[[f64; 2]],
     opts: &PlanOptions,
 ) -> Option<bool> {
-    let free = scp::shortest_without_obstacles(sc, times).ok()?;
-    let pb = scp::Problem::new(sc, constraints, times.to_vec(), &free);
+    scp::shortest_without_obstacles(sc, times).ok()?;
+    let pb = scp::Problem::new(sc, constraints, times.to_vec(), waypoints);
     Some(pb.violation(waypoints, enforcement, opts.scp.margin).0 == 0.0)
 }
 
@@ -500,11 +500,13 @@ fn plan_scp(
         Err(e) => return infeasible_limits(e),
     };
     let lower_bound = path_length(&free);
-    let pb = scp::Problem::new(sc, constraints, times.clone(), &free);
+    let mut pb = scp::Problem::new(sc, constraints, times.clone(), &free);
     let shortcut = pb.violation(&free, enforcement, opts.scp.margin).0 == 0.0;
     // The deterministic starts, most promising first (least exact
     // violation, then shortest), without `exclude`.
-    let deterministic = |exclude: Option<&Vec<[f64; 2]>>| -> Result<Vec<Vec<[f64; 2]>>, String> {
+    let deterministic = |pb: &scp::Problem,
+                         exclude: Option<&Vec<[f64; 2]>>|
+     -> Result<Vec<Vec<[f64; 2]>>, String> {
         let mut inits = initial_guesses(sc, &times)?;
         let key = |w: &Vec<[f64; 2]>| {
             (
@@ -533,7 +535,7 @@ fn plan_scp(
     } else if let Some(w) = &warm {
         vec![w.clone()].into()
     } else {
-        match deterministic(None) {
+        match deterministic(&pb, None) {
             Ok(v) => v.into(),
             Err(e) => return infeasible_limits(e),
         }
@@ -549,7 +551,7 @@ fn plan_scp(
             Some(init) => init,
             None if deterministic_pending => {
                 deterministic_pending = false;
-                match deterministic(warm.as_ref()) {
+                match deterministic(&pb, warm.as_ref()) {
                     Ok(v) => {
                         n_starts += v.len();
                         queue.extend(v);
@@ -576,6 +578,7 @@ fn plan_scp(
                 timed_out: false,
             }
         } else {
+            pb.normalise_at(&init);
             scp::run(&pb, init, enforcement, &opts.scp, deadline)
         };
         iterations += out.iterations;
@@ -613,9 +616,15 @@ fn plan_scp(
         times,
         waypoints: best.waypoints.clone(),
     };
-    let feasible = best.violation == 0.0;
+    // Accepted when every constraint keeps the margin normalised on the
+    // path itself (what `verify` recomputes from the plan alone).
+    pb.normalise_at(&best.waypoints);
+    let feasible = pb
+        .violation(&best.waypoints, enforcement, opts.scp.margin)
+        .0
+        == 0.0;
     let plan = finish_plan(sc, contours, name, traj, feasible, iterations);
-    if feasible || plan.is_certified() {
+    if best.violation == 0.0 || plan.is_certified() {
         return plan;
     }
     let (status, message, blocking) = if timed_out {

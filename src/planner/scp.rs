@@ -9,7 +9,8 @@
 //! are allowed through penalised slacks (an exact ℓ1 penalty); a step is
 //! accepted when the true merit — length plus penalty on the *exact* minimum
 //! of each constraint polynomial on its piece — decreases enough relative to
-//! the model's prediction. Deterministic: no randomness anywhere.
+//! the model's prediction and the exact violation does not grow (so a
+//! feasible iterate stays feasible). Deterministic: no randomness anywhere.
 
 use super::conic::{Conic, Row};
 use super::constraint::{ConstraintSet, PieceConstraint};
@@ -123,39 +124,45 @@ impl<'a> Problem<'a> {
                 set.constraints.iter().map(|g| g.offset(ta, tb)).collect()
             })
             .collect();
-        let scales = (0..s * q)
-            .map(|c| {
-                let i = c / q;
-                pieces[c]
-                    .iter()
-                    .zip(&offsets[c])
-                    .map(|(pc, &r)| {
-                        let mut p = pc.eval(init[i], init[i + 1]);
-                        p.c[0] -= r;
-                        let m = p.c.iter().fold(0.0f64, |a, c| a.max(c.abs()));
-                        if m > 0.0 && m.is_finite() {
-                            1.0 / m
-                        } else {
-                            1.0
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
         let g = scenario.goal_point();
         let st = scenario.ego.start;
         let length_scale = ((g[0] - st[0]).powi(2) + (g[1] - st[1]).powi(2))
             .sqrt()
             .max(1e-6);
-        Self {
+        let mut pb = Self {
             scenario,
             set,
             times,
             pieces,
             offsets,
-            scales,
+            scales: Vec::new(),
             length_scale,
-        }
+        };
+        pb.normalise_at(init);
+        pb
+    }
+
+    /// Sets each (cell, constraint)'s normalisation to the reciprocal of its
+    /// polynomial's largest coefficient on the path `w` (1 where that is 0).
+    /// The margin is kept relative to it, so a run normalises at its own start:
+    /// on a path far from the one normalised at, a constraint's coefficients
+    /// can be millions of times larger and the margin vanish against them.
+    pub fn normalise_at(&mut self, w: &[[f64; 2]]) {
+        let q = self.set.cells;
+        self.scales = (0..self.n_cells())
+            .map(|c| {
+                let i = c / q;
+                self.pieces[c]
+                    .iter()
+                    .zip(&self.offsets[c])
+                    .map(|(pc, &r)| {
+                        let mut p = pc.eval(w[i], w[i + 1]);
+                        p.c[0] -= r;
+                        crate::planner::sos::normalisation(&p)
+                    })
+                    .collect()
+            })
+            .collect();
     }
 
     pub fn segments(&self) -> usize {
@@ -301,7 +308,18 @@ fn sample_taus(k: usize) -> impl Iterator<Item = f64> {
     (0..k).map(move |j| j as f64 / (k - 1) as f64)
 }
 
-/// One convex subproblem around `wk`. Returns the new waypoints and the model value.
+/// The solution of one convex subproblem.
+struct Step {
+    waypoints: Vec<[f64; 2]>,
+    /// The model's value at the solution: length plus penalised slack.
+    model: f64,
+    /// The slack the solution uses: the linearised violation it keeps.
+    slack: f64,
+    /// The slack the same constraints need at `wk` itself (no step).
+    slack_now: f64,
+}
+
+/// One convex subproblem around `wk`.
 fn subproblem(
     pb: &Problem,
     wk: &[[f64; 2]],
@@ -310,8 +328,9 @@ fn subproblem(
     enforcement: Enforcement,
     margin: f64,
     active: &[Vec<bool>],
-) -> Result<(Vec<[f64; 2]>, f64), String> {
+) -> Result<Step, String> {
     let s = pb.segments();
+    let mut slack_now = 0.0;
     let mut conic = Conic::new();
     conic.add_vars(2 * (s + 1));
     add_linear_constraints(&mut conic, pb.scenario, &pb.times);
@@ -352,6 +371,7 @@ fn subproblem(
             }
             let pc = &pb.pieces[cell][m];
             let sc = pb.scales[cell][m];
+            slack_now += (margin - pb.local_min(wk, cell, m, enforcement)).max(0.0);
             let mut p0 = pc.eval(u, v);
             p0.c[0] -= pb.offsets[cell][m];
             let jac = pc.jacobian(u, v);
@@ -398,27 +418,67 @@ fn subproblem(
     // Solve for the step δ = w − wk (well scaled whatever the coordinates).
     let offset: Vec<f64> = wk.iter().flat_map(|p| [p[0], p[1]]).collect();
     conic.shift(&offset);
-    let sol = conic.solve_with_tolerance(200, 1e-7)?;
+    let cost_scale = mu.max(1.0);
+    for c in conic.q.iter_mut() {
+        *c /= cost_scale;
+    }
+    let mut sol = conic.solve_with_tolerance(200, 1e-7)?;
+    sol.objective *= cost_scale;
     if !sol.ok() {
         return Err(format!("subproblem: {:?}", sol.status));
     }
     let w = (0..=s)
         .map(|i| [wk[i][0] + sol.x[wvar(i, 0)], wk[i][1] + sol.x[wvar(i, 1)]])
         .collect();
-    Ok((w, sol.objective))
+    let slack = (0..n_cells * m_count)
+        .map(|k| sol.x[slack0 + k].max(0.0))
+        .sum();
+    Ok(Step {
+        waypoints: w,
+        model: sol.objective,
+        slack,
+        slack_now,
+    })
 }
 
-/// A penalty increase that leaves more than this share of the violation
-/// ends the run as locally infeasible (see [`run`]).
+/// At a stationary point that still violates a constraint, the penalty
+/// grows only if the linearised violation can fall below this share of
+/// what it is (see [`run`]).
 const STALL_RATIO: f64 = 0.9;
+
+/// Relative precision of a subproblem's optimal value (the conic solve's
+/// tolerance is 1e-7; this leaves a hundredfold allowance).
+const MODEL_PRECISION: f64 = 1e-5;
+
+/// Whether the linearised violation at `w` can fall below [`STALL_RATIO`]
+/// of itself within the trust radius `rho`: the subproblem solved at the
+/// largest penalty, where length hardly counts. When it cannot, `w` is a
+/// stationary point of the violation itself (locally infeasible).
+fn violation_reducible(
+    pb: &Problem,
+    w: &[[f64; 2]],
+    rho: f64,
+    mu_max: f64,
+    enforcement: Enforcement,
+    margin: f64,
+    active: &[Vec<bool>],
+) -> bool {
+    // A failed solve says nothing about the violation: the penalty grows
+    // (up to its limit) as it did before the probe.
+    subproblem(pb, w, rho, mu_max, enforcement, margin, active)
+        .map_or(true, |step| step.slack < STALL_RATIO * step.slack_now)
+}
 
 /// Runs SCP from `init` (which must satisfy the linear constraints).
 ///
 /// The exact ℓ1 penalty grows tenfold at each stationary point that still
-/// violates a constraint, up to `max_penalty_growth`; a growth that removes
-/// less than a tenth of the violation ends the run there: the iterate is
-/// then stationary for the violation itself, and the run reports it
-/// (`converged`, violation > 0) instead of spending its iterations.
+/// violates a constraint, up to `max_penalty_growth`, as long as a
+/// subproblem at the largest penalty can reduce the linearised violation
+/// ([`violation_reducible`]). When it cannot, the iterate is stationary for
+/// the violation itself, and the run reports it (`converged`, violation > 0)
+/// instead of spending its iterations. (A high-degree constraint, normalised,
+/// is shallow inside its contour, so one growth may not be enough to leave
+/// it: the violation left after a growth does not say the start is stuck.)
 pub fn run(
     pb: &Problem,
     init: Vec<[f64; 2]>,
@@ -434,9 +494,9 @@ pub fn run(
     let mu_max = mu * set.max_penalty_growth;
     let mut rho = set.trust_radius * l;
     let tol = set.tolerance * l;
-    let merit =
-        |w: &[[f64; 2]], mu: f64| path_length(w) + mu * pb.violation(w, enforcement, margin).0;
-    let mut phi = merit(&w, mu);
+    let violation_at = |w: &[[f64; 2]]| pb.violation(w, enforcement, margin).0;
+    let mut viol = violation_at(&w);
+    let mut phi = path_length(&w) + mu * viol;
     let mut converged = false;
     let mut solver_error = None;
     let mut failures = 0;
@@ -444,23 +504,14 @@ pub fn run(
     // Working set: constraints near activity at the current iterate; grows
     // when a trial step violates one left out (acceptance always uses all).
     let mut active = pb.near_active(&w, enforcement, set.activity);
-    // The violation at the last stationary point before the penalty grew:
-    // when growing it tenfold leaves the violation where it was, the iterate
-    // is a stationary point of the violation itself (locally infeasible), and
-    // more penalty only costs iterations.
-    let mut stalled_at: Option<f64> = None;
-    let mut stationary = |viol: f64| {
-        let stuck = stalled_at.is_some_and(|p| viol > STALL_RATIO * p);
-        stalled_at = Some(viol);
-        stuck
-    };
     while it < set.max_iterations {
         if super::out_of_time(deadline) {
             timed_out = true;
             break;
         }
         it += 1;
-        match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
+        let (w_new, model) = match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
+            Ok(step) => (step.waypoints, step.model),
             Err(e) => {
                 failures += 1;
                 rho *= 0.5;
@@ -470,59 +521,80 @@ pub fn run(
                 }
                 continue;
             }
-            Ok((w_new, model)) => {
-                failures = 0;
-                let pred = phi - model;
-                let step = w_new
-                    .iter()
-                    .zip(&w)
-                    .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
-                    .fold(0.0, f64::max);
-                let phi_new = merit(&w_new, mu);
-                let actual = phi - phi_new;
-                if pred <= set.tolerance * l || step <= tol {
-                    if actual > 0.0 {
-                        w = w_new;
-                    }
-                    let (viol, _) = pb.violation(&w, enforcement, margin);
-                    if viol == 0.0 || mu >= mu_max || stationary(viol) {
-                        converged = true;
-                        break;
-                    }
-                    mu *= 10.0;
-                    phi = merit(&w, mu);
+        };
+        failures = 0;
+        let pred = phi - model;
+        let step = w_new
+            .iter()
+            .zip(&w)
+            .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
+            .fold(0.0, f64::max);
+        let viol_new = violation_at(&w_new);
+        let phi_new = path_length(&w_new) + mu * viol_new;
+        let actual = phi - phi_new;
+        // The violation never grows: a shorter path that goes deeper into a
+        // contour is not a better one, whatever the penalty says (normalised
+        // by its largest coefficient, a high-degree constraint is shallow
+        // inside its contour, and a deep entry can cost less penalty than
+        // the length it saves). A feasible iterate thus stays feasible.
+        let monotone = viol_new <= viol;
+        // The model's value is only as precise as the conic solve, which
+        // is relative to it (and to the penalised slacks, each as small as
+        // the solver's tolerance): a predicted decrease within that
+        // precision is no decrease.
+        let resolution = (set.tolerance * l).max(MODEL_PRECISION * phi);
+        let mut stationary_point = pred <= resolution || step <= tol;
+        if stationary_point || !monotone {
+            if !stationary_point {
+                // A step that adds violation: rejected like a poor one.
+                if pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
                     continue;
                 }
-                let ratio = actual / pred;
-                if ratio <= 0.1 && pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
+                rho *= 0.3;
+                if rho >= tol {
                     continue;
                 }
-                if ratio > 0.1 {
-                    w = w_new;
-                    phi = phi_new;
-                    let near = pb.near_active(&w, enforcement, set.activity);
-                    for (a, n) in active.iter_mut().zip(near) {
-                        for (x, y) in a.iter_mut().zip(n) {
-                            *x |= y;
-                        }
-                    }
-                    if ratio > 0.75 && step > 0.9 * rho {
-                        rho *= 2.0;
-                    }
-                } else {
-                    rho *= 0.3;
-                    if rho < tol {
-                        let (viol, _) = pb.violation(&w, enforcement, margin);
-                        if viol == 0.0 || mu >= mu_max || stationary(viol) {
-                            converged = true;
-                            break;
-                        }
-                        mu *= 10.0;
-                        rho = set.trust_radius * l * 0.1;
-                        phi = merit(&w, mu);
-                    }
-                }
+                stationary_point = true;
+            } else if actual > 0.0 && monotone {
+                w = w_new;
+                viol = viol_new;
             }
+        } else {
+            let ratio = actual / pred;
+            if ratio <= 0.1 && pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
+                continue;
+            }
+            if ratio > 0.1 {
+                w = w_new;
+                viol = viol_new;
+                phi = phi_new;
+                let near = pb.near_active(&w, enforcement, set.activity);
+                for (a, n) in active.iter_mut().zip(near) {
+                    for (x, y) in a.iter_mut().zip(n) {
+                        *x |= y;
+                    }
+                }
+                if ratio > 0.75 && step > 0.9 * rho {
+                    rho *= 2.0;
+                }
+            } else {
+                rho *= 0.3;
+                stationary_point = rho < tol;
+            }
+        }
+        if stationary_point {
+            let settled = viol == 0.0 || mu >= mu_max || {
+                it += 1;
+                let probe = set.trust_radius * l;
+                !violation_reducible(pb, &w, probe, mu_max, enforcement, margin, &active)
+            };
+            if settled {
+                converged = true;
+                break;
+            }
+            mu *= 10.0;
+            rho = rho.max(set.trust_radius * l * 0.1);
+            phi = path_length(&w) + mu * viol;
         }
     }
     let (violation, worst) = pb.violation(&w, enforcement, margin);
