@@ -3,10 +3,11 @@
 //! bounded by 1 on [0, 1] (what the certificate's residual bound needs), and polynomials of a
 //! degree whose monomial Gram matrices are hopeless are certified and re-verified.
 
-use deltalane::planner::sos::{Basis, BASIS};
+use deltalane::planner::sos::{reconstruct, Basis, Weight, BASIS};
 use deltalane::planner::{certify, verify, ConstraintKind, ConstraintSet, PathConstraint};
 use deltalane::poly::{chebyshev, Poly, UPoly, T};
 use deltalane::trajectory::Trajectory;
+use nalgebra::DMatrix;
 use proptest::collection::vec;
 use proptest::prelude::*;
 
@@ -34,6 +35,51 @@ proptest! {
         let want = chebyshev::eval(&a, tau) * chebyshev::eval(&b, tau);
         let scale = a.iter().map(|x| x.abs()).sum::<f64>() * b.iter().map(|x| x.abs()).sum::<f64>();
         prop_assert!((chebyshev::eval(&ab, tau) - want).abs() <= 1e-12 * scale.max(1.0));
+    }
+
+    /// The polynomial a certificate's Gram blocks stand for, `Σ_b w_b(τ) z_b(τ)ᵀ Q_b z_b(τ)`, is
+    /// what verification compares with the constraint: computed point by point from `T_i(τ)`,
+    /// `T_j(τ)` and the weight (no product rule), it agrees with the reconstructed coefficients.
+    #[test]
+    fn reconstructed_gram_blocks_are_the_weighted_quadratic_forms(
+        sizes in vec(1usize..8, 1..4),
+        weights in vec(0usize..4, 4),
+        q in vec(-2.0f64..2.0, 64 * 4),
+        tau in 0.0f64..=1.0,
+        monomial in any::<bool>(),
+    ) {
+        let all = [Weight::One, Weight::TauOneMinusTau, Weight::Tau, Weight::OneMinusTau];
+        let basis = if monomial { Basis::Monomial } else { Basis::Chebyshev };
+        let blocks: Vec<(usize, Weight)> =
+            sizes.iter().zip(&weights).map(|(&n, &w)| (n, all[w])).collect();
+        let grams: Vec<DMatrix<f64>> = blocks
+            .iter()
+            .enumerate()
+            .map(|(b, &(n, _))| DMatrix::from_fn(n, n, |i, j| q[64 * b + 8 * i.min(j) + i.max(j)]))
+            .collect();
+        let unit = |k: usize| -> f64 {
+            match basis {
+                Basis::Monomial => tau.powi(k as i32),
+                Basis::Chebyshev => chebyshev::eval(&[vec![0.0; k], vec![1.0]].concat(), tau),
+            }
+        };
+        let mut want = 0.0;
+        let mut scale = 0.0;
+        for ((n, w), g) in blocks.iter().zip(&grams) {
+            let wt = UPoly::new(w.monomial()).eval(tau);
+            for i in 0..*n {
+                for j in 0..*n {
+                    want += wt * g[(i, j)] * unit(i) * unit(j);
+                    scale += g[(i, j)].abs();
+                }
+            }
+        }
+        let c = reconstruct(basis, &blocks, &grams);
+        let got = match basis {
+            Basis::Monomial => UPoly::new(c).eval(tau),
+            Basis::Chebyshev => chebyshev::eval(&c, tau),
+        };
+        prop_assert!((got - want).abs() <= 1e-12 * scale.max(1.0), "{got} against {want}");
     }
 }
 

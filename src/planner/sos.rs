@@ -45,14 +45,6 @@ impl Basis {
         }
     }
 
-    /// The product of two polynomials given in this basis.
-    pub fn mul(&self, a: &[f64], b: &[f64]) -> Vec<f64> {
-        match self {
-            Basis::Monomial => UPoly::new(a.to_vec()).mul(&UPoly::new(b.to_vec())).c,
-            Basis::Chebyshev => chebyshev::mul(a, b),
-        }
-    }
-
     /// The `k`-th basis polynomial, as coefficients.
     fn unit(k: usize) -> Vec<f64> {
         let mut e = vec![0.0; k + 1];
@@ -164,11 +156,34 @@ impl SosVars {
     }
 }
 
-/// The coefficients in `basis` of `weight(τ) · b_i(τ) · b_j(τ)`, the basis
-/// polynomials `b_i`, `b_j` of a Gram entry.
-fn gram_term(basis: Basis, weight: Weight, i: usize, j: usize) -> Vec<f64> {
-    let w = basis.from_monomial(&weight.monomial());
-    basis.mul(&w, &basis.mul(&Basis::unit(i), &Basis::unit(j)))
+/// The terms `(k, c)` of `weight(τ) · b_i(τ) · b_j(τ)` in `basis` (`b_i`,
+/// `b_j` the basis polynomials of a Gram entry), through `f(k, c)`; a term
+/// may come more than once (their sum is the coefficient).
+fn gram_terms(basis: Basis, weight: Weight, i: usize, j: usize, mut f: impl FnMut(usize, f64)) {
+    match basis {
+        Basis::Monomial => {
+            for (k, w) in weight.monomial().into_iter().enumerate() {
+                if w != 0.0 {
+                    f(i + j + k, w);
+                }
+            }
+        }
+        Basis::Chebyshev => {
+            // T_i T_j = (T_{i+j} + T_{|i−j|}) / 2, then × the weight's T_k terms alike.
+            let w: &[(usize, f64)] = match weight {
+                Weight::One => &[(0, 1.0)],
+                Weight::TauOneMinusTau => &[(0, 0.125), (2, -0.125)],
+                Weight::Tau => &[(0, 0.5), (1, 0.5)],
+                Weight::OneMinusTau => &[(0, 0.5), (1, -0.5)],
+            };
+            for m in [i + j, i.abs_diff(j)] {
+                for &(k, c) in w {
+                    f(k + m, 0.25 * c);
+                    f(k.abs_diff(m), 0.25 * c);
+                }
+            }
+        }
+    }
 }
 
 /// Adds the constraint "`target` is SOS on [0,1] in Markov–Lukács form",
@@ -214,11 +229,10 @@ pub fn add_interval_sos(conic: &mut Conic, target: &[Row]) -> SosVars {
                 } else {
                     std::f64::consts::SQRT_2
                 };
-                for (k, c) in gram_term(BASIS, weight, i, j).into_iter().enumerate() {
-                    if c != 0.0 {
-                        rows[k].terms.push((var, f * c));
-                    }
-                }
+                gram_terms(BASIS, weight, i, j, |k, c| match rows[k].terms.last_mut() {
+                    Some(t) if t.0 == var => t.1 += f * c,
+                    _ => rows[k].terms.push((var, f * c)),
+                });
             }
         }
         conic.psd(size, (first..first + size * (size + 1) / 2).collect());
@@ -234,17 +248,16 @@ pub fn add_interval_sos(conic: &mut Conic, target: &[Row]) -> SosVars {
 /// `Σ_b weight_b(τ) · z_bᵀ Q_b z_b`, as coefficients in `basis` (of length
 /// `degree + 1`, the degree the blocks are for).
 pub fn reconstruct(basis: Basis, blocks: &[(usize, Weight)], grams: &[DMatrix<f64>]) -> Vec<f64> {
-    let mut out: Vec<f64> = Vec::new();
+    let degree = blocks
+        .iter()
+        .map(|(size, w)| 2 * (size - 1) + w.monomial().len() - 1)
+        .max()
+        .unwrap_or(0);
+    let mut out = vec![0.0; degree + 1];
     for ((size, weight), q) in blocks.iter().zip(grams) {
         for i in 0..*size {
             for j in 0..*size {
-                let t = gram_term(basis, *weight, i, j);
-                if out.len() < t.len() {
-                    out.resize(t.len(), 0.0);
-                }
-                for (o, c) in out.iter_mut().zip(t) {
-                    *o += q[(i, j)] * c;
-                }
+                gram_terms(basis, *weight, i, j, |k, c| out[k] += q[(i, j)] * c);
             }
         }
     }

@@ -43,16 +43,27 @@ pub fn monomial_columns(n: usize) -> Vec<Vec<f64>> {
     cols
 }
 
-/// The coefficients in the basis of the polynomial `Σ_k c_k τ^k`.
+/// The coefficients in the basis of the polynomial `Σ_k c_k τ^k`, by
+/// Horner's scheme: `τ T_j = T_j / 2 + (T_{j+1} + T_{|j−1|}) / 4` has
+/// non-negative weights summing to 1, so no step amplifies rounding.
 pub fn from_monomial(c: &[f64]) -> Vec<f64> {
-    let cols = monomial_columns(c.len().saturating_sub(1));
-    let mut out = vec![0.0; c.len()];
-    for (ck, col) in c.iter().zip(&cols) {
-        for (o, m) in out.iter_mut().zip(col) {
-            *o += ck * m;
+    let n = c.len();
+    let mut a = vec![0.0; n];
+    let mut next = vec![0.0; n];
+    // a = Σ_{k ≥ m} c_k τ^{k−m}, for m = n − 1 down to 0.
+    for (len, &ck) in c.iter().enumerate().rev().map(|(m, ck)| (n - m, ck)) {
+        // a ← τ · a (a has len − 1 coefficients), then + c_m.
+        next[..len].iter_mut().for_each(|x| *x = 0.0);
+        for j in 0..len - 1 {
+            let x = a[j];
+            next[j] += 0.5 * x;
+            next[j + 1] += 0.25 * x;
+            next[j.abs_diff(1)] += 0.25 * x;
         }
+        next[0] += ck;
+        std::mem::swap(&mut a, &mut next);
     }
-    out
+    a
 }
 
 /// `Σ_k a_k T_k(2τ − 1)` by Clenshaw's recurrence.
