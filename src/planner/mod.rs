@@ -578,7 +578,6 @@ fn plan_scp(
                 timed_out: false,
             }
         } else {
-            pb.normalise_at(&init);
             scp::run(&pb, init, enforcement, &opts.scp, deadline)
         };
         iterations += out.iterations;

@@ -143,10 +143,12 @@ impl<'a> Problem<'a> {
     }
 
     /// Sets each (cell, constraint)'s normalisation to the reciprocal of its
-    /// polynomial's largest coefficient on the path `w` (1 where that is 0).
-    /// The margin is kept relative to it, so a run normalises at its own start:
-    /// on a path far from the one normalised at, a constraint's coefficients
-    /// can be millions of times larger and the margin vanish against them.
+    /// polynomial's largest Chebyshev coefficient on the path `w` (1 where
+    /// that is 0). The search normalises once, on the obstacle-free shortest
+    /// path, so that the violations of its starts compare; a returned path is
+    /// accepted under its own normalisation (on a path far from the one
+    /// normalised at, a constraint's coefficients can be millions of times
+    /// larger and the margin vanish against them).
     pub fn normalise_at(&mut self, w: &[[f64; 2]]) {
         let q = self.set.cells;
         self.scales = (0..self.n_cells())

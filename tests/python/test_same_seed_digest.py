@@ -40,7 +40,7 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "ce40406870a03cf9ad66159718d5667d4085af59e24c0c54746530155e999a9a"
+ROWS_SHA256 = "eb02b98a1c9b2e22314f6d11f991ad08f4257577140eae190207472e941e1585"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
