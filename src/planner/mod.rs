@@ -504,9 +504,7 @@ fn plan_scp(
     let shortcut = pb.violation(&free, enforcement, opts.scp.margin).0 == 0.0;
     // The deterministic starts, most promising first (least exact
     // violation, then shortest), without `exclude`.
-    let deterministic = |pb: &scp::Problem,
-                         exclude: Option<&Vec<[f64; 2]>>|
-     -> Result<Vec<Vec<[f64; 2]>>, String> {
+    let deterministic = |exclude: Option<&Vec<[f64; 2]>>| -> Result<Vec<Vec<[f64; 2]>>, String> {
         let mut inits = initial_guesses(sc, &times)?;
         let key = |w: &Vec<[f64; 2]>| {
             (
@@ -535,7 +533,7 @@ fn plan_scp(
     } else if let Some(w) = &warm {
         vec![w.clone()].into()
     } else {
-        match deterministic(&pb, None) {
+        match deterministic(None) {
             Ok(v) => v.into(),
             Err(e) => return infeasible_limits(e),
         }
@@ -551,7 +549,7 @@ fn plan_scp(
             Some(init) => init,
             None if deterministic_pending => {
                 deterministic_pending = false;
-                match deterministic(&pb, warm.as_ref()) {
+                match deterministic(warm.as_ref()) {
                     Ok(v) => {
                         n_starts += v.len();
                         queue.extend(v);
