@@ -398,3 +398,33 @@ mod expression_limits {
         parse("1e150*x1 - 1e-300*x2").unwrap();
     }
 }
+
+/// `compose_upoly` (what certificates and the planner compose a constraint
+/// with a piece by) gives the polynomial in σ whose value is `g` at the
+/// substituted point, for substitutes of any degree.
+#[test]
+fn composition_with_univariate_polynomials_is_evaluation_along_them() {
+    use deltalane::poly::UPoly;
+    use deltalane::trajectory::compose_upoly;
+    for seed in 0..20u64 {
+        let g = random_poly(3, 15, 4, 31 * seed + 7);
+        let subs: [UPoly; 3] = std::array::from_fn(|v| {
+            let degree = 1 + (seed as usize + v) % 3;
+            UPoly::new(
+                (0..=degree)
+                    .map(|k| 2.0 * uniform(seed * 211 + 17 * v as u64 + k as u64) - 1.0)
+                    .collect(),
+            )
+        });
+        let p = compose_upoly(&g, &subs);
+        for k in 0..12 {
+            let s = k as f64 / 11.0;
+            let x: Vec<f64> = subs.iter().map(|q| q.eval(s)).collect();
+            let (along, direct) = (p.eval(s), g.eval(&x));
+            assert!(
+                (along - direct).abs() <= 1e-11 * (1.0 + direct.abs()),
+                "seed {seed}, σ = {s}: {along} vs {direct}"
+            );
+        }
+    }
+}

@@ -78,3 +78,49 @@ fn exact_minimum_finds_narrow_dips() {
     assert!((at2 - 0.123456).abs() < 1e-9);
     assert!(m2 < 0.0 && m2 > -2e-3);
 }
+
+/// The conic builder passes 1 × 1 and 2 × 2 Gram blocks to Clarabel as the
+/// non-negative and second-order cones they are: the optima are those of the
+/// PSD constraint, `min a + 4d` over `[a 1; 1 d] ⪰ 0` at `a = 2, d = 1/2`, and
+/// `min q` over `[q] ⪰ 0, q ≥ −5` at 0; and a 2 × 2 block with a negative
+/// determinant forced is infeasible.
+#[test]
+fn small_gram_blocks_are_the_psd_cone() {
+    use deltalane::planner::conic::{Conic, Row};
+    let pair = |fix_b: f64, fix_ad: Option<(f64, f64)>| {
+        let mut c = Conic::new();
+        let x = c.add_vars(3); // a, √2·b, d
+        c.q[x] = 1.0;
+        c.q[x + 2] = 4.0;
+        c.eq(Row::new(
+            vec![(x + 1, 1.0)],
+            std::f64::consts::SQRT_2 * fix_b,
+        ));
+        if let Some((a, d)) = fix_ad {
+            c.eq(Row::new(vec![(x, 1.0)], a));
+            c.eq(Row::new(vec![(x + 2, 1.0)], d));
+        }
+        c.psd(2, vec![x, x + 1, x + 2]);
+        c.solve(200).unwrap()
+    };
+    let s = pair(1.0, None);
+    assert!(s.ok(), "{:?}", s.status);
+    // (The objective is flat to second order at the optimum: the point is only as accurate as its square root.)
+    assert!(
+        (s.x[0] - 2.0).abs() < 1e-3 && (s.x[2] - 0.5).abs() < 1e-3,
+        "{:?}",
+        s.x
+    );
+    assert!((s.objective - 4.0).abs() < 1e-6);
+    // [1 1; 1 0.5] has determinant −0.5.
+    assert!(!pair(1.0, Some((1.0, 0.5))).ok());
+    assert!(pair(1.0, Some((1.0, 1.0))).ok());
+
+    let mut c = Conic::new();
+    let q = c.add_vars(1);
+    c.q[q] = 1.0;
+    c.le(Row::new(vec![(q, -1.0)], 5.0));
+    c.psd(1, vec![q]);
+    let s = c.solve(200).unwrap();
+    assert!(s.ok() && s.x[q].abs() < 1e-6, "{:?} {:?}", s.status, s.x);
+}

@@ -129,51 +129,48 @@ impl Conic {
     /// Solves with gap and feasibility tolerances `tol` (Clarabel's default is 1e-8).
     pub fn solve_with_tolerance(&self, max_iter: u32, tol: f64) -> Result<ConicSolution, String> {
         let n = self.nvars();
-        let (mut ii, mut jj, mut vv, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut a = Triplets::default();
         let mut cones = Vec::new();
-        let push_row = |r: &Row,
-                        ii: &mut Vec<usize>,
-                        jj: &mut Vec<usize>,
-                        vv: &mut Vec<f64>,
-                        b: &mut Vec<f64>| {
-            let row = b.len();
-            for &(j, a) in &r.terms {
-                ii.push(row);
-                jj.push(j);
-                vv.push(a);
+        // `[q]` ⪰ 0 is `q ≥ 0`, and `[a b; b d] ⪰ 0` is `‖(a − d, 2b)‖ ≤ a + d`:
+        // the 1 × 1 and 2 × 2 Gram blocks go to the cheaper cones they are.
+        let (mut scalar, mut pairs, mut larger) = (Vec::new(), Vec::new(), Vec::new());
+        for (dim, vars) in &self.psd {
+            match **vars {
+                [q] => scalar.push(q),
+                [x, y, z] => pairs.push([x, y, z]),
+                _ => larger.push((*dim, vars)),
             }
-            b.push(r.rhs);
-        };
-        for r in &self.eq {
-            push_row(r, &mut ii, &mut jj, &mut vv, &mut b);
         }
+        let var = |v: usize, k: f64| Row::new(vec![(v, -k)], 0.0);
+        a.rows(&self.eq);
         if !self.eq.is_empty() {
             cones.push(SupportedConeT::ZeroConeT(self.eq.len()));
         }
-        for r in &self.le {
-            push_row(r, &mut ii, &mut jj, &mut vv, &mut b);
-        }
-        if !self.le.is_empty() {
-            cones.push(SupportedConeT::NonnegativeConeT(self.le.len()));
+        a.rows(&self.le);
+        a.rows(&scalar.iter().map(|&q| var(q, 1.0)).collect::<Vec<_>>());
+        if self.le.len() + scalar.len() > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(
+                self.le.len() + scalar.len(),
+            ));
         }
         for rows in &self.soc {
-            for r in rows {
-                push_row(r, &mut ii, &mut jj, &mut vv, &mut b);
-            }
+            a.rows(rows);
             cones.push(SupportedConeT::SecondOrderConeT(rows.len()));
         }
-        for (dim, vars) in &self.psd {
-            for &v in vars {
-                push_row(
-                    &Row::new(vec![(v, -1.0)], 0.0),
-                    &mut ii,
-                    &mut jj,
-                    &mut vv,
-                    &mut b,
-                );
-            }
-            cones.push(SupportedConeT::PSDTriangleConeT(*dim));
+        for [x, y, z] in pairs {
+            // `y` is √2·b (the scaled triangle).
+            a.rows(&[
+                Row::new(vec![(x, -1.0), (z, -1.0)], 0.0),
+                Row::new(vec![(x, -1.0), (z, 1.0)], 0.0),
+                var(y, std::f64::consts::SQRT_2),
+            ]);
+            cones.push(SupportedConeT::SecondOrderConeT(3));
         }
+        for (dim, vars) in larger {
+            a.rows(&vars.iter().map(|&v| var(v, 1.0)).collect::<Vec<_>>());
+            cones.push(SupportedConeT::PSDTriangleConeT(dim));
+        }
+        let Triplets { ii, jj, vv, b } = a;
         let m = b.len();
         let a = CscMatrix::new_from_triplets(m, n, ii, jj, vv);
         let p = CscMatrix::zeros((n, n));
@@ -196,5 +193,28 @@ impl Conic {
             objective: sol.obj_val,
             iterations: sol.iterations,
         })
+    }
+}
+
+/// The constraint matrix `A` (as triplets) and right-hand side `b`, row by row.
+#[derive(Default)]
+struct Triplets {
+    ii: Vec<usize>,
+    jj: Vec<usize>,
+    vv: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Triplets {
+    fn rows(&mut self, rows: &[Row]) {
+        for r in rows {
+            let row = self.b.len();
+            for &(j, a) in &r.terms {
+                self.ii.push(row);
+                self.jj.push(j);
+                self.vv.push(a);
+            }
+            self.b.push(r.rhs);
+        }
     }
 }

@@ -1,9 +1,12 @@
 //! The constraints a plan must satisfy at every instant, and their
 //! composition with one linear piece.
 
+use std::sync::Arc;
+
 use crate::contour::{FactorBound, MomentBound, RiskContour};
-use crate::poly::{Poly, UPoly, T, X1, X2};
+use crate::poly::{Poly, UPoly, X1, X2};
 use crate::scenario::Scenario;
+use crate::trajectory::compose_upoly;
 
 /// Which polynomial of an obstacle a constraint is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -176,69 +179,96 @@ pub fn mean_obstacle_constraints(scenario: &Scenario) -> ConstraintSet {
 }
 
 /// A constraint composed with the piece between knots `ta` and `tb` (or
-/// with one of its cells), in local time τ ∈ [0, 1], as a function of the
+/// with one of its cells), in local time σ ∈ [0, 1], as a function of the
 /// piece's end points `u = x(ta)`, `v = x(tb)`:
-/// `g(u + (v−u)τ, ta + (tb−ta)τ) = Σ_k c_k(u, v) τ^k`.
+/// `g(u + (v−u)τ, ta + (tb−ta)τ) = Σ_k c_k(u, v) σ^k` with `τ = (k + σ)/q`
+/// on cell `k` of `q`. The coefficients and their derivatives in the end
+/// points are computed numerically for each `(u, v)`, by composing `g` and
+/// `∂g/∂x1`, `∂g/∂x2` with the cell's line (`∂x/∂u = 1 − τ`, `∂x/∂v = τ`).
 #[derive(Debug, Clone)]
 pub struct PieceConstraint {
-    /// `c_k` as polynomials in `(u1, u2, v1, v2)`.
-    pub coefs: Vec<Poly>,
-    /// `∂c_k/∂(u1, u2, v1, v2)`.
-    pub grads: Vec<[Poly; 4]>,
+    /// `g`, `∂g/∂x1` and `∂g/∂x2`, shared by every cell.
+    polys: Arc<[Poly; 3]>,
+    /// The piece's local time on the cell: `τ = tau[0] + tau[1] σ`.
+    tau: [f64; 2],
+    /// Time on the cell: `t = time[0] + time[1] σ`.
+    time: [f64; 2],
+    /// `g`'s total degree: the degree in σ of every composition.
+    degree: usize,
+}
+
+/// `g` with its partial derivatives in `x1` and `x2`, as
+/// [`PieceConstraint::on_cell`] takes them.
+pub fn with_position_gradient(g: &Poly) -> Arc<[Poly; 3]> {
+    Arc::new([g.clone(), g.derivative(X1), g.derivative(X2)])
 }
 
 impl PieceConstraint {
-    pub fn new(g: &Poly, ta: f64, tb: f64) -> Self {
-        Self::on_cell(g, ta, tb, 0, 1)
-    }
-
-    /// On cell `k` of `q` of the piece: the piece's local time is
+    /// On cell `k` of `q` of the piece `[ta, tb]`: the piece's local time is
     /// `(k + σ)/q`, and σ ∈ [0, 1] is the cell's.
-    pub fn on_cell(g: &Poly, ta: f64, tb: f64, k: usize, q: usize) -> Self {
-        let n = g.nvars();
-        // Variables of the composed polynomial: u1, u2, v1, v2, σ.
-        let var = |i| Poly::var(5, i);
-        let one = Poly::constant(5, 1.0);
+    pub fn on_cell(polys: Arc<[Poly; 3]>, ta: f64, tb: f64, k: usize, q: usize) -> Self {
         let (sa, h) = (k as f64 / q as f64, 1.0 / q as f64);
-        let tau = one.scale(sa).add(&var(4).scale(h));
-        let mut subs = vec![Poly::zero(5); n];
-        subs[X1] = var(0).add(&var(2).sub(&var(0)).mul(&tau));
-        subs[X2] = var(1).add(&var(3).sub(&var(1)).mul(&tau));
-        subs[T] = one.scale(ta).add(&tau.scale(tb - ta));
-        let composed = g.compose(&subs);
-        let coefs = composed.coefficients_in(4);
-        let grads = coefs
-            .iter()
-            .map(|c| {
-                [
-                    c.derivative(0),
-                    c.derivative(1),
-                    c.derivative(2),
-                    c.derivative(3),
-                ]
-            })
-            .collect();
-        Self { coefs, grads }
+        let degree = polys[0].degree();
+        Self {
+            polys,
+            tau: [sa, h],
+            time: [ta + (tb - ta) * sa, (tb - ta) * h],
+            degree,
+        }
     }
 
     pub fn degree(&self) -> usize {
-        self.coefs.len() - 1
+        self.degree
+    }
+
+    /// The line `x(σ), t(σ)` of the cell for end points `u`, `v`.
+    fn line(&self, u: [f64; 2], v: [f64; 2]) -> [UPoly; 3] {
+        let [a, b] = self.tau;
+        let on = |p: f64, q: f64| UPoly {
+            c: vec![p + (q - p) * a, (q - p) * b],
+        };
+        [
+            on(u[0], v[0]),
+            on(u[1], v[1]),
+            UPoly {
+                c: self.time.to_vec(),
+            },
+        ]
+    }
+
+    /// `p` composed with `line`, as `degree + 1` coefficients.
+    fn along(&self, p: &Poly, line: &[UPoly; 3]) -> Vec<f64> {
+        let mut c = compose_upoly(p, line).c;
+        c.resize(self.degree + 1, 0.0);
+        c
     }
 
     /// The univariate polynomial for end points `u`, `v`.
     pub fn eval(&self, u: [f64; 2], v: [f64; 2]) -> UPoly {
-        let x = [u[0], u[1], v[0], v[1], 0.0];
         UPoly {
-            c: self.coefs.iter().map(|c| c.eval(&x)).collect(),
+            c: self.along(&self.polys[0], &self.line(u, v)),
         }
     }
 
     /// Jacobian rows `∂c_k/∂(u1, u2, v1, v2)`.
     pub fn jacobian(&self, u: [f64; 2], v: [f64; 2]) -> Vec<[f64; 4]> {
-        let x = [u[0], u[1], v[0], v[1], 0.0];
-        self.grads
-            .iter()
-            .map(|g| [g[0].eval(&x), g[1].eval(&x), g[2].eval(&x), g[3].eval(&x)])
+        let line = self.line(u, v);
+        let d1 = self.along(&self.polys[1], &line);
+        let d2 = self.along(&self.polys[2], &line);
+        // ∂x/∂u = 1 − τ(σ) and ∂x/∂v = τ(σ), τ(σ) = a + bσ.
+        let [a, b] = self.tau;
+        let coef = |d: &[f64], k: usize, w0: f64, w1: f64| {
+            w0 * d.get(k).copied().unwrap_or(0.0) + if k > 0 { w1 * d[k - 1] } else { 0.0 }
+        };
+        (0..=self.degree)
+            .map(|k| {
+                [
+                    coef(&d1, k, 1.0 - a, -b),
+                    coef(&d2, k, 1.0 - a, -b),
+                    coef(&d1, k, a, b),
+                    coef(&d2, k, a, b),
+                ]
+            })
             .collect()
     }
 }

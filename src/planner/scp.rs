@@ -13,7 +13,7 @@
 //! feasible iterate stays feasible). Deterministic: no randomness anywhere.
 
 use super::conic::{Conic, Row};
-use super::constraint::{ConstraintSet, PieceConstraint};
+use super::constraint::{with_position_gradient, ConstraintSet, PieceConstraint};
 use super::limits::{add_length_objective, add_linear_constraints, wvar};
 use super::sos::add_interval_sos;
 use crate::poly::UPoly;
@@ -109,12 +109,17 @@ impl<'a> Problem<'a> {
             let at = |f: f64| times[i] + (times[i + 1] - times[i]) * f;
             (at(k as f64 / q as f64), at((k + 1) as f64 / q as f64))
         };
+        let polys: Vec<_> = set
+            .constraints
+            .iter()
+            .map(|g| with_position_gradient(&g.g))
+            .collect();
         let pieces: Vec<Vec<PieceConstraint>> = (0..s * q)
             .map(|c| {
                 let i = c / q;
-                set.constraints
+                polys
                     .iter()
-                    .map(|g| PieceConstraint::on_cell(&g.g, times[i], times[i + 1], c % q, q))
+                    .map(|g| PieceConstraint::on_cell(g.clone(), times[i], times[i + 1], c % q, q))
                     .collect()
             })
             .collect();
@@ -346,11 +351,8 @@ fn subproblem(
     }
     let m_count = pb.n_constraints();
     let n_cells = pb.n_cells();
-    let slack0 = conic.add_vars(n_cells * m_count);
-    for k in 0..n_cells * m_count {
-        conic.q[slack0 + k] = mu;
-        conic.le(Row::new(vec![(slack0 + k, -1.0)], 0.0));
-    }
+    // One penalised slack `≥ 0` per constraint in the program.
+    let mut slacks = Vec::new();
     for cell in 0..n_cells {
         let i = pb.piece_of(cell);
         let (u, v) = (wk[i], wk[i + 1]);
@@ -377,7 +379,10 @@ fn subproblem(
             let mut p0 = pc.eval(u, v);
             p0.c[0] -= pb.offsets[cell][m];
             let jac = pc.jacobian(u, v);
-            let slack = slack0 + cell * m_count + m;
+            let slack = conic.add_vars(1);
+            conic.q[slack] = mu;
+            conic.le(Row::new(vec![(slack, -1.0)], 0.0));
+            slacks.push(slack);
             // Coefficient k of the linearised, normalised constraint plus slack minus margin.
             let rows: Vec<Row> = (0..p0.c.len())
                 .map(|k| {
@@ -432,9 +437,7 @@ fn subproblem(
     let w = (0..=s)
         .map(|i| [wk[i][0] + sol.x[wvar(i, 0)], wk[i][1] + sol.x[wvar(i, 1)]])
         .collect();
-    let slack = (0..n_cells * m_count)
-        .map(|k| sol.x[slack0 + k].max(0.0))
-        .sum();
+    let slack = slacks.iter().map(|&k| sol.x[k].max(0.0)).sum();
     Ok(Step {
         waypoints: w,
         model: sol.objective,

@@ -123,30 +123,57 @@ pub fn path_length(waypoints: &[[f64; 2]]) -> f64 {
 /// Substitutes univariate polynomials for `x1, x2, t` in `g` (other
 /// variables must not occur), giving a univariate polynomial.
 pub fn compose_upoly(g: &Poly, subs: &[UPoly; 3]) -> UPoly {
-    let mut pows: [Vec<UPoly>; 3] = [
-        vec![UPoly::new(vec![1.0])],
-        vec![UPoly::new(vec![1.0])],
-        vec![UPoly::new(vec![1.0])],
-    ];
-    let mut out = UPoly::new(vec![0.0]);
+    let degree = g
+        .terms()
+        .map(|(e, _)| {
+            (0..3)
+                .map(|v| e[v] as usize * subs[v].degree())
+                .sum::<usize>()
+        })
+        .max()
+        .unwrap_or(0);
+    // pows[v][k]: subs[v]^k, each computed once.
+    let mut pows: [Vec<Vec<f64>>; 3] = [vec![vec![1.0]], vec![vec![1.0]], vec![vec![1.0]]];
+    let mut out = vec![0.0; degree + 1];
+    let (mut term, mut next) = (
+        Vec::with_capacity(degree + 1),
+        Vec::with_capacity(degree + 1),
+    );
     for (e, c) in g.terms() {
-        let mut term = UPoly::new(vec![c]);
+        debug_assert!(
+            e[3..].iter().all(|&k| k == 0),
+            "compose_upoly: parameters must be eliminated first"
+        );
+        term.clear();
+        term.push(c);
         for v in 0..3 {
             let k = e[v] as usize;
             if k == 0 {
                 continue;
             }
             while pows[v].len() <= k {
-                let next = pows[v].last().unwrap().mul(&subs[v]);
-                pows[v].push(next);
+                let last = pows[v].last().unwrap();
+                let p = mul_into(last, &subs[v].c, Vec::new());
+                pows[v].push(p);
             }
-            term = term.mul(&pows[v][k]);
+            next = mul_into(&term, &pows[v][k], next);
+            std::mem::swap(&mut term, &mut next);
         }
-        debug_assert!(
-            e[3..].iter().all(|&k| k == 0),
-            "compose_upoly: parameters must be eliminated first"
-        );
-        out = out.add(&term);
+        for (o, t) in out.iter_mut().zip(&term) {
+            *o += t;
+        }
+    }
+    UPoly::new(out)
+}
+
+/// The coefficients of the product `a · b`, written into `out` (reused).
+fn mul_into(a: &[f64], b: &[f64], mut out: Vec<f64>) -> Vec<f64> {
+    out.clear();
+    out.resize(a.len() + b.len() - 1, 0.0);
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
     }
     out
 }

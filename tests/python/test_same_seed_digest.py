@@ -40,7 +40,7 @@ HIGHWAY = Path(__file__).resolve().parents[2] / "scenarios" / "highway_lane_chan
 SEED, EPISODES, PLANNERS = 3, 4, ["sos", "mean", "mobil"]
 WALL_CLOCK = {"wall_time", "planning_time"}  # the row fields that differ between identical runs
 
-ROWS_SHA256 = "eb02b98a1c9b2e22314f6d11f991ad08f4257577140eae190207472e941e1585"
+ROWS_SHA256 = "f4f0d0e12f9968761792735941df7d40733409093ebdd33c57539698a44db637"
 
 
 #: The runs' start [s since the Unix epoch], the logs' time origin.
