@@ -446,9 +446,10 @@ fn subproblem(
     })
 }
 
-/// At a stationary point that still violates a constraint, the penalty
-/// grows only if the linearised violation can fall below this share of
-/// what it is (see [`run`]).
+/// A step reduces the linearised violation when it leaves less than this
+/// share of it; at a stationary point (or a step that does not reduce it)
+/// of an iterate that still violates a constraint, the penalty grows only if
+/// a program at the largest penalty reduces it (see [`run`]).
 const STALL_RATIO: f64 = 0.9;
 
 /// Relative precision of a subproblem's optimal value (the conic solve's
@@ -481,7 +482,10 @@ fn violation_reducible(
 /// subproblem at the largest penalty can reduce the linearised violation
 /// ([`violation_reducible`]). When it cannot, the iterate is stationary for
 /// the violation itself, and the run reports it (`converged`, violation > 0)
-/// instead of spending its iterations. (A high-degree constraint, normalised,
+/// instead of spending its iterations. The same test is made, and the
+/// penalty grown, wherever a step of an infeasible iterate does not reduce
+/// the linearised violation below [`STALL_RATIO`] of itself (steering: such
+/// a step only trades length against violation). (A high-degree constraint, normalised,
 /// is shallow inside its contour, so one growth may not be enough to leave
 /// it: the violation left after a growth does not say the start is stuck.)
 pub fn run(
@@ -515,76 +519,89 @@ pub fn run(
             break;
         }
         it += 1;
-        let (w_new, model) = match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
-            Ok(step) => (step.waypoints, step.model),
-            Err(e) => {
-                failures += 1;
-                rho *= 0.5;
-                if failures > 6 || rho < tol {
-                    solver_error = Some(e);
-                    break;
+        let (w_new, model, stalled) =
+            match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
+                Ok(step) => {
+                    let stalled =
+                        step.slack_now > 0.0 && step.slack >= STALL_RATIO * step.slack_now;
+                    (step.waypoints, step.model, stalled)
                 }
-                continue;
-            }
-        };
-        failures = 0;
-        let pred = phi - model;
-        let step = w_new
-            .iter()
-            .zip(&w)
-            .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
-            .fold(0.0, f64::max);
-        let viol_new = violation_at(&w_new);
-        let phi_new = path_length(&w_new) + mu * viol_new;
-        let actual = phi - phi_new;
-        // The violation never grows: a shorter path that goes deeper into a
-        // contour is not a better one, whatever the penalty says (normalised
-        // by its largest coefficient, a high-degree constraint is shallow
-        // inside its contour, and a deep entry can cost less penalty than
-        // the length it saves). A feasible iterate thus stays feasible.
-        let monotone = viol_new <= viol;
-        // The model's value is only as precise as the conic solve, which
-        // is relative to it (and to the penalised slacks, each as small as
-        // the solver's tolerance): a predicted decrease within that
-        // precision is no decrease.
-        let resolution = (set.tolerance * l).max(MODEL_PRECISION * phi);
-        let mut stationary_point = pred <= resolution || step <= tol;
-        if stationary_point || !monotone {
-            if !stationary_point {
-                // A step that adds violation: rejected like a poor one.
-                if pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
-                    continue;
-                }
-                rho *= 0.3;
-                if rho >= tol {
-                    continue;
-                }
-                stationary_point = true;
-            } else if actual > 0.0 && monotone {
-                w = w_new;
-                viol = viol_new;
-            }
-        } else {
-            let ratio = actual / pred;
-            if ratio <= 0.1 && pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
-                continue;
-            }
-            if ratio > 0.1 {
-                w = w_new;
-                viol = viol_new;
-                phi = phi_new;
-                let near = pb.near_active(&w, enforcement, set.activity);
-                for (a, n) in active.iter_mut().zip(near) {
-                    for (x, y) in a.iter_mut().zip(n) {
-                        *x |= y;
+                Err(e) => {
+                    failures += 1;
+                    rho *= 0.5;
+                    if failures > 6 || rho < tol {
+                        solver_error = Some(e);
+                        break;
                     }
+                    continue;
                 }
-                if ratio > 0.75 && step > 0.9 * rho {
-                    rho *= 2.0;
+            };
+        failures = 0;
+        // Steering: a step that leaves the linearised violation of an
+        // infeasible iterate as it is only trades length against it, so the
+        // iterate is treated as stationary instead: the penalty grows if a
+        // program at the largest penalty can reduce the violation at all,
+        // and otherwise the iterate is locally infeasible.
+        let mut stationary_point = viol > 0.0 && stalled && mu < mu_max;
+        if !stationary_point {
+            let pred = phi - model;
+            let step = w_new
+                .iter()
+                .zip(&w)
+                .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
+                .fold(0.0, f64::max);
+            let viol_new = violation_at(&w_new);
+            let phi_new = path_length(&w_new) + mu * viol_new;
+            let actual = phi - phi_new;
+            // The violation never grows: a shorter path that goes deeper into a
+            // contour is not a better one, whatever the penalty says (normalised
+            // by its largest coefficient, a high-degree constraint is shallow
+            // inside its contour, and a deep entry can cost less penalty than
+            // the length it saves). A feasible iterate thus stays feasible.
+            let monotone = viol_new <= viol;
+            // The model's value is only as precise as the conic solve, which
+            // is relative to it (and to the penalised slacks, each as small as
+            // the solver's tolerance): a predicted decrease within that
+            // precision is no decrease.
+            let resolution = (set.tolerance * l).max(MODEL_PRECISION * phi);
+            stationary_point = pred <= resolution || step <= tol;
+            if stationary_point || !monotone {
+                if !stationary_point {
+                    // A step that adds violation: rejected like a poor one.
+                    if pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
+                        continue;
+                    }
+                    rho *= 0.3;
+                    if rho >= tol {
+                        continue;
+                    }
+                    stationary_point = true;
+                } else if actual > 0.0 && monotone {
+                    w = w_new;
+                    viol = viol_new;
                 }
             } else {
-                rho *= 0.3;
-                stationary_point = rho < tol;
+                let ratio = actual / pred;
+                if ratio <= 0.1 && pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
+                    continue;
+                }
+                if ratio > 0.1 {
+                    w = w_new;
+                    viol = viol_new;
+                    phi = phi_new;
+                    let near = pb.near_active(&w, enforcement, set.activity);
+                    for (a, n) in active.iter_mut().zip(near) {
+                        for (x, y) in a.iter_mut().zip(n) {
+                            *x |= y;
+                        }
+                    }
+                    if ratio > 0.75 && step > 0.9 * rho {
+                        rho *= 2.0;
+                    }
+                } else {
+                    rho *= 0.3;
+                    stationary_point = rho < tol;
+                }
             }
         }
         if stationary_point {
