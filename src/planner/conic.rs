@@ -128,6 +128,7 @@ impl Conic {
 
     /// Solves with gap and feasibility tolerances `tol` (Clarabel's default is 1e-8).
     pub fn solve_with_tolerance(&self, max_iter: u32, tol: f64) -> Result<ConicSolution, String> {
+        blas_on_the_calling_thread();
         let n = self.nvars();
         let mut a = Triplets::default();
         let mut cones = Vec::new();
@@ -217,4 +218,20 @@ impl Triplets {
             self.b.push(r.rhs);
         }
     }
+}
+
+extern "C" {
+    /// OpenBLAS's thread count (every OpenBLAS build exports it).
+    fn openblas_set_num_threads(num_threads: std::ffi::c_int);
+}
+
+/// Clarabel's dense work is on Gram blocks of a few rows, where OpenBLAS's
+/// threads only add overhead; spinning on a shared 2-core machine, they
+/// slowed later solves of the same process by up to 1.7× (`cargo bench
+/// --bench planner`). So BLAS runs on the calling thread, once set for the
+/// whole process (campaigns parallelise over plans instead).
+fn blas_on_the_calling_thread() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    // SAFETY: a plain setter of OpenBLAS's global thread count, called once.
+    ONCE.call_once(|| unsafe { openblas_set_num_threads(1) });
 }
