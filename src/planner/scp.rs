@@ -326,6 +326,14 @@ struct Step {
     slack_now: f64,
 }
 
+impl Step {
+    /// Whether the step leaves less than [`STALL_RATIO`] of the linearised
+    /// violation at `wk`.
+    fn reduces_violation(&self) -> bool {
+        self.slack < STALL_RATIO * self.slack_now
+    }
+}
+
 /// One convex subproblem around `wk`.
 fn subproblem(
     pb: &Problem,
@@ -472,7 +480,7 @@ fn violation_reducible(
     // A failed solve says nothing about the violation: the penalty grows
     // (up to its limit) as it did before the probe.
     subproblem(pb, w, rho, mu_max, enforcement, margin, active)
-        .map_or(true, |step| step.slack < STALL_RATIO * step.slack_now)
+        .map_or(true, |step| step.reduces_violation())
 }
 
 /// Runs SCP from `init` (which must satisfy the linear constraints).
@@ -522,8 +530,7 @@ pub fn run(
         let (w_new, model, stalled) =
             match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
                 Ok(step) => {
-                    let stalled =
-                        step.slack_now > 0.0 && step.slack >= STALL_RATIO * step.slack_now;
+                    let stalled = step.slack_now > 0.0 && !step.reduces_violation();
                     (step.waypoints, step.model, stalled)
                 }
                 Err(e) => {
