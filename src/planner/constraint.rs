@@ -258,7 +258,7 @@ impl PieceConstraint {
         // ∂x/∂u = 1 − τ(σ) and ∂x/∂v = τ(σ), τ(σ) = a + bσ.
         let [a, b] = self.tau;
         let coef = |d: &[f64], k: usize, w0: f64, w1: f64| {
-            w0 * d.get(k).copied().unwrap_or(0.0) + if k > 0 { w1 * d[k - 1] } else { 0.0 }
+            w0 * d[k] + if k > 0 { w1 * d[k - 1] } else { 0.0 }
         };
         (0..=self.degree)
             .map(|k| {
