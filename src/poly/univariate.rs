@@ -62,13 +62,7 @@ impl UPoly {
     }
 
     pub fn mul(&self, o: &UPoly) -> UPoly {
-        let mut out = vec![0.0; self.c.len() + o.c.len() - 1];
-        for (i, a) in self.c.iter().enumerate() {
-            for (j, b) in o.c.iter().enumerate() {
-                out[i + j] += a * b;
-            }
-        }
-        UPoly::new(out)
+        UPoly::new(mul_into(&self.c, &o.c, Vec::new()))
     }
 
     /// Sum of absolute coefficients: a bound on `|p|` over `[-1, 1]`.
@@ -516,6 +510,19 @@ fn polish(
     } else {
         r
     }
+}
+
+/// The coefficients of the product of the polynomials with coefficients `a`
+/// and `b`, written into `out` (whose allocation is reused).
+pub fn mul_into(a: &[f64], b: &[f64], mut out: Vec<f64>) -> Vec<f64> {
+    out.clear();
+    out.resize(a.len() + b.len() - 1, 0.0);
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
 }
 
 #[cfg(test)]

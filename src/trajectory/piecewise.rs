@@ -1,4 +1,4 @@
-use crate::poly::{Poly, UPoly};
+use crate::poly::{mul_into, Poly, UPoly};
 
 /// A piecewise-linear trajectory `x_i(t) = a_i + b_i t` on `t ∈ [t_{i−1}, t_i]`
 /// (seed eq. (6)), continuous at the knots, stored by its waypoints
@@ -164,16 +164,4 @@ pub fn compose_upoly(g: &Poly, subs: &[UPoly; 3]) -> UPoly {
         }
     }
     UPoly::new(out)
-}
-
-/// The coefficients of the product `a · b`, written into `out` (reused).
-fn mul_into(a: &[f64], b: &[f64], mut out: Vec<f64>) -> Vec<f64> {
-    out.clear();
-    out.resize(a.len() + b.len() - 1, 0.0);
-    for (i, x) in a.iter().enumerate() {
-        for (j, y) in b.iter().enumerate() {
-            out[i + j] += x * y;
-        }
-    }
-    out
 }
