@@ -5,9 +5,11 @@
 mod common;
 use common::scenario;
 
+use deltalane::planner::cells::Cells;
 use deltalane::planner::verify::verify;
 use deltalane::planner::{plan, risk_along, Contours, Plan, PlanOptions, PlanStatus, PlannerKind};
 use deltalane::scenario::Scenario;
+use deltalane::trajectory::Span;
 
 /// The plan as `deltalane plan --json` writes it, read back.
 fn saved(p: &Plan) -> Plan {
@@ -161,10 +163,13 @@ fn a_waypoint_nudged_by_a_millimetre_into_the_contour_is_rejected() {
     assert_eq!(p.status, PlanStatus::Certified);
     let contours = Contours::of(&sc);
     let risk = |q: &Plan| {
+        let traj = q.trajectory();
+        let cells = Cells::of(&contours.set, &traj);
         contours
             .risk
             .iter()
-            .map(|c| risk_along::max_bound(c, &q.trajectory(), contours.set.cells).0)
+            .enumerate()
+            .map(|(j, c)| risk_along::max_bound(c, &traj, &cells, j).0)
             .fold(f64::NEG_INFINITY, f64::max)
     };
     let nudged = |i: usize, a: usize, d: f64| {
@@ -214,4 +219,56 @@ fn times_off_the_scenario_horizon_are_rejected() {
     let (sc, mut p) = planned("example_c.toml", PlannerKind::Sos);
     p.waypoints[1][0] = f64::NAN;
     rejected(&p, &sc, "not finite");
+}
+
+/// The highway plan's certificate: its vehicles have several polynomials,
+/// so each piece has two cells per vehicle.
+fn highway_plan() -> (Scenario, Plan) {
+    let (sc, p) = planned("highway_lane_change.toml", PlannerKind::Sos);
+    assert_eq!(p.status, PlanStatus::Certified);
+    (sc, p)
+}
+
+#[test]
+fn cells_that_leave_a_gap_overlap_or_leave_the_piece_are_rejected() {
+    let (sc, p) = highway_plan();
+    let cell1 = p
+        .certificate
+        .as_ref()
+        .unwrap()
+        .entries
+        .iter()
+        .position(|e| e.cell == 1)
+        .unwrap();
+    let with_span = |span: Span| {
+        let mut q = p.clone();
+        q.certificate.as_mut().unwrap().entries[cell1].span = Some(span);
+        saved(&q)
+    };
+    // [0, ½] and [0.6, 1] leave (½, 0.6) uncertified.
+    rejected(&with_span(Span(0.6, 1.0)), &sc, "cells that tile the piece");
+    // [0, ½] and [0.4, 1] overlap: not a tiling either.
+    rejected(&with_span(Span(0.4, 1.0)), &sc, "cells that tile the piece");
+    rejected(&with_span(Span(0.5, 1.2)), &sc, "for no part of the piece");
+    rejected(&with_span(Span(0.5, 0.5)), &sc, "for no part of the piece");
+    // A second entry of the same cell on another span.
+    let mut q = p.clone();
+    let entries = &mut q.certificate.as_mut().unwrap().entries;
+    let mut other = entries[cell1].clone();
+    other.span = Some(Span(0.25, 1.0));
+    entries.push(other);
+    rejected(&saved(&q), &sc, "for a second span of its cell");
+}
+
+#[test]
+fn a_certificate_saved_without_spans_is_read_as_equal_cells() {
+    let (sc, mut p) = highway_plan();
+    for e in &mut p.certificate.as_mut().unwrap().entries {
+        assert_eq!(e.span, Some(Span::equal_cell(e.cell, 2)));
+        e.span = None;
+    }
+    let text = p.to_json(true);
+    assert!(!text.contains("\"span\""));
+    let r = verify(&Plan::from_json(&text, "plan.json").unwrap(), &sc);
+    assert!(r.verified(), "{:?}", r.problems);
 }

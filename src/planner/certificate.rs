@@ -2,7 +2,9 @@
 //! every piece for all τ ∈ [0, 1], and their verification independent of the
 //! SDP solver.
 //!
-//! For each (piece, constraint) with normalised polynomial `p` the
+//! For each (piece, cell, constraint) with normalised polynomial `p` in the
+//! cell's local time (a cell is a span `[τa, τb]` of the piece; the spans
+//! of each (piece, obstacle) tile it, `crate::planner::cells`) the
 //! certificate holds `γ` and Gram matrices `Q_b` with
 //! `p = γ + Σ_b w_b(τ) z_bᵀ Q_b z_b + r(τ)`. Verification recomputes `p`
 //! from the trajectory and the scenario, recomputes the residual `r` from the
@@ -22,13 +24,25 @@ use serde::{Deserialize, Serialize};
 
 use super::plan::{nullable_f64, nullable_f64s};
 
+use super::cells::Cells;
 use super::conic::{Conic, Row};
 use super::constraint::{ConstraintKind, ConstraintSet, PathConstraint};
 use super::sos::{
     add_interval_sos, blocks_for_degree, normalisation, reconstruct, Basis, Weight, BASIS,
 };
 use crate::poly::UPoly;
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Span, Trajectory};
+
+/// The most cells of one (piece, obstacle) a certificate may hold.
+pub const MAX_CELLS: usize = 64;
+
+impl CertEntry {
+    /// The part of its piece the entry certifies, for a set with `q`
+    /// cells per piece.
+    pub fn span_in(&self, q: usize) -> Span {
+        self.span.unwrap_or_else(|| Span::equal_cell(self.cell, q))
+    }
+}
 
 /// The certificate of one (piece, constraint).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -38,10 +52,14 @@ pub struct CertEntry {
     /// Which of the obstacle's polynomials the entry certifies the ego clear of.
     #[serde(default)]
     pub factor: usize,
-    /// The cell of the piece (`k` of the scenario's `q` cells per piece:
-    /// local time `[k/q, (k+1)/q]`; 0 of 1 is the whole piece).
+    /// The cell of the piece, counted from its start, for this obstacle.
     #[serde(default)]
     pub cell: usize,
+    /// The cell's part of the piece ([`Span`]); the cells of each (piece,
+    /// obstacle) must tile it. A certificate saved without spans has `q`
+    /// equal cells per piece (`q` = the set's `cells`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub span: Option<Span>,
     pub constraint: ConstraintKind,
     /// The moment bound's radius `r` subtracted on this piece (0 otherwise).
     #[serde(default, deserialize_with = "nullable_f64")]
@@ -97,17 +115,11 @@ impl Verification {
     }
 }
 
-/// The constraint polynomial `g − r` on piece `i`, normalised by its
-/// largest coefficient, and the scale.
-fn normalised(
-    g: &PathConstraint,
-    traj: &Trajectory,
-    i: usize,
-    k: usize,
-    q: usize,
-) -> (UPoly, f64, f64) {
-    let mut p = traj.compose_cell(&g.g, i, k, q);
-    let (ta, tb) = traj.cell_times(i, k, q);
+/// The constraint polynomial `g − r` on part `span` of piece `i`,
+/// normalised by its largest coefficient, and the scale.
+fn normalised(g: &PathConstraint, traj: &Trajectory, i: usize, span: Span) -> (UPoly, f64, f64) {
+    let mut p = traj.compose_span(&g.g, i, span);
+    let (ta, tb) = traj.span_times(i, span);
     let offset = g.offset(ta, tb);
     p.c[0] -= offset;
     let scale = normalisation(&p);
@@ -120,81 +132,81 @@ fn normalised(
     )
 }
 
-/// For each obstacle on piece `i`, the polynomial the certificate uses:
-/// the one whose constraints' smallest exact minimum is largest.
-fn chosen_factors(set: &ConstraintSet, traj: &Trajectory, i: usize, k: usize) -> Vec<usize> {
-    set.alternatives
-        .iter()
-        .map(|alts| {
-            let mut best = (0, f64::NEG_INFINITY);
-            for (a, ms) in alts.iter().enumerate() {
-                let worst = ms
-                    .iter()
-                    .map(|&m| {
-                        normalised(&set.constraints[m], traj, i, k, set.cells)
-                            .0
-                            .min_on(0.0, 1.0)
-                            .0
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                if worst > best.1 {
-                    best = (a, worst);
-                }
-            }
-            best.0
-        })
-        .collect()
+/// The polynomial of obstacle `j` the certificate uses on part `span` of
+/// piece `i`: the one whose constraints' smallest exact minimum is largest.
+fn chosen_factor(set: &ConstraintSet, traj: &Trajectory, i: usize, j: usize, span: Span) -> usize {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (a, ms) in set.alternatives[j].iter().enumerate() {
+        let worst = ms
+            .iter()
+            .map(|&m| {
+                normalised(&set.constraints[m], traj, i, span)
+                    .0
+                    .min_on(0.0, 1.0)
+                    .0
+            })
+            .fold(f64::INFINITY, f64::min);
+        if worst > best.1 {
+            best = (a, worst);
+        }
+    }
+    best.0
 }
 
 /// Builds the certificate of `traj` for `set` with one SDP holding
 /// every entry's Gram matrices (entries are independent): on each piece,
 /// for each obstacle, the constraints of one of its polynomials (the one
-/// kept best). Entries whose exact minimum is not positive get no Gram
+/// kept best), on each of the piece's cells for that obstacle
+/// ([`Cells::of`]). Entries whose exact minimum is not positive get no Gram
 /// matrices and fail verification.
 pub fn certify(set: &ConstraintSet, traj: &Trajectory) -> Result<Certificate, String> {
     let mut conic = Conic::new();
     let mut pending = Vec::new();
     let mut entries = Vec::new();
-    let q = set.cells;
-    for (i, k) in (0..traj.pieces()).flat_map(|i| (0..q).map(move |k| (i, k))) {
-        let chosen = chosen_factors(set, traj, i, k);
+    let cells = Cells::of(set, traj);
+    for i in 0..traj.pieces() {
         for (j, alts) in set.alternatives.iter().enumerate() {
-            for &m in &alts[chosen[j]] {
-                let c = &set.constraints[m];
-                let (p, scale, offset) = normalised(c, traj, i, k, q);
-                let (min, _) = UPoly::new(p.c.clone()).min_on(0.0, 1.0);
-                let blocks = blocks_for_degree(p.c.len() - 1);
-                let gamma = if min > 0.0 { 0.5 * min } else { 0.0 };
-                if min > 0.0 {
-                    // p − γ = SOS form; target rows are constants.
-                    let rows: Vec<Row> =
-                        p.c.iter()
+            for k in 0..cells.per_piece() {
+                let span = cells.span(i, k, j);
+                for &m in &alts[chosen_factor(set, traj, i, j, span)] {
+                    let c = &set.constraints[m];
+                    let (p, scale, offset) = normalised(c, traj, i, span);
+                    let (min, _) = UPoly::new(p.c.clone()).min_on(0.0, 1.0);
+                    let blocks = blocks_for_degree(p.c.len() - 1);
+                    let gamma = if min > 0.0 { 0.5 * min } else { 0.0 };
+                    if min > 0.0 {
+                        // p − γ = SOS form; target rows are constants.
+                        let rows: Vec<Row> = p
+                            .c
+                            .iter()
                             .enumerate()
                             .map(|(k, &ck)| Row::new(vec![], if k == 0 { ck - gamma } else { ck }))
                             .collect();
-                    let vars = add_interval_sos(&mut conic, &rows);
-                    pending.push((entries.len(), vars));
+                        let vars = add_interval_sos(&mut conic, &rows);
+                        pending.push((entries.len(), vars));
+                    }
+                    entries.push(CertEntry {
+                        piece: i,
+                        obstacle: c.obstacle,
+                        factor: c.factor,
+                        cell: k,
+                        span: Some(span),
+                        constraint: c.kind,
+                        offset,
+                        scale,
+                        gamma,
+                        basis: BASIS,
+                        blocks: blocks.clone(),
+                        grams: blocks.iter().map(|(n, _)| vec![0.0; n * n]).collect(),
+                        residual_l1: f64::INFINITY,
+                        min_eigenvalues: vec![],
+                        margin: f64::NEG_INFINITY,
+                        exact_min: min,
+                        exact_argmin: 0.0,
+                        sos_ok: false,
+                        exact_ok: false,
+                    });
                 }
-                entries.push(CertEntry {
-                    piece: i,
-                    obstacle: c.obstacle,
-                    factor: c.factor,
-                    cell: k,
-                    constraint: c.kind,
-                    offset,
-                    scale,
-                    gamma,
-                    basis: BASIS,
-                    blocks: blocks.clone(),
-                    grams: blocks.iter().map(|(n, _)| vec![0.0; n * n]).collect(),
-                    residual_l1: f64::INFINITY,
-                    min_eigenvalues: vec![],
-                    margin: f64::NEG_INFINITY,
-                    exact_min: min,
-                    exact_argmin: 0.0,
-                    sos_ok: false,
-                    exact_ok: false,
-                });
             }
         }
     }
@@ -217,46 +229,56 @@ pub fn certify(set: &ConstraintSet, traj: &Trajectory) -> Result<Certificate, St
 }
 
 /// What is wrong with the set of entries of `cert` for a trajectory of
-/// `pieces` pieces and the constraints `set`: on every piece, every
-/// obstacle needs the entries of exactly one of its polynomials (all of
-/// that polynomial's constraints); entries for other pieces or
-/// constraints, repeated entries and entries of a second polynomial are
-/// extra. Empty when the set is exactly a required one.
+/// `pieces` pieces and the constraints `set`: every (piece, obstacle)
+/// needs cells `0, 1, …` whose spans tile the piece in order, and on each
+/// cell the entries of exactly one of the obstacle's polynomials (all of
+/// that polynomial's constraints, on the cell's one span); entries for
+/// other pieces, parts or constraints, repeated entries and entries of a
+/// second polynomial or span of a cell are extra. Empty when the set is
+/// exactly a required one.
 pub fn entry_problems(cert: &Certificate, pieces: usize, set: &ConstraintSet) -> Vec<String> {
     let mut problems = Vec::new();
     let (missing, extra) = entry_slots(cert, pieces, set);
     for (e, slot) in cert.entries.iter().zip(&extra) {
         if let Some(why) = slot {
             problems.push(format!(
-                "certificate entry (piece {}, obstacle {}, polynomial {}, {}) is {why}",
+                "certificate entry (piece {}, obstacle {}, polynomial {}, cell {}, {}) is {why}",
                 e.piece,
                 e.obstacle,
                 e.factor,
+                e.cell,
                 e.constraint.as_str()
             ));
         }
     }
     if let Some(&(first_piece, first_obstacle)) = missing.first() {
         problems.push(format!(
-            "certificate lacks the entries of {} (cell, obstacle) pairs (first: piece {first_piece}, obstacle {first_obstacle})",
+            "certificate lacks entries, or cells that tile the piece, for {} (piece, obstacle) pairs (first: piece {first_piece}, obstacle {first_obstacle})",
             missing.len(),
         ));
     }
     problems
 }
 
-/// The (piece, obstacle) of every (cell, obstacle) pair the entries do not cover completely, and
-/// for each entry why it counts for nothing (`None` when it counts).
+/// One cell of a (piece, obstacle) as the entries give it: the polynomial
+/// and span of its first entry, and which constraints it has.
+struct CellEntries {
+    factor: usize,
+    span: Span,
+    seen: Vec<bool>,
+}
+
+/// The (piece, obstacle) of every pair whose cells do not tile the piece
+/// or are not covered completely, and for each entry why it counts for
+/// nothing (`None` when it counts).
 fn entry_slots(
     cert: &Certificate,
     pieces: usize,
     set: &ConstraintSet,
 ) -> (Vec<(usize, usize)>, Vec<Option<&'static str>>) {
-    let (n, q) = (set.constraints.len(), set.cells);
-    let cells = pieces * q;
-    let mut seen = vec![false; cells * n];
-    // The polynomial each (cell, obstacle) is certified through: the first entry's.
-    let mut factor_of: Vec<Option<usize>> = vec![None; cells * set.alternatives.len()];
+    let (n, obstacles) = (set.constraints.len(), set.alternatives.len());
+    let mut cells: Vec<Vec<Option<CellEntries>>> =
+        (0..pieces * obstacles).map(|_| Vec::new()).collect();
     let extra: Vec<Option<&'static str>> = cert
         .entries
         .iter()
@@ -267,34 +289,57 @@ fn entry_slots(
             if e.piece >= pieces {
                 return Some("for no piece of the trajectory");
             }
-            if e.cell >= q {
-                return Some("for no cell of the piece");
+            if e.cell >= MAX_CELLS {
+                return Some(
+                    "for no cell of the piece (beyond the most a certificate may hold, MAX_CELLS)",
+                );
             }
-            let c = e.piece * q + e.cell;
-            let f = &mut factor_of[c * set.alternatives.len() + e.obstacle];
-            match f {
-                Some(k) if *k != e.factor => {
-                    return Some("for a second polynomial of the obstacle")
+            let span = e.span_in(set.cells);
+            if !span.is_part() {
+                return Some("for no part of the piece (a span [a, b] needs 0 ≤ a < b ≤ 1)");
+            }
+            let list = &mut cells[e.piece * obstacles + e.obstacle];
+            if list.len() <= e.cell {
+                list.resize_with(e.cell + 1, || None);
+            }
+            match &mut list[e.cell] {
+                None => {
+                    let mut seen = vec![false; n];
+                    seen[m] = true;
+                    list[e.cell] = Some(CellEntries {
+                        factor: e.factor,
+                        span,
+                        seen,
+                    });
+                    None
                 }
-                _ => *f = Some(e.factor),
-            }
-            let slot = &mut seen[c * n + m];
-            if *slot {
-                Some("a duplicate")
-            } else {
-                *slot = true;
-                None
+                Some(c) if c.factor != e.factor => Some("for a second polynomial of the obstacle"),
+                Some(c) if c.span != span => Some("for a second span of its cell"),
+                Some(c) if c.seen[m] => Some("a duplicate"),
+                Some(c) => {
+                    c.seen[m] = true;
+                    None
+                }
             }
         })
         .collect();
     let mut missing = Vec::new();
-    for c in 0..cells {
-        for (j, alts) in set.alternatives.iter().enumerate() {
-            let complete = factor_of[c * set.alternatives.len() + j]
-                .is_some_and(|k| alts[k].iter().all(|&m| seen[c * n + m]));
-            if !complete {
-                missing.push((c / q, j));
-            }
+    for (slot, list) in cells.iter().enumerate() {
+        let (i, j) = (slot / obstacles.max(1), slot % obstacles.max(1));
+        let complete = !list.is_empty()
+            && list.iter().enumerate().all(|(k, c)| {
+                c.as_ref().is_some_and(|c| {
+                    let starts = if k == 0 {
+                        c.span.0 == 0.0
+                    } else {
+                        list[k - 1].as_ref().is_some_and(|p| p.span.1 == c.span.0)
+                    };
+                    let ends = k + 1 < list.len() || c.span.1 == 1.0;
+                    starts && ends && set.alternatives[j][c.factor].iter().all(|&m| c.seen[m])
+                })
+            });
+        if !complete {
+            missing.push((i, j));
         }
     }
     (missing, extra)
@@ -336,8 +381,9 @@ pub fn verify(cert: &mut Certificate, set: &ConstraintSet, traj: &Trajectory) ->
             continue;
         };
         // g − r on the piece, r recomputed from the scenario's moments.
-        let mut raw = traj.compose_cell(&c.g, e.piece, e.cell, set.cells);
-        let (ta, tb) = traj.cell_times(e.piece, e.cell, set.cells);
+        let span = e.span_in(set.cells);
+        let mut raw = traj.compose_span(&c.g, e.piece, span);
+        let (ta, tb) = traj.span_times(e.piece, span);
         let offset = c.offset(ta, tb);
         raw.c[0] -= offset;
         e.offset = offset;

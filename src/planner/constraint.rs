@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crate::contour::{FactorBound, MomentBound, RiskContour};
 use crate::poly::{Poly, UPoly, X1, X2};
 use crate::scenario::Scenario;
-use crate::trajectory::compose_upoly;
+use crate::trajectory::{compose_upoly, Span};
 
 /// Which polynomial of an obstacle a constraint is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -61,9 +61,9 @@ impl PathConstraint {
 pub struct ConstraintSet {
     pub constraints: Vec<PathConstraint>,
     pub alternatives: Vec<Vec<Vec<usize>>>,
-    /// Each piece is split into this many equal cells (local time
-    /// `[k/q, (k+1)/q]`), each free to keep another of an obstacle's
-    /// polynomials ([`cells_per_piece`]).
+    /// Each piece is split into this many cells per obstacle, each free to
+    /// keep another of the obstacle's polynomials ([`cells_per_piece`];
+    /// where they meet: `crate::planner::cells`).
     pub cells: usize,
 }
 
@@ -79,8 +79,8 @@ pub fn cells_per_piece(alternatives: &[Vec<Vec<usize>>]) -> usize {
 }
 
 /// Cells per piece where an obstacle has several polynomials: the ego may
-/// be clear of a vehicle by being behind it in the first half of a piece
-/// and beside it in the second.
+/// be clear of a vehicle by being behind it early in a piece and beside it
+/// later.
 pub const CELLS_WITH_A_CHOICE: usize = 2;
 
 impl ConstraintSet {
@@ -181,16 +181,16 @@ pub fn mean_obstacle_constraints(scenario: &Scenario) -> ConstraintSet {
 /// A constraint composed with the piece between knots `ta` and `tb` (or
 /// with one of its cells), in local time σ ∈ [0, 1], as a function of the
 /// piece's end points `u = x(ta)`, `v = x(tb)`:
-/// `g(u + (v−u)τ, ta + (tb−ta)τ) = Σ_k c_k(u, v) σ^k` with `τ = (k + σ)/q`
-/// on cell `k` of `q`. The coefficients and their derivatives in the end
+/// `g(u + (v−u)τ, ta + (tb−ta)τ) = Σ_k c_k(u, v) σ^k` with `τ = τ(σ)` on
+/// the cell's [`Span`]. The coefficients and their derivatives in the end
 /// points are computed numerically for each `(u, v)`, by composing `g` and
 /// `∂g/∂x1`, `∂g/∂x2` with the cell's line (`∂x/∂u = 1 − τ`, `∂x/∂v = τ`).
 #[derive(Debug, Clone)]
 pub struct PieceConstraint {
     /// `g`, `∂g/∂x1` and `∂g/∂x2`, shared by every cell.
     polys: Arc<[Poly; 3]>,
-    /// The piece's local time on the cell: `τ = tau[0] + tau[1] σ`.
-    tau: [f64; 2],
+    /// The cell: the piece's local time on it is `τ(σ)`.
+    span: Span,
     /// Time on the cell: `t = time[0] + time[1] σ`.
     time: [f64; 2],
     /// `g`'s total degree: the degree in σ of every composition.
@@ -198,21 +198,20 @@ pub struct PieceConstraint {
 }
 
 /// `g` with its partial derivatives in `x1` and `x2`, as
-/// [`PieceConstraint::on_cell`] takes them.
+/// [`PieceConstraint::on_span`] takes them.
 pub fn with_position_gradient(g: &Poly) -> Arc<[Poly; 3]> {
     Arc::new([g.clone(), g.derivative(X1), g.derivative(X2)])
 }
 
 impl PieceConstraint {
-    /// On cell `k` of `q` of the piece `[ta, tb]`: the piece's local time is
-    /// `(k + σ)/q`, and σ ∈ [0, 1] is the cell's.
-    pub fn on_cell(polys: Arc<[Poly; 3]>, ta: f64, tb: f64, k: usize, q: usize) -> Self {
-        let (sa, h) = (k as f64 / q as f64, 1.0 / q as f64);
+    /// On part `span` of the piece `[ta, tb]` ([`Span`]: the piece's local
+    /// time is `τ(σ)`, and σ ∈ [0, 1] is the part's).
+    pub fn on_span(polys: Arc<[Poly; 3]>, ta: f64, tb: f64, span: Span) -> Self {
         let degree = polys[0].degree();
         Self {
             polys,
-            tau: [sa, h],
-            time: [ta + (tb - ta) * sa, (tb - ta) * h],
+            span,
+            time: span.line(ta, tb),
             degree,
         }
     }
@@ -223,9 +222,8 @@ impl PieceConstraint {
 
     /// The line `x(σ), t(σ)` of the cell for end points `u`, `v`.
     fn line(&self, u: [f64; 2], v: [f64; 2]) -> [UPoly; 3] {
-        let [a, b] = self.tau;
         let on = |p: f64, q: f64| UPoly {
-            c: vec![p + (q - p) * a, (q - p) * b],
+            c: self.span.line(p, q).to_vec(),
         };
         [
             on(u[0], v[0]),
@@ -256,7 +254,7 @@ impl PieceConstraint {
         let d1 = self.along(&self.polys[1], &line);
         let d2 = self.along(&self.polys[2], &line);
         // ∂x/∂u = 1 − τ(σ) and ∂x/∂v = τ(σ), τ(σ) = a + bσ.
-        let [a, b] = self.tau;
+        let [a, b] = self.span.tau();
         let coef = |d: &[f64], k: usize, w0: f64, w1: f64| {
             w0 * d[k] + if k > 0 { w1 * d[k - 1] } else { 0.0 }
         };

@@ -14,6 +14,7 @@
 //! scenario ([`limits::check`]). [`verify::verify`] re-checks a saved plan.
 
 pub mod allocation;
+pub mod cells;
 pub mod certificate;
 mod certify;
 pub mod conic;
@@ -187,8 +188,8 @@ pub(crate) fn scp_acceptance(
 
 /// Whether an SCP planner's own acceptance test passes on `waypoints` at
 /// knot times `times`: every constraint keeps the margin under its
-/// enforcement, normalised on this path itself, as `plan_scp` accepts its
-/// result. `None` when the obstacle-free shortest path does not exist (the
+/// enforcement, normalised on this path itself and on its placed cells, as
+/// `plan_scp` accepts its result. `None` when the obstacle-free shortest path does not exist (the
 /// planner then returns no trajectory).
 pub(crate) fn scp_accepts(
     sc: &Scenario,
@@ -199,7 +200,8 @@ pub(crate) fn scp_accepts(
     opts: &PlanOptions,
 ) -> Option<bool> {
     scp::shortest_without_obstacles(sc, times).ok()?;
-    let pb = scp::Problem::new(sc, constraints, times.to_vec(), waypoints);
+    let mut pb = scp::Problem::new(sc, constraints, times.to_vec(), waypoints);
+    pb.placed_cells = true;
     Some(pb.violation(waypoints, enforcement, opts.scp.margin).0 == 0.0)
 }
 
@@ -301,11 +303,13 @@ pub fn shifted_guess(prev: &Trajectory, start: [f64; 2], times: &[f64]) -> Vec<[
 /// (on each piece the smallest over the obstacle's polynomials, each found
 /// exactly) and the bound and order each polynomial uses.
 pub(crate) fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> Vec<ObstacleReport> {
+    let cells = cells::Cells::of(&contours.set, traj);
     sc.obstacles
         .iter()
         .zip(contours.risk)
-        .map(|(o, c)| {
-            let (b, t) = risk_along::max_bound(c, traj, contours.set.cells);
+        .enumerate()
+        .map(|(j, (o, c))| {
+            let (b, t) = risk_along::max_bound(c, traj, &cells, j);
             let bounds = c
                 .factors
                 .iter()
@@ -608,13 +612,32 @@ fn plan_scp(
             }
         }
     }
-    let best = best.expect("at least one initial guess");
+    let mut best = best.expect("at least one initial guess");
+    // Where the halves leave every start infeasible, the search goes on
+    // from the best one with each path's cells placed where the obstacles'
+    // polynomials change (`cells::Cells::place`).
+    pb.placed_cells = true;
+    if best.violation > 0.0 && pb.set.cells > 1 && !timed_out && best.solver_error.is_none() {
+        let out = scp::run(
+            &pb,
+            best.waypoints.clone(),
+            enforcement,
+            &opts.scp,
+            deadline,
+        );
+        iterations += out.iterations;
+        timed_out |= out.timed_out;
+        if out.violation < best.violation {
+            best = out;
+        }
+    }
     let traj = Trajectory {
         times,
         waypoints: best.waypoints.clone(),
     };
     // Accepted when every constraint keeps the margin normalised on the
-    // path itself (what `verify` recomputes from the plan alone).
+    // path itself, on its placed cells (what `verify` recomputes from the
+    // plan alone).
     pb.normalise_at(&best.waypoints);
     let feasible = pb
         .violation(&best.waypoints, enforcement, opts.scp.margin)

@@ -212,7 +212,8 @@ same_by_eq!(
     crate::scenario::Allocation,
     super::ConstraintKind,
     super::sos::Weight,
-    super::sos::Basis
+    super::sos::Basis,
+    crate::trajectory::Span
 );
 
 impl<T: Same> Same for Option<T> {
@@ -301,6 +302,7 @@ same_fields!(super::certificate::CertEntry {
     obstacle,
     factor,
     cell,
+    span,
     constraint,
     offset,
     scale,

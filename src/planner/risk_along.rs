@@ -1,8 +1,8 @@
 //! The largest bound on an obstacle's collision probability along a
 //! trajectory, found exactly.
 //!
-//! On each cell of each piece (`q` cells per piece, as the certificate
-//! splits them) the obstacle's bound is the smallest of its polynomials'
+//! On each cell of each piece (as the certificate splits it,
+//! `crate::planner::cells`) the obstacle's bound is the smallest of its polynomials'
 //! bounds, and for one polynomial:
 //! - Cantelli: with `E(τ) = E[P](x(τ), t(τ))` and `V(τ) = Var[P](…)`, the
 //!   bound `V/(V + E²)` is stationary where `E (V′E − 2 V E′) = 0`; its
@@ -11,19 +11,21 @@
 //! - moments: `max M / (min(−E) + s)^{2k}` over the piece (a bound valid at
 //!   every instant of it, `MomentBound::bound_on`).
 
+use super::cells::Cells;
 use crate::contour::{cantelli, FactorBound, FactorContour, RiskContour};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Span, Trajectory};
 
-/// `(max bound, time)` of one obstacle's contour along `traj`, with each
-/// piece split into `cells` cells.
-pub fn max_bound(contour: &RiskContour, traj: &Trajectory, cells: usize) -> (f64, f64) {
+/// `(max bound, time)` of obstacle `j`'s contour along `traj`, on its
+/// `cells`.
+pub fn max_bound(contour: &RiskContour, traj: &Trajectory, cells: &Cells, j: usize) -> (f64, f64) {
     let mut best = (f64::NEG_INFINITY, traj.times[0]);
     for i in 0..traj.pieces() {
-        for k in 0..cells {
+        for k in 0..cells.per_piece() {
+            let span = cells.span(i, k, j);
             let on_cell = contour
                 .factors
                 .iter()
-                .map(|f| factor_max_on_cell(f, traj, i, k, cells))
+                .map(|f| factor_max_on_span(f, traj, i, span))
                 .min_by(|a, b| a.0.total_cmp(&b.0))
                 .unwrap_or((1.0, traj.times[i]));
             if on_cell.0 > best.0 {
@@ -34,17 +36,11 @@ pub fn max_bound(contour: &RiskContour, traj: &Trajectory, cells: usize) -> (f64
     best
 }
 
-/// `(max bound, time)` of one polynomial on cell `k` of `q` of piece `i`.
-fn factor_max_on_cell(
-    f: &FactorContour,
-    traj: &Trajectory,
-    i: usize,
-    k: usize,
-    q: usize,
-) -> (f64, f64) {
-    let (ta, tb) = traj.cell_times(i, k, q);
+/// `(max bound, time)` of one polynomial on part `span` of piece `i`.
+fn factor_max_on_span(f: &FactorContour, traj: &Trajectory, i: usize, span: Span) -> (f64, f64) {
+    let (ta, tb) = traj.span_times(i, span);
     let abs_time = |tau: f64| ta + (tb - ta) * tau;
-    let e = traj.compose_cell(&f.moments.mean, i, k, q);
+    let e = traj.compose_span(&f.moments.mean, i, span);
     let (emax, emax_at) = e.max_on(0.0, 1.0);
     if emax >= 0.0 {
         return (1.0, abs_time(emax_at));
@@ -52,8 +48,8 @@ fn factor_max_on_cell(
     if let FactorBound::Moments(b) = &f.bound {
         return (b.bound_on(-emax, ta, tb), abs_time(emax_at));
     }
-    let s = traj.compose_cell(&f.moments.second, i, k, q);
-    let v = traj.compose_cell(&f.moments.variance(), i, k, q);
+    let s = traj.compose_span(&f.moments.second, i, span);
+    let v = traj.compose_span(&f.moments.variance(), i, span);
     let n = v
         .derivative()
         .mul(&e)

@@ -12,13 +12,17 @@
 //! the model's prediction and the exact violation does not grow (so a
 //! feasible iterate stays feasible). Deterministic: no randomness anywhere.
 
+use std::borrow::Cow;
+use std::sync::Arc;
+
+use super::cells::{equal_cell_scales, Cells};
 use super::conic::{Conic, Row};
 use super::constraint::{with_position_gradient, ConstraintSet, PieceConstraint};
 use super::limits::{add_length_objective, add_linear_constraints, wvar};
 use super::sos::add_interval_sos;
-use crate::poly::UPoly;
+use crate::poly::{Poly, UPoly};
 use crate::scenario::Scenario;
-use crate::trajectory::path_length;
+use crate::trajectory::{path_length, Trajectory};
 
 /// How the constraints are enforced inside each piece.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,15 +74,32 @@ pub struct Problem<'a> {
     pub scenario: &'a Scenario,
     pub set: ConstraintSet,
     pub times: Vec<f64>,
-    /// `pieces[c][m]`: constraint `m` on cell `c` (cell `c % q` of piece
-    /// `c / q`, `q = set.cells`).
-    pub pieces: Vec<Vec<PieceConstraint>>,
-    /// `offsets[c][m]`: the moment bound's radius `r` of constraint `m` on cell `c` (else 0).
-    pub offsets: Vec<Vec<f64>>,
-    /// Normalisation of each (cell, constraint), fixed at construction.
+    /// `g`, `∂g/∂x1` and `∂g/∂x2` of each constraint.
+    polys: Vec<Arc<[Poly; 3]>>,
+    /// `scales[c][m]`: the normalisation of constraint `m` on equal cell
+    /// `c` (cell `c % q` of piece `c / q`, `q = set.cells`); cell `k` of a
+    /// placed split shares half `k`'s.
     pub scales: Vec<Vec<f64>>,
+    /// The equal cells (halves where the set has a choice) and the
+    /// constraints on them.
+    halves: Layout,
     /// Length scale: start–goal distance.
     pub length_scale: f64,
+    /// Whether each path's cells are placed ([`Cells::place`]) rather than
+    /// the equal halves (false at construction).
+    pub placed_cells: bool,
+}
+
+/// The cells of one path ([`Cells::place`]) and each constraint composed
+/// with each of them.
+#[derive(Clone)]
+pub struct Layout {
+    pub cells: Cells,
+    /// `pieces[c][m]`: constraint `m` on cell `c` (cell `c % q` of piece
+    /// `c / q`, `q = set.cells`, for `m`'s obstacle).
+    pieces: Vec<Vec<PieceConstraint>>,
+    /// `offsets[c][m]`: the moment bound's radius `r` of constraint `m` on cell `c` (else 0).
+    offsets: Vec<Vec<f64>>,
 }
 
 /// The result of one SCP run.
@@ -103,45 +124,26 @@ impl<'a> Problem<'a> {
         times: Vec<f64>,
         init: &[[f64; 2]],
     ) -> Self {
-        let (s, q) = (times.len() - 1, set.cells);
-        let span = |c: usize| {
-            let (i, k) = (c / q, c % q);
-            let at = |f: f64| times[i] + (times[i + 1] - times[i]) * f;
-            (at(k as f64 / q as f64), at((k + 1) as f64 / q as f64))
-        };
         let polys: Vec<_> = set
             .constraints
             .iter()
             .map(|g| with_position_gradient(&g.g))
-            .collect();
-        let pieces: Vec<Vec<PieceConstraint>> = (0..s * q)
-            .map(|c| {
-                let i = c / q;
-                polys
-                    .iter()
-                    .map(|g| PieceConstraint::on_cell(g.clone(), times[i], times[i + 1], c % q, q))
-                    .collect()
-            })
-            .collect();
-        let offsets: Vec<Vec<f64>> = (0..s * q)
-            .map(|c| {
-                let (ta, tb) = span(c);
-                set.constraints.iter().map(|g| g.offset(ta, tb)).collect()
-            })
             .collect();
         let g = scenario.goal_point();
         let st = scenario.ego.start;
         let length_scale = ((g[0] - st[0]).powi(2) + (g[1] - st[1]).powi(2))
             .sqrt()
             .max(1e-6);
+        let halves = layout_on(&set, &polys, &times, Cells::equal(&set, times.len() - 1));
         let mut pb = Self {
             scenario,
             set,
             times,
-            pieces,
-            offsets,
+            polys,
+            halves,
             scales: Vec::new(),
             length_scale,
+            placed_cells: false,
         };
         pb.normalise_at(init);
         pb
@@ -155,21 +157,30 @@ impl<'a> Problem<'a> {
     /// normalised at, a constraint's coefficients can be millions of times
     /// larger and the margin vanish against them).
     pub fn normalise_at(&mut self, w: &[[f64; 2]]) {
-        let q = self.set.cells;
-        self.scales = (0..self.n_cells())
-            .map(|c| {
-                let i = c / q;
-                self.pieces[c]
-                    .iter()
-                    .zip(&self.offsets[c])
-                    .map(|(pc, &r)| {
-                        let mut p = pc.eval(w[i], w[i + 1]);
-                        p.c[0] -= r;
-                        crate::planner::sos::normalisation(&p)
-                    })
-                    .collect()
-            })
-            .collect();
+        self.scales = equal_cell_scales(&self.set, &self.trajectory(w));
+    }
+
+    /// The trajectory through `w` at the knot times.
+    fn trajectory(&self, w: &[[f64; 2]]) -> Trajectory {
+        Trajectory {
+            times: self.times.clone(),
+            waypoints: w.to_vec(),
+        }
+    }
+
+    /// The cells of the path `w` (placed, or the halves, built once) and
+    /// the constraints on them.
+    pub fn layout(&self, w: &[[f64; 2]]) -> Cow<'_, Layout> {
+        if self.placed_cells {
+            Cow::Owned(self.layout_on(Cells::place(&self.set, &self.trajectory(w), &self.scales)))
+        } else {
+            Cow::Borrowed(&self.halves)
+        }
+    }
+
+    /// Each constraint composed with each of `cells`.
+    fn layout_on(&self, cells: Cells) -> Layout {
+        layout_on(&self.set, &self.polys, &self.times, cells)
     }
 
     pub fn segments(&self) -> usize {
@@ -186,12 +197,13 @@ impl<'a> Problem<'a> {
         c / self.set.cells
     }
 
-    /// The normalised constraint polynomial `m` on cell `c` for waypoints `w`.
-    pub fn local(&self, w: &[[f64; 2]], c: usize, m: usize) -> UPoly {
+    /// The normalised constraint polynomial `m` on cell `c` of `lay` for waypoints `w`.
+    pub fn local(&self, w: &[[f64; 2]], lay: &Layout, c: usize, m: usize) -> UPoly {
         let i = self.piece_of(c);
-        let mut p = self.pieces[c][m].eval(w[i], w[i + 1]);
-        p.c[0] -= self.offsets[c][m];
-        UPoly::new(p.c.iter().map(|x| x * self.scales[c][m]).collect())
+        let mut p = lay.pieces[c][m].eval(w[i], w[i + 1]);
+        p.c[0] -= lay.offsets[c][m];
+        let s = self.scales[c][m];
+        UPoly::new(p.c.iter().map(|x| x * s).collect())
     }
 
     /// The number of constraints.
@@ -205,6 +217,7 @@ impl<'a> Problem<'a> {
     pub fn chosen(
         &self,
         w: &[[f64; 2]],
+        lay: &Layout,
         i: usize,
         enforcement: Enforcement,
         margin: f64,
@@ -219,7 +232,7 @@ impl<'a> Problem<'a> {
                     let (mut viol, mut worst) =
                         (0.0, (f64::INFINITY, ms.first().copied().unwrap_or(0)));
                     for &m in ms {
-                        let v = self.local_min(w, i, m, enforcement);
+                        let v = self.local_min(w, lay, i, m, enforcement);
                         viol += (margin - v).max(0.0);
                         if v < worst.0 {
                             worst = (v, m);
@@ -238,13 +251,14 @@ impl<'a> Problem<'a> {
     pub fn near_active(
         &self,
         w: &[[f64; 2]],
+        lay: &Layout,
         enforcement: Enforcement,
         activity: f64,
     ) -> Vec<Vec<bool>> {
         (0..self.n_cells())
             .map(|i| {
                 (0..self.n_constraints())
-                    .map(|m| self.local_min(w, i, m, enforcement) < activity)
+                    .map(|m| self.local_min(w, lay, i, m, enforcement) < activity)
                     .collect()
             })
             .collect()
@@ -255,13 +269,14 @@ impl<'a> Problem<'a> {
         &self,
         active: &mut [Vec<bool>],
         w: &[[f64; 2]],
+        lay: &Layout,
         enforcement: Enforcement,
         margin: f64,
     ) -> bool {
         let mut grew = false;
         for (i, row) in active.iter_mut().enumerate() {
             for (m, a) in row.iter_mut().enumerate() {
-                if !*a && self.local_min(w, i, m, enforcement) < margin {
+                if !*a && self.local_min(w, lay, i, m, enforcement) < margin {
                     *a = true;
                     grew = true;
                 }
@@ -272,8 +287,15 @@ impl<'a> Problem<'a> {
 
     /// Minimum of the normalised constraint `m` on cell `i`: exact for
     /// `Sos`, over the samples for `Samples`.
-    pub fn local_min(&self, w: &[[f64; 2]], i: usize, m: usize, enforcement: Enforcement) -> f64 {
-        let p = self.local(w, i, m);
+    pub fn local_min(
+        &self,
+        w: &[[f64; 2]],
+        lay: &Layout,
+        i: usize,
+        m: usize,
+        enforcement: Enforcement,
+    ) -> f64 {
+        let p = self.local(w, lay, i, m);
         match enforcement {
             Enforcement::Sos => p.min_on(0.0, 1.0).0,
             Enforcement::Samples(k) => sample_taus(k)
@@ -286,17 +308,28 @@ impl<'a> Problem<'a> {
     /// obstacle's polynomials of the total violation of that polynomial's
     /// constraints (exact minimum over τ ∈ [0, 1] for `Sos`, the minimum
     /// over the samples for `Samples`), summed; and the (cell, constraint)
-    /// with the largest violation.
+    /// with the largest violation; on `w`'s own cells.
     pub fn violation(
         &self,
         w: &[[f64; 2]],
         enforcement: Enforcement,
         margin: f64,
     ) -> (f64, Option<(usize, usize)>) {
+        self.violation_on(w, &self.layout(w), enforcement, margin)
+    }
+
+    /// [`Self::violation`] on the cells of `lay`.
+    pub fn violation_on(
+        &self,
+        w: &[[f64; 2]],
+        lay: &Layout,
+        enforcement: Enforcement,
+        margin: f64,
+    ) -> (f64, Option<(usize, usize)>) {
         let mut total = 0.0;
         let mut worst: Option<((usize, usize), f64)> = None;
         for i in 0..self.n_cells() {
-            for (_, v, m) in self.chosen(w, i, enforcement, margin) {
+            for (_, v, m) in self.chosen(w, lay, i, enforcement, margin) {
                 if v <= 0.0 {
                     continue;
                 }
@@ -307,6 +340,36 @@ impl<'a> Problem<'a> {
             }
         }
         (total, worst.map(|(k, _)| k))
+    }
+}
+
+/// Each constraint of `set` (`polys`: with its gradient) composed with each
+/// of `cells` of the pieces between knot `times`, and its radius there.
+fn layout_on(set: &ConstraintSet, polys: &[Arc<[Poly; 3]>], times: &[f64], cells: Cells) -> Layout {
+    let q = cells.per_piece();
+    let (mut pieces, mut offsets) = (Vec::new(), Vec::new());
+    for c in 0..(times.len() - 1) * q {
+        let (i, k) = (c / q, c % q);
+        let (ta, tb) = (times[i], times[i + 1]);
+        let (row, off): (Vec<_>, Vec<_>) = polys
+            .iter()
+            .zip(&set.constraints)
+            .map(|(p, g)| {
+                let span = cells.span(i, k, g.obstacle);
+                let (sa, sb) = span.times(ta, tb);
+                (
+                    PieceConstraint::on_span(p.clone(), ta, tb, span),
+                    g.offset(sa, sb),
+                )
+            })
+            .unzip();
+        pieces.push(row);
+        offsets.push(off);
+    }
+    Layout {
+        cells,
+        pieces,
+        offsets,
     }
 }
 
@@ -334,16 +397,24 @@ impl Step {
     }
 }
 
-/// One convex subproblem around `wk`.
+/// A path and its cells.
+#[derive(Clone, Copy)]
+struct Iterate<'x> {
+    w: &'x [[f64; 2]],
+    lay: &'x Layout,
+}
+
+/// One convex subproblem around the iterate `wk` on its cells.
 fn subproblem(
     pb: &Problem,
-    wk: &[[f64; 2]],
+    at: Iterate,
     rho: f64,
     mu: f64,
     enforcement: Enforcement,
     margin: f64,
     active: &[Vec<bool>],
 ) -> Result<Step, String> {
+    let Iterate { w: wk, lay } = at;
     let s = pb.segments();
     let mut slack_now = 0.0;
     let mut conic = Conic::new();
@@ -369,7 +440,7 @@ fn subproblem(
         // Each obstacle is avoided through the polynomial least violated at wk.
         let mut chosen = vec![false; m_count];
         for (j, (a, _, _)) in pb
-            .chosen(wk, cell, enforcement, margin)
+            .chosen(wk, lay, cell, enforcement, margin)
             .into_iter()
             .enumerate()
         {
@@ -381,11 +452,11 @@ fn subproblem(
             if !active[cell][m] || !chosen[m] {
                 continue;
             }
-            let pc = &pb.pieces[cell][m];
+            let pc = &lay.pieces[cell][m];
             let sc = pb.scales[cell][m];
-            slack_now += (margin - pb.local_min(wk, cell, m, enforcement)).max(0.0);
+            slack_now += (margin - pb.local_min(wk, lay, cell, m, enforcement)).max(0.0);
             let mut p0 = pc.eval(u, v);
-            p0.c[0] -= pb.offsets[cell][m];
+            p0.c[0] -= lay.offsets[cell][m];
             let jac = pc.jacobian(u, v);
             let slack = conic.add_vars(1);
             conic.q[slack] = mu;
@@ -470,7 +541,7 @@ const MODEL_PRECISION: f64 = 1e-5;
 /// stationary point of the violation itself (locally infeasible).
 fn violation_reducible(
     pb: &Problem,
-    w: &[[f64; 2]],
+    at: Iterate,
     rho: f64,
     mu_max: f64,
     enforcement: Enforcement,
@@ -479,7 +550,7 @@ fn violation_reducible(
 ) -> bool {
     // A failed solve says nothing about the violation: the penalty grows
     // (up to its limit) as it did before the probe.
-    subproblem(pb, w, rho, mu_max, enforcement, margin, active)
+    subproblem(pb, at, rho, mu_max, enforcement, margin, active)
         .map_or(true, |step| step.reduces_violation())
 }
 
@@ -511,8 +582,8 @@ pub fn run(
     let mu_max = mu * set.max_penalty_growth;
     let mut rho = set.trust_radius * l;
     let tol = set.tolerance * l;
-    let violation_at = |w: &[[f64; 2]]| pb.violation(w, enforcement, margin).0;
-    let mut viol = violation_at(&w);
+    let mut lay = pb.layout(&w);
+    let mut viol = pb.violation_on(&w, &lay, enforcement, margin).0;
     let mut phi = path_length(&w) + mu * viol;
     let mut converged = false;
     let mut solver_error = None;
@@ -520,29 +591,36 @@ pub fn run(
     let mut it = 0;
     // Working set: constraints near activity at the current iterate; grows
     // when a trial step violates one left out (acceptance always uses all).
-    let mut active = pb.near_active(&w, enforcement, set.activity);
+    let mut active = pb.near_active(&w, &lay, enforcement, set.activity);
     while it < set.max_iterations {
         if super::out_of_time(deadline) {
             timed_out = true;
             break;
         }
         it += 1;
-        let (w_new, model, stalled) =
-            match subproblem(pb, &w, rho, mu, enforcement, margin, &active) {
-                Ok(step) => {
-                    let stalled = step.slack_now > 0.0 && !step.reduces_violation();
-                    (step.waypoints, step.model, stalled)
+        let (w_new, model, stalled) = match subproblem(
+            pb,
+            Iterate { w: &w, lay: &lay },
+            rho,
+            mu,
+            enforcement,
+            margin,
+            &active,
+        ) {
+            Ok(step) => {
+                let stalled = step.slack_now > 0.0 && !step.reduces_violation();
+                (step.waypoints, step.model, stalled)
+            }
+            Err(e) => {
+                failures += 1;
+                rho *= 0.5;
+                if failures > 6 || rho < tol {
+                    solver_error = Some(e);
+                    break;
                 }
-                Err(e) => {
-                    failures += 1;
-                    rho *= 0.5;
-                    if failures > 6 || rho < tol {
-                        solver_error = Some(e);
-                        break;
-                    }
-                    continue;
-                }
-            };
+                continue;
+            }
+        };
         failures = 0;
         // Steering: a step that leaves the linearised violation of an
         // infeasible iterate as it is only trades length against it, so the
@@ -557,7 +635,9 @@ pub fn run(
                 .zip(&w)
                 .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
                 .fold(0.0, f64::max);
-            let viol_new = violation_at(&w_new);
+            // The trial path is judged on its own cells.
+            let lay_new = pb.layout(&w_new);
+            let viol_new = pb.violation_on(&w_new, &lay_new, enforcement, margin).0;
             let phi_new = path_length(&w_new) + mu * viol_new;
             let actual = phi - phi_new;
             // The violation never grows: a shorter path that goes deeper into a
@@ -575,7 +655,7 @@ pub fn run(
             if stationary_point || !monotone {
                 if !stationary_point {
                     // A step that adds violation: rejected like a poor one.
-                    if pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
+                    if pb.grow_working_set(&mut active, &w_new, &lay_new, enforcement, margin) {
                         continue;
                     }
                     rho *= 0.3;
@@ -585,18 +665,22 @@ pub fn run(
                     stationary_point = true;
                 } else if actual > 0.0 && monotone {
                     w = w_new;
+                    lay = lay_new;
                     viol = viol_new;
                 }
             } else {
                 let ratio = actual / pred;
-                if ratio <= 0.1 && pb.grow_working_set(&mut active, &w_new, enforcement, margin) {
+                if ratio <= 0.1
+                    && pb.grow_working_set(&mut active, &w_new, &lay_new, enforcement, margin)
+                {
                     continue;
                 }
                 if ratio > 0.1 {
                     w = w_new;
+                    lay = lay_new;
                     viol = viol_new;
                     phi = phi_new;
-                    let near = pb.near_active(&w, enforcement, set.activity);
+                    let near = pb.near_active(&w, &lay, enforcement, set.activity);
                     for (a, n) in active.iter_mut().zip(near) {
                         for (x, y) in a.iter_mut().zip(n) {
                             *x |= y;
@@ -615,7 +699,15 @@ pub fn run(
             let settled = viol == 0.0 || mu >= mu_max || {
                 it += 1;
                 let probe = set.trust_radius * l;
-                !violation_reducible(pb, &w, probe, mu_max, enforcement, margin, &active)
+                !violation_reducible(
+                    pb,
+                    Iterate { w: &w, lay: &lay },
+                    probe,
+                    mu_max,
+                    enforcement,
+                    margin,
+                    &active,
+                )
             };
             if settled {
                 converged = true;

@@ -1,3 +1,4 @@
+use super::Span;
 use crate::poly::{mul_into, Poly, UPoly};
 
 /// A piecewise-linear trajectory `x_i(t) = a_i + b_i t` on `t ∈ [t_{i−1}, t_i]`
@@ -61,46 +62,32 @@ impl Trajectory {
         path_length(&self.waypoints)
     }
 
-    /// Piece `i` in local time `τ ∈ [0, 1]`: the substitutions
-    /// `x1 = a1 + (b1 − a1) τ`, `x2 = …`, `t = t_{i−1} + h τ` as polynomials in τ.
-    pub fn piece_local(&self, i: usize) -> [UPoly; 3] {
-        let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
-        let (t0, t1) = (self.times[i], self.times[i + 1]);
-        [
-            UPoly::new(vec![a[0], b[0] - a[0]]),
-            UPoly::new(vec![a[1], b[1] - a[1]]),
-            UPoly::new(vec![t0, t1 - t0]),
-        ]
-    }
-
     /// `g(x(τ), t(τ))` on piece `i` in local time τ ∈ [0, 1], for a polynomial
     /// `g` in `(x1, x2, t)` whose other variables do not occur.
     pub fn compose_piece(&self, g: &Poly, i: usize) -> UPoly {
-        compose_upoly(g, &self.piece_local(i))
+        self.compose_span(g, i, Span::WHOLE)
     }
 
-    /// Cell `k` of `q` equal cells of piece `i`, `τ ∈ [k/q, (k+1)/q]`, in its
-    /// own local time σ ∈ [0, 1] (`τ = (k + σ)/q`).
-    pub fn cell_local(&self, i: usize, k: usize, q: usize) -> [UPoly; 3] {
-        let [x1, x2, t] = self.piece_local(i);
-        let (sa, h) = (k as f64 / q as f64, 1.0 / q as f64);
-        let on = |p: UPoly| {
-            let (a, b) = (p.c[0], p.c.get(1).copied().unwrap_or(0.0));
-            UPoly::new(vec![a + b * sa, b * h])
-        };
-        [on(x1), on(x2), on(t)]
-    }
-
-    /// `g(x(σ), t(σ))` on cell `k` of `q` of piece `i` ([`Self::cell_local`]).
-    pub fn compose_cell(&self, g: &Poly, i: usize, k: usize, q: usize) -> UPoly {
-        compose_upoly(g, &self.cell_local(i, k, q))
-    }
-
-    /// The time interval of cell `k` of `q` of piece `i`.
-    pub fn cell_times(&self, i: usize, k: usize, q: usize) -> (f64, f64) {
+    /// Part `span` of piece `i` in its own local time σ ∈ [0, 1]
+    /// ([`Span`]): `x(σ)`, `t(σ)` as polynomials in σ.
+    pub fn span_local(&self, i: usize, span: Span) -> [UPoly; 3] {
+        let (a, b) = (self.waypoints[i], self.waypoints[i + 1]);
         let (t0, t1) = (self.times[i], self.times[i + 1]);
-        let at = |s: f64| t0 + (t1 - t0) * s;
-        (at(k as f64 / q as f64), at((k + 1) as f64 / q as f64))
+        [
+            UPoly::new(span.line(a[0], b[0]).to_vec()),
+            UPoly::new(span.line(a[1], b[1]).to_vec()),
+            UPoly::new(span.line(t0, t1).to_vec()),
+        ]
+    }
+
+    /// `g(x(σ), t(σ))` on part `span` of piece `i` ([`Self::span_local`]).
+    pub fn compose_span(&self, g: &Poly, i: usize, span: Span) -> UPoly {
+        compose_upoly(g, &self.span_local(i, span))
+    }
+
+    /// The time interval of part `span` of piece `i`.
+    pub fn span_times(&self, i: usize, span: Span) -> (f64, f64) {
+        span.times(self.times[i], self.times[i + 1])
     }
 }
 

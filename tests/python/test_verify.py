@@ -73,7 +73,10 @@ def test_an_emptied_certificate_is_rejected(scenarios_dir, saved, capsys):
     path, doc = saved()
     doc["certificate"]["entries"] = []
     rc, out = verify_cli(rewrite(path, doc), scenarios_dir / EXAMPLE_C, capsys)
-    assert rc == 1 and "certificate lacks the entries of 2 (cell, obstacle) pairs" in out
+    assert (
+        rc == 1
+        and "certificate lacks entries, or cells that tile the piece, for 2 (piece, obstacle) pairs" in out
+    )
 
 
 def test_an_unknown_status_is_unreadable_input_named(scenarios_dir, saved, capsys):
