@@ -34,7 +34,8 @@ const KEEP_HALVES: f64 = 0.5;
 /// The cells of each (piece, obstacle).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cells {
-    /// Cells per piece and obstacle: 1, or 2 where the set has a choice.
+    /// Cells per piece and obstacle: 1, or 2 where the set has a choice
+    /// (a set given more keeps them equal).
     q: usize,
     obstacles: usize,
     /// Where cells 0 and 1 of piece `i` meet for obstacle `j`
@@ -45,7 +46,6 @@ pub struct Cells {
 impl Cells {
     /// Equal cells (the halves where `set` has a choice).
     pub fn equal(set: &ConstraintSet, pieces: usize) -> Self {
-        assert!(set.cells <= 2, "at most two cells per piece are placed");
         let obstacles = set.alternatives.len();
         Self {
             q: set.cells,
@@ -61,8 +61,8 @@ impl Cells {
 
     /// Cell `k` of piece `i` for obstacle `j`.
     pub fn span(&self, i: usize, k: usize, j: usize) -> Span {
-        if self.q == 1 {
-            return Span::WHOLE;
+        if self.q != 2 {
+            return Span::equal_cell(k, self.q);
         }
         let s = self.splits[i * self.obstacles + j];
         if k == 0 {
@@ -76,6 +76,9 @@ impl Cells {
     /// planner accepts a path): what the certificate and the risk figures
     /// use.
     pub fn of(set: &ConstraintSet, traj: &Trajectory) -> Self {
+        if set.cells != 2 {
+            return Self::equal(set, traj.pieces());
+        }
         Self::place(set, traj, &equal_cell_scales(set, traj))
     }
 
@@ -91,7 +94,7 @@ impl Cells {
     /// on the cell.
     pub fn place(set: &ConstraintSet, traj: &Trajectory, scales: &[Vec<f64>]) -> Self {
         let mut cells = Self::equal(set, traj.pieces());
-        if cells.q == 1 {
+        if cells.q != 2 {
             return cells;
         }
         let keep = KEEP_HALVES * ScpSettings::default().margin;

@@ -90,11 +90,10 @@ pub struct Problem<'a> {
     pub placed_cells: bool,
 }
 
-/// The cells of one path ([`Cells::place`]) and each constraint composed
-/// with each of them.
+/// Each constraint composed with each cell of one path (the halves, or
+/// placed by [`Cells::place`]).
 #[derive(Clone)]
 pub struct Layout {
-    pub cells: Cells,
     /// `pieces[c][m]`: constraint `m` on cell `c` (cell `c % q` of piece
     /// `c / q`, `q = set.cells`, for `m`'s obstacle).
     pieces: Vec<Vec<PieceConstraint>>,
@@ -134,7 +133,7 @@ impl<'a> Problem<'a> {
         let length_scale = ((g[0] - st[0]).powi(2) + (g[1] - st[1]).powi(2))
             .sqrt()
             .max(1e-6);
-        let halves = layout_on(&set, &polys, &times, Cells::equal(&set, times.len() - 1));
+        let halves = layout_on(&set, &polys, &times, &Cells::equal(&set, times.len() - 1));
         let mut pb = Self {
             scenario,
             set,
@@ -172,15 +171,11 @@ impl<'a> Problem<'a> {
     /// the constraints on them.
     pub fn layout(&self, w: &[[f64; 2]]) -> Cow<'_, Layout> {
         if self.placed_cells {
-            Cow::Owned(self.layout_on(Cells::place(&self.set, &self.trajectory(w), &self.scales)))
+            let cells = Cells::place(&self.set, &self.trajectory(w), &self.scales);
+            Cow::Owned(layout_on(&self.set, &self.polys, &self.times, &cells))
         } else {
             Cow::Borrowed(&self.halves)
         }
-    }
-
-    /// Each constraint composed with each of `cells`.
-    fn layout_on(&self, cells: Cells) -> Layout {
-        layout_on(&self.set, &self.polys, &self.times, cells)
     }
 
     pub fn segments(&self) -> usize {
@@ -345,7 +340,12 @@ impl<'a> Problem<'a> {
 
 /// Each constraint of `set` (`polys`: with its gradient) composed with each
 /// of `cells` of the pieces between knot `times`, and its radius there.
-fn layout_on(set: &ConstraintSet, polys: &[Arc<[Poly; 3]>], times: &[f64], cells: Cells) -> Layout {
+fn layout_on(
+    set: &ConstraintSet,
+    polys: &[Arc<[Poly; 3]>],
+    times: &[f64],
+    cells: &Cells,
+) -> Layout {
     let q = cells.per_piece();
     let (mut pieces, mut offsets) = (Vec::new(), Vec::new());
     for c in 0..(times.len() - 1) * q {
@@ -366,11 +366,7 @@ fn layout_on(set: &ConstraintSet, polys: &[Arc<[Poly; 3]>], times: &[f64], cells
         pieces.push(row);
         offsets.push(off);
     }
-    Layout {
-        cells,
-        pieces,
-        offsets,
-    }
+    Layout { pieces, offsets }
 }
 
 fn sample_taus(k: usize) -> impl Iterator<Item = f64> {
