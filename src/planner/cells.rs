@@ -2,11 +2,12 @@
 //! polynomials may keep another one.
 //!
 //! An obstacle is avoided on a cell when every constraint of one of its
-//! polynomials holds on the whole cell (the disjunction of issue §2: the
-//! ego may be behind a vehicle early in a piece and beside it later). Where
-//! a set has a choice, each piece gets two cells per obstacle, and they meet
-//! where the obstacle's polynomial changes: at the crossing of two of its
-//! polynomials' constraints that keeps the ego clear best. A crossing is
+//! polynomials holds on the whole cell (a disjunction over its polynomials:
+//! the ego may be behind a vehicle early in a piece and beside it later). Where
+//! a set has a choice, each piece gets two cells per obstacle: the halves
+//! where they keep the margin, else they meet where the obstacle's
+//! polynomial changes, at the crossing of two of its polynomials'
+//! constraints that keeps the ego clear best. A crossing is
 //! the right place: if polynomial `A` holds on `[0, α]` and `B` on `[β, 1]`
 //! with `β ≤ α`, then `A − B` changes sign on `[β, α]`, where both hold.
 //! Obstacles with one polynomial keep equal halves (shorter cells have
