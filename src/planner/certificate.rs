@@ -160,10 +160,18 @@ fn chosen_factor(set: &ConstraintSet, traj: &Trajectory, i: usize, j: usize, spa
 /// ([`Cells::of`]). Entries whose exact minimum is not positive get no Gram
 /// matrices and fail verification.
 pub fn certify(set: &ConstraintSet, traj: &Trajectory) -> Result<Certificate, String> {
+    certify_on(set, traj, &Cells::of(set, traj))
+}
+
+/// [`certify`] on `cells` (those of [`Cells::of`] for the same path and set).
+pub fn certify_on(
+    set: &ConstraintSet,
+    traj: &Trajectory,
+    cells: &Cells,
+) -> Result<Certificate, String> {
     let mut conic = Conic::new();
     let mut pending = Vec::new();
     let mut entries = Vec::new();
-    let cells = Cells::of(set, traj);
     for i in 0..traj.pieces() {
         for (j, alts) in set.alternatives.iter().enumerate() {
             for k in 0..cells.per_piece() {

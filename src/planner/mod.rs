@@ -189,8 +189,8 @@ pub(crate) fn scp_acceptance(
 /// Whether an SCP planner's own acceptance test passes on `waypoints` at
 /// knot times `times`: every constraint keeps the margin under its
 /// enforcement, normalised on this path itself and on its placed cells, as
-/// `plan_scp` accepts its result. `None` when the obstacle-free shortest path does not exist (the
-/// planner then returns no trajectory).
+/// `plan_scp` accepts its result. `None` when the obstacle-free shortest
+/// path does not exist (the planner then returns no trajectory).
 pub(crate) fn scp_accepts(
     sc: &Scenario,
     constraints: ConstraintSet,
@@ -300,16 +300,21 @@ pub fn shifted_guess(prev: &Trajectory, start: [f64; 2], times: &[f64]) -> Vec<[
 }
 
 /// The per-obstacle risk figures of `traj`: the largest bound along it
-/// (on each piece the smallest over the obstacle's polynomials, each found
-/// exactly) and the bound and order each polynomial uses.
-pub(crate) fn report(sc: &Scenario, contours: &Contours, traj: &Trajectory) -> Vec<ObstacleReport> {
-    let cells = cells::Cells::of(&contours.set, traj);
+/// (on each cell, `cells` of [`cells::Cells::of`], the smallest over the
+/// obstacle's polynomials, each found exactly) and the bound and order each
+/// polynomial uses.
+pub(crate) fn report(
+    sc: &Scenario,
+    contours: &Contours,
+    traj: &Trajectory,
+    cells: &cells::Cells,
+) -> Vec<ObstacleReport> {
     sc.obstacles
         .iter()
         .zip(contours.risk)
         .enumerate()
         .map(|(j, (o, c))| {
-            let (b, t) = risk_along::max_bound(c, traj, &cells, j);
+            let (b, t) = risk_along::max_bound(c, traj, cells, j);
             let bounds = c
                 .factors
                 .iter()
@@ -694,13 +699,15 @@ fn finish_plan(
     iterations: usize,
 ) -> Plan {
     let contour = &contours.set;
-    let (certificate, verification, cert_err) = match certificate::certify(contour, &traj) {
-        Ok(mut c) => {
-            let v = certificate::verify(&mut c, contour, &traj);
-            (Some(c), Some(v), None)
-        }
-        Err(e) => (None, None, Some(e)),
-    };
+    let cells = cells::Cells::of(contour, &traj);
+    let (certificate, verification, cert_err) =
+        match certificate::certify_on(contour, &traj, &cells) {
+            Ok(mut c) => {
+                let v = certificate::verify(&mut c, contour, &traj);
+                (Some(c), Some(v), None)
+            }
+            Err(e) => (None, None, Some(e)),
+        };
     let broken = limits::check(sc, &traj);
     let (status, message) = status_of(verification.as_ref(), cert_err.as_deref(), &broken);
     Plan {
@@ -708,7 +715,7 @@ fn finish_plan(
         status,
         message,
         length: traj.length(),
-        obstacles: report(sc, contours, &traj),
+        obstacles: report(sc, contours, &traj, &cells),
         times: traj.times,
         waypoints: traj.waypoints,
         iterations,

@@ -12,6 +12,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::cells::Cells;
 use super::certificate::{self, Verification};
 use super::limits::{self, LimitViolation};
 use super::{
@@ -291,7 +292,7 @@ fn check_trajectory(
             "stored verification {a:?} but the certificate gives {b:?}"
         )),
     }
-    let figures = report(sc, &contours, &traj);
+    let figures = report(sc, &contours, &traj, &Cells::of(&contours.set, &traj));
     out.risk = figures
         .iter()
         .map(|o| (o.name.clone(), o.max_risk_bound, o.delta))
