@@ -5,7 +5,7 @@
 //! the rule's own arithmetic).
 
 mod common;
-use common::scenario;
+use common::{highway_with_vehicle, scenario};
 
 use deltalane::montecarlo::{validate_plan, ValidationSettings};
 use deltalane::planner::cells::{best_split, Cells, EDGE};
@@ -57,15 +57,7 @@ proptest! {
 /// changes lanes behind it and stays there, so on some piece it is clear of
 /// the vehicle beside it (laterally) early and behind it late.
 fn slow_vehicle_ahead_in_the_target_lane() -> Scenario {
-    let highway = std::fs::read_to_string("scenarios/highway_lane_change.toml").unwrap();
-    let i = highway.find("[[vehicle]]").unwrap();
-    let text = format!(
-        "{}[[vehicle]]\nname = \"slow\"\nlane = 1\nx1 = 20.0\nspeed = 18.0\noffset = {{ dist = \"uniform\", low = -1.0, high = 1.0 }}\nlength = 5.0\nwidth = 2.0\n\n{}",
-        &highway[..i],
-        &highway[i..]
-    );
-    Scenario::from_toml_str(&text, std::path::Path::new("slow.toml"))
-        .unwrap()
+    highway_with_vehicle("slow", 1, 20.0, 18.0)
         .with_delta(0.05)
         .unwrap()
         .with_segments(3)

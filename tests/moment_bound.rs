@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::scenario;
+use common::{highway_with_vehicle, scenario};
 use deltalane::contour::{cantelli, MomentBound};
 use deltalane::montecarlo::{validate_plan, ValidationSettings};
 use deltalane::obstacle::central_moments_in_time;
@@ -474,15 +474,7 @@ fn uncertain_speeds_and_expression_lists_are_certified_and_sound() {
 /// is; with one polynomial per whole piece the same trajectory is not.
 #[test]
 fn a_piece_split_in_cells_certifies_beside_then_behind() {
-    let highway = std::fs::read_to_string("scenarios/highway_lane_change.toml").unwrap();
-    let i = highway.find("[[vehicle]]").unwrap();
-    let text = format!(
-        "{}[[vehicle]]\nname = \"passer\"\nlane = 1\nx1 = 0.0\nspeed = 33.0\noffset = {{ dist = \"uniform\", low = -1.0, high = 1.0 }}\nlength = 5.0\nwidth = 2.0\n\n{}",
-        &highway[..i],
-        &highway[i..]
-    );
-    let sc = Scenario::from_toml_str(&text, std::path::Path::new("passer.toml"))
-        .unwrap()
+    let sc = highway_with_vehicle("passer", 1, 0.0, 33.0)
         .with_delta(0.01)
         .unwrap()
         .with_segments(2)
